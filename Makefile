@@ -1,0 +1,25 @@
+# Each target bootstraps .venv on a fresh machine (python3 and make are all it needs).
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: match test bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+match: $(STAMP)
+	$(BIN)/soccer match --seconds 60 --seed 1 --out match.parquet
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/soccer bench world --json
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,52 @@
+<!-- The pitch: options, materials, collision classes, the ground and lights.
+     soccer/scene.py sizes the field for a game and fills the named bodies below: field lines
+     (visual only), the two goals (posts, crossbar, side, back and roof nets), the walls 5 m beyond
+     every line, and the landmark sites (4 corner flags, 4 goal posts).
+     Collision bits: 1 ground, 2 player, 4 ball, 8 static (goals, walls). Players never touch the
+     ground: they slide on it (two slide joints), so their drive and drag act exactly. -->
+<mujoco model="soccer3d pitch">
+  <compiler angle="radian" autolimits="true"/>
+  <!-- RK4: the ball's drag is then integrated to better than a micrometre over a 10 s roll;
+       Euler's first-order error is 9 mm mean (shared PHYSICS.md, measured again here). -->
+  <option timestep="0.01" integrator="RK4" gravity="0 0 -9.81"/>
+  <size memory="8M"/>
+  <visual>
+    <global offwidth="1280" offheight="720"/>
+    <map znear="0.01"/>
+  </visual>
+  <asset>
+    <texture name="grass" type="2d" builtin="checker" rgb1="0.20 0.52 0.20" rgb2="0.18 0.48 0.18"
+             width="512" height="512"/>
+    <material name="grass" texture="grass" texrepeat="20 20"/>
+    <material name="line" rgba="1 1 1 1"/>
+    <material name="post" rgba="0.95 0.95 0.95 1"/>
+    <material name="net" rgba="0.9 0.9 0.9 0.25"/>
+    <material name="wall" rgba="0.5 0.5 0.55 0.08"/>
+  </asset>
+  <default>
+    <default class="line">
+      <geom type="box" contype="0" conaffinity="0" group="1" material="line"/>
+    </default>
+    <default class="post">
+      <geom type="box" contype="8" conaffinity="6" condim="1" material="post"/>
+    </default>
+    <default class="net">
+      <geom type="box" contype="8" conaffinity="6" condim="3" priority="2" material="net"/>
+    </default>
+    <default class="wall">
+      <geom type="box" contype="8" conaffinity="6" condim="1" group="2" material="wall"/>
+    </default>
+    <default class="landmark">
+      <site type="sphere" size="0.15" rgba="1 0.8 0 1"/>
+    </default>
+  </default>
+  <worldbody>
+    <light name="sun" pos="0 0 60" dir="0 0 -1" directional="true"/>
+    <geom name="ground" type="plane" size="70 50 0.1" material="grass" contype="1" conaffinity="4"/>
+    <body name="lines"/>
+    <body name="goal_left"/>
+    <body name="goal_right"/>
+    <body name="walls"/>
+    <body name="landmarks"/>
+  </worldbody>
+</mujoco>

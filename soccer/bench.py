@@ -1,0 +1,99 @@
+"""`soccer bench world`: the environment's speed against raw MuJoCo and dm_control's own soccer,
+measured in the same run on this machine."""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+
+import mujoco
+import numpy as np
+
+from .config import GameConfig
+from .env import Action, SoccerEnv
+
+
+def _machine() -> dict:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mujoco.__version__}
+
+
+def _random_actions(rng: np.random.Generator, n: int) -> list[Action]:
+    drive = rng.uniform(-100, 100, (n, 3))
+    pan = rng.uniform(-0.5, 0.5, (n, 2))
+    return [Action(drive=tuple(drive[i]), kick=(0.2, 100.0), pantilt=tuple(pan[i])) for i in range(n)]
+
+
+def bench_env(seconds: float, seed: int = 0) -> tuple[float, np.ndarray]:
+    """Sim seconds per wall second of 11 v 11 with random commands and every agent's percepts.
+    Also returns the state it started from, for the raw measurement."""
+    env = SoccerEnv(GameConfig.draw(seed))
+    rng = np.random.default_rng(seed)
+    env.reset()
+    env.kick_off()
+    cycles = int(round(seconds / 0.2))
+    actions = [_random_actions(rng, env.n_agents) for _ in range(cycles)]
+    start = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    return seconds / (time.perf_counter() - start), env
+
+
+def bench_raw(env: SoccerEnv, seconds: float, seed: int = 0) -> float:
+    """Sim seconds per wall second of bare mj_step on the same model, random drive every 0.2 s."""
+    m = env.world.model
+    d = mujoco.MjData(m)
+    mujoco.mj_resetData(m, d)
+    rng = np.random.default_rng(seed)
+    cycles = int(round(seconds / 0.2))
+    ctrl = rng.uniform(-1, 1, (cycles, m.nu)) * env.config.coefficients.F_dmax / np.sqrt(2)
+    start = time.perf_counter()
+    for c in ctrl:
+        d.ctrl[:] = c
+        mujoco.mj_step(m, d, nstep=20)
+    return seconds / (time.perf_counter() - start)
+
+
+def bench_dm_control(seconds: float, seed: int = 0) -> float:
+    """Sim seconds per wall second of dm_control's 2 v 2 BoxHead soccer with random actions."""
+    os.environ.setdefault("MUJOCO_GL", "disable")
+    from dm_control.locomotion import soccer as dm_soccer
+
+    env = dm_soccer.load(team_size=2, time_limit=1e6, random_state=seed, terminate_on_goal=False)
+    rng = np.random.default_rng(seed)
+    spec = env.action_spec()
+    env.reset()
+    dt = env.control_timestep()
+    steps = int(round(seconds / dt))
+    acts = [[rng.uniform(s.minimum, s.maximum) for s in spec] for _ in range(steps)]
+    start = time.perf_counter()
+    for a in acts:
+        env.step(a)
+    return steps * dt / (time.perf_counter() - start)
+
+
+def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
+    x, env = bench_env(seconds, seed)
+    y = bench_raw(env, seconds, seed)
+    env.world.model.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    y_euler = bench_raw(env, seconds, seed)
+    env.world.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    z = bench_dm_control(min(seconds, 10.0), seed)
+    return {
+        "sim_seconds_per_wall_second": x,
+        "raw_mj_step_sim_seconds_per_wall_second": y,
+        "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
+        "env_over_raw": x / y,
+        "env_over_dm_control_2v2": x / z,
+        "raw_euler_sim_seconds_per_wall_second": y_euler,
+        "players": env.n_agents,
+        "integrator": "RK4",
+        "seconds_simulated": seconds,
+        "machine": _machine(),
+    }

@@ -1,0 +1,123 @@
+"""Trajectory logs: Parquet, one row per body per physics step.
+
+Columns `t, object, x, y, z, vx, vy, vz` (`t` in seconds of simulated time, `object` is `ball`,
+`left_1` ... `right_11`, global frame, SI units). The game's constants are JSON in the file's
+metadata under the key `soccer3d`. A log is written to a temporary file beside its target and
+renamed when closed, so a failed run leaves nothing half-written; an interrupted run closes the
+file with what it has, marked `"complete": false`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+
+METADATA_KEY = b"soccer3d"
+COLUMNS = ("t", "object", "x", "y", "z", "vx", "vy", "vz")
+_SCHEMA = pa.schema(
+    [("t", pa.float64()), ("object", pa.dictionary(pa.int16(), pa.string()))]
+    + [(c, pa.float64()) for c in COLUMNS[2:]]
+)
+
+
+class TrajectoryWriter:
+    """Collects body states step by step and writes them in row groups. Use as a context manager,
+    or call `close()`; `abort()` removes the partial file. Callable as a world recorder."""
+
+    def __init__(self, path: str | os.PathLike, bodies: tuple[str, ...], constants: dict,
+                 flush_steps: int = 2000) -> None:
+        self.path = Path(path)
+        if self.path.is_dir():
+            raise ValueError(f"log path must be a file, got the directory {self.path}")
+        if not self.path.parent.exists():
+            raise ValueError(f"directory of the log does not exist: {self.path.parent}")
+        self.bodies = tuple(bodies)
+        self.constants = dict(constants)
+        self._tmp = self.path.with_name(f".{self.path.name}.partial")
+        meta = {METADATA_KEY: json.dumps(self.constants).encode()}
+        self._writer = pq.ParquetWriter(self._tmp, _SCHEMA.with_metadata(meta))
+        self._flush_steps = flush_steps
+        self._t: list[float] = []
+        self._states: list[np.ndarray] = []
+        self._names = pa.array(self.bodies, pa.string())
+        self.rows = 0
+
+    def __call__(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
+        self._t.append(t)
+        self._states.append(np.concatenate([pos, vel], axis=1))
+        if len(self._t) >= self._flush_steps:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self._t:
+            return
+        b = len(self.bodies)
+        states = np.stack(self._states).reshape(-1, 6)
+        t = np.repeat(np.asarray(self._t), b)
+        idx = np.tile(np.arange(b, dtype=np.int16), len(self._t))
+        cols = [pa.array(t), pa.DictionaryArray.from_arrays(pa.array(idx), self._names)]
+        cols += [pa.array(states[:, k]) for k in range(6)]
+        self._writer.write_table(pa.Table.from_arrays(cols, schema=self._writer.schema))
+        self.rows += len(t)
+        self._t, self._states = [], []
+
+    def close(self, complete: bool = True) -> Path:
+        """Write what is buffered, finish the file and move it into place."""
+        self.flush()
+        if not complete:
+            self._writer.add_key_value_metadata({"complete": "false"})
+        self._writer.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Drop the partial file."""
+        self._writer.close()
+        self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> "TrajectoryWriter":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        elif issubclass(exc_type, KeyboardInterrupt):
+            self.close(complete=False)
+        else:
+            self.abort()
+
+
+def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
+    """The log's table and its constants. Raises ValueError for a file that is not such a log."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no such log file: {path}")
+    try:
+        file = pq.ParquetFile(path)
+        table = file.read()
+    except (pa.ArrowInvalid, OSError) as e:
+        raise ValueError(f"{path} is not a Parquet file: {e}") from None
+    missing = [c for c in COLUMNS if c not in table.column_names]
+    if missing:
+        raise ValueError(f"{path} lacks the columns {missing}; a trajectory log has {list(COLUMNS)}")
+    meta = file.metadata.metadata or {}
+    if METADATA_KEY not in meta:
+        raise ValueError(f"{path} has no '{METADATA_KEY.decode()}' metadata with the game's constants")
+    constants = json.loads(meta[METADATA_KEY])
+    if b"complete" in meta:
+        constants["complete"] = meta[b"complete"] == b"true"
+    return table, constants
+
+
+def body_track(table: pa.Table, name: str) -> dict[str, np.ndarray]:
+    """The rows of one body as arrays t, x, y, z, vx, vy, vz, sorted by time."""
+    mask = pc.equal(table.column("object").cast(pa.string()), name)
+    sub = table.filter(mask)
+    order = np.argsort(sub.column("t").to_numpy(), kind="stable")
+    return {c: sub.column(c).to_numpy()[order] for c in COLUMNS if c != "object"}
