@@ -9,7 +9,7 @@
     <body name="ball" pos="0 0 0.111">
       <freejoint name="free"/>
       <geom name="ball" type="sphere" size="0.111" mass="0.43" contype="4" conaffinity="11"
-            condim="1" priority="1" solref="-3000 -7.761" rgba="1 1 1 1"/>
+            condim="1" priority="1" solref="-100000 -44.81" rgba="1 1 1 1"/>
     </body>
   </worldbody>
 </mujoco>

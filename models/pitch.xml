@@ -6,9 +6,11 @@
      ground: they slide on it (two slide joints), so their drive and drag act exactly. -->
 <mujoco model="soccer3d pitch">
   <compiler angle="radian" autolimits="true"/>
-  <!-- RK4: the ball's drag is then integrated to better than a micrometre over a 10 s roll;
-       Euler's first-order error is 9 mm mean (shared PHYSICS.md, measured again here). -->
-  <option timestep="0.01" integrator="RK4" gravity="0 0 -9.81"/>
+  <!-- The server step is 0.01 s; MuJoCo takes 5 Euler substeps of 2 ms inside each (soccer.config
+       Physics). At dt = 0.01 a contact soft enough to be stable lets a 13 m/s ball pass through a
+       post; at 2 ms the contacts are stiff (1-5 cm at 3-13 m/s) and the first-order error of the
+       drag is 1.9 mm mean over a 10 s roll (RK4 at 0.01 s: exact flight, but tunnelling). -->
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
   <size memory="8M"/>
   <visual>
     <global offwidth="1280" offheight="720"/>

@@ -210,17 +210,33 @@ class Timing:
 
 @dataclass(frozen=True)
 class Contact:
-    """Contact parameters. Direct solref (-stiffness, -damping) is reliable at dt = 0.01 (PHYSICS.md)."""
+    """Contact parameters: direct solref (-stiffness, -damping), reliable where the soft-contact
+    model's positive solref is not. Stiffness 1e5 at the 2 ms substep (omega dt = 0.63): a 30 m/s ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
 
-    stiffness: float = 3000.0
+    substeps: int = 5  # MuJoCo steps of DT / substeps inside every server step of DT
+    stiffness: float = 1.0e5
     restitution: float = 0.8  # ball on ground, walls, posts and players
     net_restitution: float = 0.1  # nets swallow the ball
+
+    def __post_init__(self) -> None:
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {self.substeps}")
+        _positive("contact stiffness", self.stiffness)
+        for name in ("restitution", "net_restitution"):
+            e = getattr(self, name)
+            if not 0 < e < 1:
+                raise ValueError(f"{name} must be in (0, 1), got {e}")
 
     def solref(self, restitution: float) -> tuple[float, float]:
         """Direct solref giving a restitution for a damped linear spring of this stiffness."""
         e = restitution
         zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
         return (-self.stiffness, -2.0 * zeta * math.sqrt(self.stiffness))
+
+    def solref_inelastic(self) -> tuple[float, float]:
+        """Critically damped: players against players, goals and walls (the ball's own solref rules
+        its contacts, by priority)."""
+        return (-self.stiffness, -2.0 * math.sqrt(self.stiffness))
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from importlib import resources
 import mujoco
 import numpy as np
 
-from .config import GameConfig
+from .config import DT, GameConfig
 from .roster import Roster, Slot
 
 TEAM_RGBA = ((0.15, 0.3, 0.95, 1.0), (0.95, 0.2, 0.15, 1.0))
@@ -154,8 +154,12 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     bg.solref = list(config.contact.solref(config.contact.restitution))
     ball_spec.body("ball").pos = [0, 0, config.bodies.ball_radius]
     spec.attach(ball_spec, prefix="ball/", frame=spec.worldbody.add_frame())
-    for net in (g for g in spec.geoms if g.name.startswith(("side_net", "back_net", "roof_net"))):
-        net.solref = list(config.contact.solref(config.contact.net_restitution))
+    contact = config.contact
+    for g in spec.geoms:
+        if g.name.startswith(("side_net", "back_net", "roof_net")):
+            g.solref = list(contact.solref(contact.net_restitution))
+        elif g.name.startswith(("post", "crossbar", "wall")):
+            g.solref = list(contact.solref_inelastic())
 
     c, b = config.coefficients, config.bodies
     for slot in slots:
@@ -164,6 +168,7 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
         geom.size = [b.agent_radius, 0, 0]
         geom.mass = b.agent_mass
         geom.rgba = list(TEAM_RGBA[slot.side])
+        geom.solref = list(config.contact.solref_inelastic())
         for j in ("x", "y"):
             p.joint(j).damping = [c.xi_A, 0.0, 0.0]
         for a in ("drive_x", "drive_y"):
@@ -178,6 +183,7 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
     """Compile the game's model. Raises ValueError for an empty roster."""
     slots = roster.slots()
     model = _build_spec(config, roster).compile()
+    model.opt.timestep = DT / config.contact.substeps
     names, landmarks = config.field.landmarks()
     c = config.coefficients
     ball_joint = model.joint("ball/free")

@@ -312,6 +312,7 @@ class World:
             raise ValueError(f"number of steps must be non-negative, got {nsteps}")
         end = self.step_index + nsteps
         m, d, ball = self.model, self.data, self.scene.ball_body
+        sub = self.config.contact.substeps
         while self.step_index < end:
             acting = self.kick_until > self.step_index
             stop = end
@@ -325,11 +326,11 @@ class World:
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
             if recorder is None:
-                mujoco.mj_step(m, d, nstep=k)
+                mujoco.mj_step(m, d, nstep=k * sub)
                 self.step_index = stop
             else:
                 for _ in range(k):
-                    mujoco.mj_step(m, d)
+                    mujoco.mj_step(m, d, nstep=sub)
                     self.step_index += 1
                     recorder(self.time, *self.body_states())
             if driving.any():
