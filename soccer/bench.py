@@ -30,34 +30,40 @@ def _random_actions(rng: np.random.Generator, n: int) -> list[Action]:
     return [Action(drive=tuple(drive[i]), kick=(0.2, 100.0), pantilt=tuple(pan[i])) for i in range(n)]
 
 
-def bench_env(seconds: float, seed: int = 0) -> tuple[float, np.ndarray]:
+def bench_env(seconds: float, seed: int = 0) -> tuple[float, SoccerEnv, dict]:
     """Sim seconds per wall second of 11 v 11 with random commands and every agent's percepts.
-    Also returns the state it started from, for the raw measurement."""
+    Also returns the environment and what the raw replay needs: the starting state and the drive
+    forces of every cycle."""
     env = SoccerEnv(GameConfig.draw(seed))
     rng = np.random.default_rng(seed)
     env.reset()
     env.kick_off()
+    d = env.world.data
+    start_state = (d.qpos.copy(), d.qvel.copy())
     cycles = int(round(seconds / 0.2))
     actions = [_random_actions(rng, env.n_agents) for _ in range(cycles)]
+    ctrl = np.empty((cycles, env.world.model.nu))
     start = time.perf_counter()
-    for a in actions:
+    for k, a in enumerate(actions):
         env.step(a)
-    return seconds / (time.perf_counter() - start), env
+        ctrl[k] = d.ctrl  # cheap, and the same in both runs
+    wall = time.perf_counter() - start
+    return seconds / wall, env, {"state": start_state, "ctrl": ctrl}
 
 
-def bench_raw(env: SoccerEnv, seconds: float, seed: int = 0) -> float:
-    """Sim seconds per wall second of bare mj_step on the same model, random drive every 0.2 s."""
+def bench_raw(env: SoccerEnv, replay: dict) -> float:
+    """Sim seconds per wall second of bare mj_step on the same model, from the same state, with the
+    drive forces the environment applied: the limit the environment can approach."""
     m = env.world.model
     d = mujoco.MjData(m)
-    mujoco.mj_resetData(m, d)
-    rng = np.random.default_rng(seed)
-    cycles = int(round(seconds / 0.2))
-    ctrl = rng.uniform(-1, 1, (cycles, m.nu)) * env.config.coefficients.F_dmax / np.sqrt(2)
+    d.qpos[:], d.qvel[:] = replay["state"]
+    mujoco.mj_forward(m, d)
+    nstep = env.config.timing.steps_per_percept * env.config.contact.substeps
     start = time.perf_counter()
-    for c in ctrl:
+    for c in replay["ctrl"]:
         d.ctrl[:] = c
-        mujoco.mj_step(m, d, nstep=20)
-    return seconds / (time.perf_counter() - start)
+        mujoco.mj_step(m, d, nstep=nstep)
+    return len(replay["ctrl"]) * 0.2 / (time.perf_counter() - start)
 
 
 def bench_dm_control(seconds: float, seed: int = 0) -> float:
@@ -79,11 +85,8 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
 
 
 def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
-    x, env = bench_env(seconds, seed)
-    y = bench_raw(env, seconds, seed)
-    env.world.model.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    y_euler = bench_raw(env, seconds, seed)
-    env.world.model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    x, env, replay = bench_env(seconds, seed)
+    y = bench_raw(env, replay)
     z = bench_dm_control(min(seconds, 10.0), seed)
     return {
         "sim_seconds_per_wall_second": x,
@@ -91,9 +94,8 @@ def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
         "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
         "env_over_raw": x / y,
         "env_over_dm_control_2v2": x / z,
-        "raw_euler_sim_seconds_per_wall_second": y_euler,
         "players": env.n_agents,
-        "integrator": "RK4",
+        "physics": f"Euler, {env.config.contact.substeps} substeps of {env.world.model.opt.timestep * 1000:g} ms",
         "seconds_simulated": seconds,
         "machine": _machine(),
     }
