@@ -172,9 +172,11 @@ class SoccerEnv(dm_env.Environment):
             n = stop - w.step_index
             w.step(n, self.recorder)
             self.referee.advance(n)
-            if w.step_index == cap:
+            if w.step_index == cap < end:
                 self._captured.append((cap + sense, self._capture()))
-        self.referee.after_cycle(w)
+        self.referee.after_cycle(w)  # before the cycle's last percept: it sees the referee's moves
+        if (end + sense) % timing.steps_per_percept == 0:
+            self._captured.append((end + sense, self._capture()))
         while self._captured and self._captured[0][0] <= w.step_index:
             self._last = self._captured.popleft()[1]
         reward = np.zeros(self.n_agents)
