@@ -68,6 +68,23 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_fit(args) -> int:
+    from .fit import fit_logs
+
+    result = fit_logs(args.logs)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        v, se, paper = result[name], result[name + "_se"], result["paper"][name]
+        text = "not fitted" if v is None else f"{v:.6g} +- {se:.2g}   (paper {paper:g}, {100 * (v / paper - 1):+.3f} %)"
+        print(f"{name:7s} {text}")
+    print("segments:", result["segments"])
+    for note in result["notes"]:
+        print("note:", note)
+    return 0
+
+
 def cmd_scene(args) -> int:
     from .roster import Roster
     from .scene import scene_xml
@@ -108,6 +125,11 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_bench)
+
+    f = sub.add_parser("fit", help="refit F_dmax, xi_A, F_kmax, xi_B from trajectory logs")
+    f.add_argument("logs", nargs="+", help="trajectory logs (Parquet)")
+    f.add_argument("--json", action="store_true")
+    f.set_defaults(func=cmd_fit)
 
     x = sub.add_parser("scene", help="write the assembled MJCF of a game")
     _game_args(x)
