@@ -85,6 +85,29 @@ def cmd_fit(args) -> int:
     return 0
 
 
+def cmd_experiment(args) -> int:
+    from .experiments import motion_experiment, write_figures
+
+    result = motion_experiment(seed=args.seed)
+    table = dict(result.table)
+    if args.plots is not None:
+        table["figures"] = [str(p) for p in write_figures(result, args.plots)]
+    if args.json:
+        print(json.dumps(table, indent=2))
+        return 0
+    print(f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free world, m")
+    print(f"{'model':16s} {'mean':>10s} {'std':>10s} {'paper mean':>11s} {'paper std':>10s}")
+    for key in ("agent", "ball_xy", "ball_z", "ball_z_bounce"):
+        row = table[key]
+        paper = (f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}")
+        print(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
+    print("goto:", table["goto"])
+    print("dribble:", table["dribble"])
+    for f in table.get("figures", []):
+        print("figure:", f)
+    return 0
+
+
 def cmd_scene(args) -> int:
     from .roster import Roster
     from .scene import scene_xml
@@ -130,6 +153,13 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("logs", nargs="+", help="trajectory logs (Parquet)")
     f.add_argument("--json", action="store_true")
     f.set_defaults(func=cmd_fit)
+
+    e = sub.add_parser("experiment", help="the paper's experiments")
+    e.add_argument("name", choices=("motion",))
+    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write Figures 3 and 4 as PNG here")
+    e.add_argument("--json", action="store_true")
+    e.set_defaults(func=cmd_experiment)
 
     x = sub.add_parser("scene", help="write the assembled MJCF of a game")
     _game_args(x)

@@ -1,0 +1,265 @@
+"""The paper's experiments (shared EXPERIMENTS.md). E1: the motion models against the noise-free world
+(Table 2), the Goto skill over 10 m (Figure 3) and the dribble (Figure 4)."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from localization.landmarks import average_position
+
+from . import scenarios
+from .config import GameConfig
+from .env import Action, SoccerEnv
+from .motion import MotionModel
+from .skills import CYCLE, dribble_cycles, dribble_kick_power, goto
+from .trajectory import body_track, read_log
+
+PAPER_TABLE_2 = {
+    "agent": (0.001913, 0.000731),
+    "ball_xy": (0.005004, 0.010815),
+    "ball_z": (0.418519, 0.160649),
+}
+
+
+def _stats(err: np.ndarray, paper=None) -> dict:
+    out = {"mean": float(np.mean(err)), "std": float(np.std(err)), "max": float(np.max(err)), "samples": int(err.size)}
+    if paper is not None:
+        out["paper_mean"], out["paper_std"] = paper
+    return out
+
+
+class _Agent:
+    """A noise-free single agent's beliefs, from its percepts and its own commands only: its
+    position from the landmarks it sees, its velocity by eq. (10) from the drives it commanded,
+    the ball's position from vision."""
+
+    def __init__(self, env: SoccerEnv, model: MotionModel) -> None:
+        self.model = model
+        objects = env.perception.objects
+        self.n_landmarks = len(env.world.scene.landmark_names)
+        self.landmarks = env.world.scene.landmarks[:, :2] * env.world.team_sign[0]
+        self.ball = objects.index("ball")
+        self.vel = np.zeros(2)
+        self.pan = 0.0
+
+    def observe(self, percept) -> tuple[np.ndarray, np.ndarray | None]:
+        k = self.n_landmarks
+        pos = average_position(percept.vision[:k], percept.seen[:k], self.landmarks, self.pan)
+        ball = None
+        if percept.seen[self.ball]:
+            d, theta, phi = percept.vision[self.ball]
+            h = d * math.cos(phi)
+            ball = pos + h * np.array([math.cos(theta + self.pan), math.sin(theta + self.pan)])
+        return pos, ball
+
+    def commanded(self, drive_percent: np.ndarray) -> None:
+        self.vel = self.model.agent_velocity(CYCLE, self.vel, self.model.drive_force(drive_percent[:2]))
+
+
+def _single_agent(config: GameConfig, agent_xy, ball_xy):
+    """A noise-free, rule-free world with one agent and the ball placed, after one idle cycle so
+    that the agent's percept shows the placement. Returns the environment, the list its steps are
+    recorded into (time, positions, velocities; from now) and the agent's percept."""
+    env = scenarios.scenario_env(config)
+    env.reset()
+    env.world.teleport([0], [agent_xy], "experiment")
+    env.world.set_ball((ball_xy[0], ball_xy[1], env.config.bodies.ball_radius))
+    percept = env.step([None]).observation[0]
+    start = env.world.time
+    rows: list = [(0.0, *env.world.body_states())]
+    env.recorder = lambda t, p, v: rows.append((t - start, p.copy(), v.copy()))
+    return env, rows, percept
+
+
+@dataclass
+class GotoRun:
+    """Figure 3: time (s), real and model-predicted distance to the destination (m)."""
+
+    t: np.ndarray
+    real: np.ndarray
+    model: np.ndarray
+    final_error: float
+    max_overshoot: float
+
+
+def goto_run(config: GameConfig, distance: float = 10.0, seconds: float = 10.0) -> GotoRun:
+    """An agent at rest at the centre goes `distance` along +x with the Goto skill."""
+    model = MotionModel.of(config)
+    env, rows, percept = _single_agent(config, (0.0, 0.0), (0.0, -10.0))
+    agent = _Agent(env, model)
+    target = np.array([distance, 0.0])
+    commands = []
+    for _ in range(int(round(seconds / CYCLE))):
+        pos, _ = agent.observe(percept)
+        drive = goto(model, pos, agent.vel, target)
+        commands.append(drive)
+        ts = env.step([Action(drive=tuple(drive))])
+        agent.commanded(drive)
+        percept = ts.observation[0]
+    t = np.array([r[0] for r in rows])
+    x = np.array([r[1][1, :2] for r in rows])
+    # the model's open-loop prediction of the same commands (eq. 11, cycle after cycle)
+    p, v = x[0].copy(), np.zeros(2)
+    pred = [p.copy()]
+    steps = np.arange(1, int(round(CYCLE / 0.01)) + 1) * 0.01
+    for drive in commands:
+        F = model.drive_force(drive[:2])
+        pred.extend(model.agent_position(steps, p, v, F))
+        p, v = model.agent_position(CYCLE, p, v, F), model.agent_velocity(CYCLE, v, F)
+    pred = np.array(pred)[: len(t)]
+    real = np.linalg.norm(target - x, axis=1)
+    along = x[:, 0] - target[0]
+    return GotoRun(t, real, np.linalg.norm(target - pred, axis=1), float(real[-1]), float(max(along.max(), 0.0)))
+
+
+@dataclass
+class DribbleRun:
+    """Figure 4: time (s), agent and ball speed (m/s), kick times, the closest the agent came to
+    the ball between kicks (centre to centre, m) and its largest speed drop per step."""
+
+    t: np.ndarray
+    agent_speed: np.ndarray
+    ball_speed: np.ndarray
+    kick_times: list
+    min_gap: float
+    max_slowdown: float
+    distance: float
+
+
+def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> DribbleRun:
+    """An agent dribbles the ball `distance` along +x, kicking with eq. (41)'s idea (exact form:
+    the ball is level again after a whole number of cycles, about d metres)."""
+    model = MotionModel.of(config)
+    b = config.bodies
+    start_gap = math.sqrt((b.kick_reach - 0.03) ** 2 - (b.agent_radius - b.ball_radius) ** 2)
+    env, rows, percept = _single_agent(config, (-start_gap, 0.0), (0.0, 0.0))
+    agent = _Agent(env, model)
+    cycles = dribble_cycles(model, d)
+    direction = np.array([1.0, 0.0])
+    ball_vel = np.zeros(2)  # belief: from the model of the agent's own kicks
+    since_kick = None
+    kick_power = 0.0
+    kick_times = []
+    while True:
+        pos, ball = agent.observe(percept)
+        if ball is None or ball[0] >= distance:
+            break
+        if since_kick is not None:
+            since_kick += 1
+        in_reach = math.hypot(*(ball - pos), b.agent_radius - b.ball_radius) <= b.kick_reach - 0.005
+        kick = None
+        if in_reach and (since_kick is None or since_kick >= cycles):
+            kick_power = float(dribble_kick_power(model, agent.vel, ball_vel, direction, cycles))
+            kick = (0.0, kick_power)
+            since_kick = 0
+            kick_times.append(rows[-1][0])
+            v_kick = ball_vel.copy()
+        drive = np.array([100.0, 0.0, 0.0])
+        ts = env.step([Action(drive=tuple(drive), kick=kick)])
+        agent.commanded(drive)
+        if since_kick is not None:
+            elapsed = (since_kick + 1) * CYCLE
+            ball_vel = model.ball_state(elapsed, np.zeros(2), v_kick, model.kick_force(kick_power) * direction,
+                                        gravity=False)[1]
+        percept = ts.observation[0]
+        if env.world.time > 4 * distance / model.v_AT:
+            raise RuntimeError("the dribble did not reach its distance")
+    t = np.array([r[0] for r in rows])
+    pa = np.array([r[1][1] for r in rows])
+    pb = np.array([r[1][0] for r in rows])
+    va = np.linalg.norm(np.array([r[2][1] for r in rows]), axis=1)
+    vb = np.linalg.norm(np.array([r[2][0] for r in rows]), axis=1)
+    gap = np.linalg.norm(pb - pa, axis=1)
+    return DribbleRun(t, va, vb, kick_times, float(gap.min()), float(max(0.0, -np.diff(va).min())),
+                      float(pb[-1, 0]))
+
+
+@dataclass
+class MotionResult:
+    table: dict
+    goto: GotoRun
+    dribble: DribbleRun
+
+
+def motion_experiment(seed: int = 0) -> MotionResult:
+    """E1: Table 2 (noise-free world against eqs. 11, 18/29 and 22/34), plus the bounce-aware
+    height model, Goto (Figure 3) and Dribble (Figure 4)."""
+    config = GameConfig.draw(seed)
+    model = MotionModel.of(config)
+    with tempfile.TemporaryDirectory() as tmp:
+        sprint = body_track(read_log(scenarios.sprint(Path(tmp) / "sprint.parquet", config))[0], "left_1")
+        flat = body_track(read_log(scenarios.kick(Path(tmp) / "kick.parquet", config))[0], "ball")
+        loft = body_track(read_log(scenarios.kick(Path(tmp) / "loft.parquet", config, elevation_deg=45.0,
+                                                   seconds=5.0))[0], "ball")
+    p0 = np.array([sprint["x"][0], sprint["y"][0]])
+    agent = model.agent_position(sprint["t"], p0, np.zeros(2), np.array([model.coefficients.F_dmax, 0.0]))
+    e_agent = np.linalg.norm(agent - np.stack([sprint["x"], sprint["y"]], axis=1), axis=1)
+    ball_xy = model.ball_state(flat["t"], np.zeros(2), np.zeros(2), np.array([model.coefficients.F_kmax, 0.0]),
+                               gravity=False)[0]
+    e_xy = np.linalg.norm(ball_xy - np.stack([flat["x"], flat["y"]], axis=1), axis=1)
+    phi = math.radians(45.0)
+    F = model.coefficients.F_kmax
+    p, _ = model.ball_state(loft["t"], np.array([0.0, 0.0, model.ball_radius]), np.zeros(3),
+                            np.array([F * math.cos(phi), 0.0, F * math.sin(phi)]))
+    # the paper's height model has no bounce: it holds until the first landing; then the ball is
+    # taken to lie on the ground
+    z_paper = p[:, 2].copy()
+    landed = np.flatnonzero((z_paper < model.ball_radius) & (loft["t"] > 0.2))
+    if len(landed):
+        z_paper[landed[0]:] = model.ball_radius
+    z_bounce = model.ball_height_bounce(loft["t"], kick_fz=F * math.sin(phi))
+    table = {
+        "agent": _stats(e_agent, PAPER_TABLE_2["agent"]),
+        "ball_xy": _stats(e_xy, PAPER_TABLE_2["ball_xy"]),
+        "ball_z": _stats(np.abs(z_paper - loft["z"]), PAPER_TABLE_2["ball_z"]),
+        "ball_z_bounce": _stats(np.abs(z_bounce - loft["z"])),
+    }
+    g = goto_run(config)
+    d = dribble_run(config)
+    table["goto"] = {"distance": 10.0, "final_error": g.final_error, "max_overshoot": g.max_overshoot,
+                     "model_vs_real_max": float(np.abs(g.real - g.model).max())}
+    table["dribble"] = {"distance": d.distance, "kicks": len(d.kick_times), "min_gap": d.min_gap,
+                        "contact_gap": config.bodies.agent_radius + config.bodies.ball_radius,
+                        "max_agent_slowdown_per_step": d.max_slowdown}
+    table["seed"] = seed
+    table["scenarios"] = {"agent": "sprint, D = 100 from rest, 5 s", "ball_xy": "flat kick, K = 100, 10 s",
+                          "ball_z": "45 degree kick, K = 100, 5 s"}
+    return MotionResult(table, g, d)
+
+
+def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
+    """Figures 3 and 4 as PNG files in `folder` (needs matplotlib)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    g, d = result.goto, result.dribble
+    paths = []
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(g.t, g.real, label="world")
+    ax.plot(g.t, g.model, "--", label="model (eq. 11)")
+    ax.set(xlabel="time (s)", ylabel="distance to destination (m)", title="Figure 3: Goto over 10 m")
+    ax.legend()
+    paths.append(folder / "fig3_goto.png")
+    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(d.t, d.agent_speed, label="agent")
+    ax.plot(d.t, d.ball_speed, label="ball")
+    for k in d.kick_times:
+        ax.axvline(k, color="0.85", lw=0.8, zorder=0)
+    ax.set(xlabel="time (s)", ylabel="speed (m/s)", title="Figure 4: Dribbling (kicks as grey lines)")
+    ax.legend()
+    paths.append(folder / "fig4_dribble.png")
+    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return paths
+
