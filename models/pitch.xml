@@ -44,7 +44,9 @@
   </default>
   <worldbody>
     <light name="sun" pos="0 0 60" dir="0 0 -1" directional="true"/>
-    <geom name="ground" type="plane" size="70 50 0.1" material="grass" contype="1" conaffinity="4"/>
+    <!-- the ground touches only the ball; its contact wins by priority (soccer.config.Contact.ground) -->
+    <geom name="ground" type="plane" size="70 50 0.1" material="grass" contype="1" conaffinity="4"
+          priority="2" condim="1"/>
     <body name="lines"/>
     <body name="goal_left"/>
     <body name="goal_right"/>

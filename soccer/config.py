@@ -217,6 +217,14 @@ class Contact:
     stiffness: float = 1.0e5
     restitution: float = 0.8  # ball on ground, walls, posts and players
     net_restitution: float = 0.1  # nets swallow the ball
+    # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
+    # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
+    # (measured: restitution 0.79-0.80 +- 0.01 from 2 to 13 m/s, 0.75 at 1 m/s; a step impedance gives
+    # +-0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
+    # resting penetration, so that the ball rests with its centre at its radius.
+    ground_damping: float = 79.0
+    ground_impedance_width: float = 0.05
+    ground_margin: float = 0.0107
 
     def __post_init__(self) -> None:
         if int(self.substeps) != self.substeps or self.substeps < 1:
@@ -226,12 +234,24 @@ class Contact:
             e = getattr(self, name)
             if not 0 < e < 1:
                 raise ValueError(f"{name} must be in (0, 1), got {e}")
+        for name in ("ground_damping", "ground_impedance_width"):
+            _positive(name, getattr(self, name))
+        if not (math.isfinite(self.ground_margin) and self.ground_margin >= 0):
+            raise ValueError(f"ground_margin must be finite and non-negative, got {self.ground_margin}")
 
     def solref(self, restitution: float) -> tuple[float, float]:
         """Direct solref giving a restitution for a damped linear spring of this stiffness."""
         e = restitution
         zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
         return (-self.stiffness, -2.0 * zeta * math.sqrt(self.stiffness))
+
+    def ground(self) -> dict:
+        """solref, solimp and margin of the ground's contact with the ball."""
+        return {
+            "solref": [-self.stiffness, -self.ground_damping],
+            "solimp": [0.0, 0.95, self.ground_impedance_width, 0.5, 2.0],
+            "margin": self.ground_margin,
+        }
 
     def solref_inelastic(self) -> tuple[float, float]:
         """Critically damped: players against players, goals and walls (the ball's own solref rules

@@ -138,6 +138,8 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     f = config.field
     ground = spec.geom("ground")
     ground.size = [f.half_length + f.border + _THICK, f.half_width + f.border + _THICK, 0.1]
+    for key, value in config.contact.ground().items():
+        setattr(ground, key, value)
     _add_lines(spec, config)
     _add_goal(spec, config, 0)
     _add_goal(spec, config, 1)

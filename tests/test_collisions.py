@@ -77,12 +77,15 @@ def test_ground_restitution_about_0_8(world, impact):
         ratios.append(v_out / v_in)
     # air drag takes 0.2-0.6 % of the speed over the flights measured here
     assert 0.75 <= np.mean(ratios) <= 0.85
+    # the ground's impedance ramp makes the bounce nearly independent of the impact's phase
+    # (a step impedance scatters by 0.03, which the bounce-aware height model cannot follow)
+    assert np.std(ratios) < 0.015
 
 
 def test_ball_comes_to_rest_on_the_ground(world):
     world.set_ball((0.0, 10.0, 1.0))
     world.step(1000)
-    assert abs(world.ball_pos[2] - R) < 2e-3 and abs(world.ball_vel[2]) < 0.01
+    assert abs(world.ball_pos[2] - R) < 1e-3 and abs(world.ball_vel[2]) < 0.01
 
 
 def test_players_collide_and_never_overlap():
