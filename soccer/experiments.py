@@ -57,6 +57,13 @@ class _Agent:
             ball = pos + h * np.array([math.cos(theta + self.pan), math.sin(theta + self.pan)])
         return pos, ball
 
+    def look_at_ball(self, percept) -> tuple[float, float]:
+        """A pantilt command that centres the ball (or turns 90 degrees to find it); the believed
+        pan follows the command (noise-free, clamped as the effector clamps)."""
+        turn = float(np.clip(percept.vision[self.ball, 1], -math.pi / 2, math.pi / 2)) if percept.seen[self.ball] else math.pi / 2
+        self.pan = float(np.clip(self.pan + turn, -math.pi, math.pi))
+        return (turn, 0.0)
+
     def commanded(self, drive_percent: np.ndarray) -> None:
         self.vel = self.model.agent_velocity(CYCLE, self.vel, self.model.drive_force(drive_percent[:2]))
 

@@ -1,0 +1,110 @@
+"""Skills in the noise-free world, acting on beliefs from percepts: Goto (eq. 40), Dribble (eq. 41),
+kick towards a target, intercept."""
+
+import math
+
+import numpy as np
+import pytest
+
+from soccer.config import GameConfig
+from soccer.env import Action
+from soccer.experiments import _Agent, _single_agent, dribble_run, goto_run
+from soccer.motion import MotionModel
+from soccer.skills import goto, intercept, kick_power_for, kick_to
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_goto_over_10_m_stops_on_target_without_overshoot(seed):
+    run = goto_run(GameConfig.draw(seed), distance=10.0, seconds=10.0)
+    assert run.final_error < 0.05
+    assert run.max_overshoot <= 0.02
+    # the model predicts the world's distance to the destination (Figure 3's two curves)
+    assert np.abs(run.real - run.model).max() < 0.005
+    # it never oscillates: the distance never grows
+    assert np.all(np.diff(run.real) <= 1e-9)
+
+
+def test_goto_in_two_dimensions_from_a_moving_start():
+    cfg = GameConfig.draw(3)
+    model = MotionModel.of(cfg)
+    env, rows, percept = _single_agent(cfg, (-5.0, -5.0), (0.0, 20.0))
+    agent = _Agent(env, model)
+    # start moving the wrong way for a second
+    for _ in range(5):
+        env.step([Action(drive=(0.0, -100.0, 0.0))])
+        agent.commanded(np.array([0.0, -100.0, 0.0]))
+    target = np.array([3.0, 4.0])
+    percept = env.step([None]).observation[0]
+    agent.commanded(np.zeros(3))
+    for _ in range(50):
+        pos, _ = agent.observe(percept)
+        drive = goto(model, pos, agent.vel, target)
+        percept = env.step([Action(drive=tuple(drive))]).observation[0]
+        agent.commanded(drive)
+    assert np.linalg.norm(env.world.player_pos[0, :2] - target) < 0.05
+
+
+def test_dribble_20_m_never_decelerates_and_never_touches_the_ball():
+    cfg = GameConfig.draw(0)
+    run = dribble_run(cfg, distance=20.0, d=1.0)
+    assert run.distance >= 20.0
+    assert run.max_slowdown == 0.0  # the agent's speed never drops from one step to the next
+    assert run.min_gap > cfg.bodies.agent_radius + cfg.bodies.ball_radius  # never in contact
+    assert len(run.kick_times) >= 15
+    # between kicks the agent catches up: the ball is level again after the planned cycles
+    assert np.allclose(np.diff(run.kick_times[2:]), np.diff(run.kick_times[2:])[0])
+
+
+def test_kick_to_a_target_with_the_power_for_its_distance():
+    cfg = GameConfig.draw(5)
+    model = MotionModel.of(cfg)
+    env, rows, percept = _single_agent(cfg, (-2.0, 1.0), (0.0, 0.0))  # in front of the ball
+    agent = _Agent(env, model)
+    target = np.array([-12.0, -8.0])
+    distance = float(np.linalg.norm(target))
+    for _ in range(100):
+        pos, ball = agent.observe(percept)
+        look = agent.look_at_ball(percept)
+        drive, kick, power = kick_to(model, pos[None], agent.vel[None], ball[None], target[None],
+                                     kick_power_for(model, distance))
+        if kick[0]:
+            env.step([Action(kick=(0.0, float(power[0])), drive=(0.0, 0.0, 0.0))])
+            break
+        percept = env.step([Action(drive=tuple(drive[0]), pantilt=look)]).observation[0]
+        agent.commanded(drive[0])
+    else:
+        pytest.fail("the agent never kicked")
+    for _ in range(100):
+        env.step([Action(drive=(0.0, 0.0, 0.0))])
+    rest = env.world.ball_pos[:2]
+    # direction within the skill's 5 degree alignment, distance within a kick's travel while the
+    # kick effector acts on a ball at the kicker's side (no noise here)
+    angle = math.atan2(rest[1], rest[0]) - math.atan2(target[1], target[0])
+    assert abs(angle) < math.radians(5)
+    assert np.linalg.norm(rest) == pytest.approx(distance, rel=0.02)
+
+
+def test_intercept_is_the_earliest_point_reached_in_time():
+    model = MotionModel()
+    pos, vel = np.array([[0.0, 0.0]]), np.zeros((1, 2))
+    ball, ball_vel = np.array([[-10.0, 5.0]]), np.array([[6.0, 0.0]])
+    point, when = intercept(model, pos, vel, ball, ball_vel)
+    # the point is on the ball's path at that time, and the agent gets there no later
+    on_path, _ = model.ball_state(when, ball, ball_vel, gravity=False)
+    assert point == pytest.approx(on_path, abs=1e-9)
+    assert model.time_to_reach(pos, vel, point)[0] <= when[0] + 1e-9
+    # 0.05 s earlier the agent would be too late
+    earlier, _ = model.ball_state(when - 0.05, ball, ball_vel, gravity=False)
+    assert model.time_to_reach(pos, vel, earlier)[0] > when[0] - 0.05
+
+
+def test_goto_command_is_full_force_far_away_and_zero_on_target():
+    model = MotionModel()
+    far = goto(model, np.zeros((1, 2)), np.zeros((1, 2)), np.array([[10.0, 0.0]]))
+    assert far[0] == pytest.approx([100.0, 0.0, 0.0])
+    here = goto(model, np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 2)))
+    assert here[0] == pytest.approx([0.0, 0.0, 0.0])
+    # moving at top speed towards a target exactly a stop distance (eq. 40) away: coast
+    v = model.v_AT
+    coast = goto(model, np.zeros((1, 2)), np.array([[v, 0.0]]), np.array([[model.stop_distance(v), 0.0]]))
+    assert coast[0] == pytest.approx([0.0, 0.0, 0.0], abs=1e-9)
