@@ -16,9 +16,9 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
-from .config import DT, GameConfig
+from .config import GameConfig
 from .perception import Perception, Percepts
-from .referee import PLAY_MODES, Referee
+from .referee import Referee
 from .roster import Roster
 from .world import Recorder, World
 

@@ -33,7 +33,7 @@ def _stats(err: np.ndarray, paper=None) -> dict:
     return out
 
 
-class _Agent:
+class NoiseFreeBelief:
     """A noise-free single agent's beliefs, from its percepts and its own commands only: its
     position from the landmarks it sees, its velocity by eq. (10) from the drives it commanded,
     the ball's position from vision."""
@@ -68,7 +68,7 @@ class _Agent:
         self.vel = self.model.agent_velocity(CYCLE, self.vel, self.model.drive_force(drive_percent[:2]))
 
 
-def _single_agent(config: GameConfig, agent_xy, ball_xy):
+def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     """A noise-free, rule-free world with one agent and the ball placed, after one idle cycle so
     that the agent's percept shows the placement. Returns the environment, the list its steps are
     recorded into (time, positions, velocities; from now) and the agent's percept."""
@@ -97,8 +97,8 @@ class GotoRun:
 def goto_run(config: GameConfig, distance: float = 10.0, seconds: float = 10.0) -> GotoRun:
     """An agent at rest at the centre goes `distance` along +x with the Goto skill."""
     model = MotionModel.of(config)
-    env, rows, percept = _single_agent(config, (0.0, 0.0), (0.0, -10.0))
-    agent = _Agent(env, model)
+    env, rows, percept = single_agent_world(config, (0.0, 0.0), (0.0, -10.0))
+    agent = NoiseFreeBelief(env, model)
     target = np.array([distance, 0.0])
     commands = []
     for _ in range(int(round(seconds / CYCLE))):
@@ -144,8 +144,8 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
     model = MotionModel.of(config)
     b = config.bodies
     start_gap = math.sqrt((b.kick_reach - 0.03) ** 2 - (b.agent_radius - b.ball_radius) ** 2)
-    env, rows, percept = _single_agent(config, (-start_gap, 0.0), (0.0, 0.0))
-    agent = _Agent(env, model)
+    env, rows, percept = single_agent_world(config, (-start_gap, 0.0), (0.0, 0.0))
+    agent = NoiseFreeBelief(env, model)
     cycles = dribble_cycles(model, d)
     direction = np.array([1.0, 0.0])
     ball_vel = np.zeros(2)  # belief: from the model of the agent's own kicks

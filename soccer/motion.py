@@ -78,12 +78,6 @@ class MotionModel:
         """Distance an agent coasts with the drive off (eq. 40): v tau_A."""
         return np.asarray(speed, float) * self.tau_A
 
-    def rest_after_drive(self, p0, v0, force, duration):
-        """Where an agent comes to rest if it drives `force` for `duration`, then coasts: eqs. (11)
-        and (40) combine to p0 + tau_A v0 + force / xi_A * duration."""
-        return (np.asarray(p0, float) + self.tau_A * np.asarray(v0, float)
-                + np.asarray(force, float) / self.coefficients.xi_A * np.asarray(duration, float)[..., None])
-
     def time_to_reach(self, p0, v0, target):
         """Time (s) for an agent at p0 moving at v0 to reach `target` driving at full force straight
         at it (eq. 11 along the line; the velocity across the line is ignored)."""

@@ -109,7 +109,7 @@ def test_game_state_agent_state_and_rounding():
     assert first.info.field_length == 105.0 and first.info.ball_mass == 0.43 and first.info.goal_height == 2.0
     assert first.agent_state and first.battery == 100.0 and first.temperature == 23.0
     with_state = []
-    for k in range(1, 21):
+    for _ in range(20):
         ts = env.step([Action(pantilt=(math.radians(7.3), math.radians(1.7))), None])
         obs = ts.observation
         assert obs.info is None

@@ -8,7 +8,7 @@ import pytest
 
 from soccer.config import GameConfig
 from soccer.env import Action
-from soccer.experiments import _Agent, _single_agent, dribble_run, goto_run
+from soccer.experiments import NoiseFreeBelief, single_agent_world, dribble_run, goto_run
 from soccer.motion import MotionModel
 from soccer.skills import goto, intercept, kick_power_for, kick_to
 
@@ -27,8 +27,8 @@ def test_goto_over_10_m_stops_on_target_without_overshoot(seed):
 def test_goto_in_two_dimensions_from_a_moving_start():
     cfg = GameConfig.draw(3)
     model = MotionModel.of(cfg)
-    env, rows, percept = _single_agent(cfg, (-5.0, -5.0), (0.0, 20.0))
-    agent = _Agent(env, model)
+    env, rows, percept = single_agent_world(cfg, (-5.0, -5.0), (0.0, 20.0))
+    agent = NoiseFreeBelief(env, model)
     # start moving the wrong way for a second
     for _ in range(5):
         env.step([Action(drive=(0.0, -100.0, 0.0))])
@@ -58,8 +58,8 @@ def test_dribble_20_m_never_decelerates_and_never_touches_the_ball():
 def test_kick_to_a_target_with_the_power_for_its_distance():
     cfg = GameConfig.draw(5)
     model = MotionModel.of(cfg)
-    env, rows, percept = _single_agent(cfg, (-2.0, 1.0), (0.0, 0.0))  # in front of the ball
-    agent = _Agent(env, model)
+    env, rows, percept = single_agent_world(cfg, (-2.0, 1.0), (0.0, 0.0))  # in front of the ball
+    agent = NoiseFreeBelief(env, model)
     target = np.array([-12.0, -8.0])
     distance = float(np.linalg.norm(target))
     for _ in range(100):
