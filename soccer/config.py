@@ -260,6 +260,29 @@ class Contact:
 
 
 @dataclass(frozen=True)
+class Rules:
+    """The referee's rules (PROTOCOL.md sections 6-7). Durations in game seconds, distances in m."""
+
+    first_kickoff: str = "coin"  # who kicks off the first half: "coin" (seeded toss), "left", "right"
+    offside: bool = True
+    set_piece_pause_s: float = 1.0  # before opponents are cleared and the ball may be played
+    goal_pause_s: float = 3.0  # after a goal, before the kick-off
+    drop_ball_s: float = 30.0  # a set piece nobody touches for this long restarts as PlayOn
+    clear_radius: float = 9.15  # opponents are kept this far from a set piece's ball
+    clear_to: tuple[float, float] = (15.15, 17.15)  # and moved to a distance drawn from this range
+    goal_kick_distance: float = 5.0  # the goal kick's spot, in front of the goal
+
+    def __post_init__(self) -> None:
+        if self.first_kickoff not in ("coin", "left", "right"):
+            raise ValueError(f"first_kickoff must be 'coin', 'left' or 'right', got {self.first_kickoff!r}")
+        for name in ("set_piece_pause_s", "goal_pause_s", "drop_ball_s", "clear_radius", "goal_kick_distance"):
+            _positive(name, getattr(self, name))
+        lo, hi = self.clear_to
+        if not (self.clear_radius <= lo <= hi):
+            raise ValueError(f"clear_to must be a range beyond clear_radius {self.clear_radius}, got {self.clear_to}")
+
+
+@dataclass(frozen=True)
 class GameConfig:
     """Everything that fixes one game. Build with `GameConfig.draw(seed, ...)` for the per-game draws."""
 
@@ -272,6 +295,7 @@ class GameConfig:
     contact: Contact = _default(default_factory=Contact)
     seed: int = 0
     rules: bool = True  # False: the rule-free mode for experiments (beam any time, time runs)
+    referee: Rules = _default(default_factory=Rules)
 
     def __post_init__(self) -> None:
         _positive("ball mass", self.ball_mass)

@@ -109,7 +109,7 @@ class SoccerEnv(dm_env.Environment):
         w = self.world
         self.perception = Perception(self.config, w.names, w.side, w.unum, w.scene.landmark_names,
                                      w.scene.landmarks, self.rng)
-        self.referee = Referee(self.config)
+        self.referee = Referee(self.config, self.rng)
         self.recorder: Recorder | None = None
         self._needs_reset = True
 
@@ -143,7 +143,7 @@ class SoccerEnv(dm_env.Environment):
     def reset(self) -> dm_env.TimeStep:
         self.world.reset()
         self.perception.reset()
-        self.referee.reset()
+        self.referee.reset(self.world)
         self._pending: deque[tuple[int, _Batch]] = deque()
         self._said: list[tuple[int, str, float]] = []
         self._captured: deque[tuple[int, Percepts]] = deque()
@@ -160,6 +160,8 @@ class SoccerEnv(dm_env.Environment):
             return self.reset()
         batch = _Batch.of(actions, self.n_agents)  # raises before anything changes
         w, timing = self.world, self.config.timing
+        w.begin_cycle()
+        self.referee.begin_cycle()
         self._pending.append((w.step_index + timing.action_latency_steps, batch))
         end = w.step_index + timing.steps_per_percept
         sense = timing.sense_latency_steps
@@ -191,8 +193,11 @@ class SoccerEnv(dm_env.Environment):
             w.beam(b.beam_mask, b.beam)
         w.drive(b.drive_mask, b.drive)
         if not ref.ball_held:
-            w.kick(b.kick_mask, b.kick[:, 0], b.kick[:, 1])
-            w.catch(b.catch_mask)
+            for i in np.flatnonzero(w.kick(b.kick_mask, b.kick[:, 0], b.kick[:, 1])):
+                ref.touch(int(i), w.step_index)
+        if ref.catch_allowed:
+            for i in np.flatnonzero(w.catch(b.catch_mask)):
+                ref.touch(int(i), w.step_index)
         w.pantilt(b.pantilt_mask, b.pantilt)
         self._said.extend((i, text, ref.game_time) for i, text in b.say)
 

@@ -24,6 +24,7 @@ PAN_STEP_MAX = math.radians(90.0)  # a pantilt command moves pan at most this fa
 TILT_STEP_MAX = math.radians(10.0)
 PAN_LIMIT = math.pi
 TILT_LIMIT = math.radians(10.0)
+TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
 
 Recorder = Callable[[float, np.ndarray, np.ndarray], None]
 
@@ -79,6 +80,10 @@ class World:
         self._xy_qpos = np.vstack([[s.ball_qpos, s.ball_qpos + 1], s.player_qpos])
         self._xy_dof = np.vstack([[s.ball_dof, s.ball_dof + 1], s.player_dof])
         self.body_names = ("ball",) + self.names
+        b = config.bodies
+        self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
+        self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
+        self._player_xy = s.player_qpos
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -95,6 +100,7 @@ class World:
         self.battery = np.full(n, 100.0)  # percent
         self.teleports: list[Teleport] = []
         mujoco.mj_forward(self.model, self.data)
+        self.begin_cycle()
 
     @property
     def time(self) -> float:
@@ -305,6 +311,23 @@ class World:
         return done
 
     # ------------------------------------------------------------------ stepping
+    def begin_cycle(self) -> None:
+        """Start collecting the ball's path and the touches of the steps to come (for the referee)."""
+        self.ball_path = [self.ball_pos]
+        self.touches: list[tuple[int, int]] = []  # (step index, player) whenever a player touches the ball
+
+    def _track(self, recorder: Recorder | None) -> None:
+        """After every server step: the ball's position, who touches it, and the recorder."""
+        q = self.data.qpos
+        ball = q[self._ball_slice].copy()
+        self.ball_path.append(ball)
+        rel = q[self._player_xy] - ball[:2]
+        d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
+        if d2.min() <= self._touch_reach2:
+            self.touches.extend((self.step_index, int(i)) for i in np.flatnonzero(d2 <= self._touch_reach2))
+        if recorder is not None:
+            recorder(self.time, *self.body_states())
+
     def step(self, nsteps: int, recorder: Recorder | None = None) -> None:
         """Advance `nsteps` physics steps. A recorder, if given, is called after every step with
         (time, positions (B, 3), velocities (B, 3)) of `body_names`."""
@@ -325,14 +348,10 @@ class World:
                 stop = min(stop, self.step_index + max(1, int(empty_in.min())))
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
-            if recorder is None:
-                mujoco.mj_step(m, d, nstep=k * sub)
-                self.step_index = stop
-            else:
-                for _ in range(k):
-                    mujoco.mj_step(m, d, nstep=sub)
-                    self.step_index += 1
-                    recorder(self.time, *self.body_states())
+            for _ in range(k):
+                mujoco.mj_step(m, d, nstep=sub)
+                self.step_index += 1
+                self._track(recorder)
             if driving.any():
                 self.battery[driving] = np.maximum(0.0, self.battery[driving] - force[driving] * BATTERY_DRAIN * k)
                 if (self.battery[driving] <= 0).any():

@@ -92,7 +92,7 @@ def test_random_play_stays_finite_and_in_the_box():
     assert np.all(np.abs(players[:, 0]) < hl) and np.all(np.abs(players[:, 1]) < hw)
 
 
-def test_before_kick_off_holds_the_ball_and_stops_time_then_play_on_and_game_over():
+def test_before_kick_off_holds_the_ball_and_stops_time_then_kick_off_and_game_over():
     cfg = GameConfig.draw(1, timing=Timing(kickoff_wait_s=1.0, half_time_s=2.0, halves=1))
     env = SoccerEnv(cfg, Roster.full(1, 1))
     ts = env.reset()
@@ -104,7 +104,7 @@ def test_before_kick_off_holds_the_ball_and_stops_time_then_play_on_and_game_ove
     assert env.world.player_pos[1, 0] > 0  # back in its own half
     assert env.game_time == 0.0
     modes = [env.step([None, None]).observation.playmode for _ in range(4)]
-    assert modes[-1] == "PlayOn"
+    assert modes[-1] in ("KickOff_Left", "KickOff_Right")  # nobody touches the ball: the clock runs
     steps = 0
     while not ts.last():
         ts = env.step([None, None])
