@@ -148,6 +148,7 @@ class SoccerEnv(dm_env.Environment):
         self._said: list[tuple[int, str, float]] = []
         self._captured: deque[tuple[int, Percepts]] = deque()
         self._n_percepts = 0
+        self._seen_teleports = 0
         self._needs_reset = False
         self._last = self._capture()
         if self.recorder is not None:
@@ -206,8 +207,11 @@ class SoccerEnv(dm_env.Environment):
         pos = w.player_pos
         heard = self.perception.hear(self._said, pos)
         self._said = []
+        teleported = np.zeros(self.n_agents, dtype=bool)
+        teleported[[t.player for t in w.teleports[self._seen_teleports:]]] = True
+        self._seen_teleports = len(w.teleports)
         p = self.perception.sense(self.referee.game_time, self.referee.playmode, self._n_percepts, pos, w.ball_pos,
-                                  w.pan_tilt, w.battery, heard)
+                                  w.pan_tilt, w.battery, heard, teleported)
         self._n_percepts += 1
         return p
 

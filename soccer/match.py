@@ -126,7 +126,7 @@ def run_match(config: GameConfig, out: str | Path | None = None, progress: bool 
     finally:
         env.recorder = None
     if log is not None:
-        log.close(complete=complete)
+        log.close(complete=complete, events=[e.as_dict() for e in env.referee.events])
     wall = time.perf_counter() - start
     w = env.world
     return {
@@ -137,6 +137,9 @@ def run_match(config: GameConfig, out: str | Path | None = None, progress: bool 
         "ball_final": w.ball_pos.tolist(),
         "log": None if out is None else str(out),
         "log_rows": 0 if log is None else log.rows,
+        "score": list(env.referee.score),
+        "playmode": env.playmode,
+        "events": len(env.referee.events),
         "seed": config.seed,
         "field": [config.field.length, config.field.width],
         "ball_mass": config.ball_mass,

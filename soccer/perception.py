@@ -70,6 +70,7 @@ class Percept:
     temperature: float
     hear: tuple[Heard, ...] = ()
     info: GameInfo | None = None
+    teleported: bool = False  # moved by the rules since the last percept (not in the 2006 protocol)
 
     def polar(self, name: str) -> np.ndarray | None:
         """(d, theta, phi) of a named object, or None if it was not seen."""
@@ -82,8 +83,9 @@ class Percept:
         same_arrays = all(
             np.array_equal(getattr(self, f), getattr(other, f), equal_nan=True) for f in ("vision", "seen", "pan_tilt")
         )
-        scalars = (self.time, self.playmode, self.objects, self.agent_state, self.hear, self.info)
-        o_scalars = (other.time, other.playmode, other.objects, other.agent_state, other.hear, other.info)
+        scalars = (self.time, self.playmode, self.objects, self.agent_state, self.hear, self.info, self.teleported)
+        o_scalars = (other.time, other.playmode, other.objects, other.agent_state, other.hear, other.info,
+                     other.teleported)
         batt = (self.battery == other.battery or (math.isnan(self.battery) and math.isnan(other.battery))) and (
             self.temperature == other.temperature or (math.isnan(self.temperature) and math.isnan(other.temperature))
         )
@@ -104,6 +106,7 @@ class Percepts:
     battery: np.ndarray  # (A,)
     hear: tuple[tuple[Heard, ...], ...]  # A tuples
     info: tuple[GameInfo, ...] | None
+    teleported: np.ndarray  # (A,) moved by the rules since the last percept
 
     def __len__(self) -> int:
         return self.vision.shape[0]
@@ -121,6 +124,7 @@ class Percepts:
             temperature=TEMPERATURE if self.agent_state else math.nan,
             hear=self.hear[i],
             info=None if self.info is None else self.info[i],
+            teleported=bool(self.teleported[i]),
         )
 
     def __iter__(self):
@@ -205,7 +209,8 @@ class Perception:
         return tuple(tuple(h) for h in out)
 
     def sense(self, time: float, playmode: str, index: int, player_pos: np.ndarray, ball_pos: np.ndarray,
-              pan_tilt: np.ndarray, battery: np.ndarray, heard: tuple[tuple[Heard, ...], ...]) -> Percepts:
+              pan_tilt: np.ndarray, battery: np.ndarray, heard: tuple[tuple[Heard, ...], ...],
+              teleported: np.ndarray) -> Percepts:
         """The percepts of the `index`-th percept cycle (0 = the first, carrying GameInfo)."""
         vision, seen = self.vision(player_pos, ball_pos, pan_tilt)
         agent_state = index % self.config.timing.agent_state_every == 0
@@ -228,6 +233,7 @@ class Perception:
             battery=batt,
             hear=heard,
             info=self._info if index == 0 else None,
+            teleported=teleported,
         )
 
 

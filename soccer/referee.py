@@ -70,7 +70,7 @@ class Event:
 
     time: float
     step: int
-    kind: str  # "playmode", "goal", "out", "touch", "offside", "teleport", "half"
+    kind: str  # "playmode", "goal", "out", "touch", "offside", "drop_ball", "teleport", "half"
     detail: str
 
     def as_dict(self) -> dict:
@@ -319,7 +319,7 @@ class Referee:
             if kind == "goal_kick":
                 self._clear_penalty_area(taker)
         if self.mode_steps * DT >= rules.drop_ball_s - 1e-9:
-            self._event("playmode", "drop ball")
+            self._event("drop_ball", mode_name(kind, taker))
             self._clear_around(self.spot, 0)
             self._clear_around(self.spot, 1)
             self.set_mode("PlayOn")

@@ -19,6 +19,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 METADATA_KEY = b"soccer3d"
+EVENTS_KEY = b"soccer3d_events"
 COLUMNS = ("t", "object", "x", "y", "z", "vx", "vy", "vz")
 _SCHEMA = pa.schema(
     [("t", pa.float64()), ("object", pa.dictionary(pa.int16(), pa.string()))]
@@ -67,11 +68,14 @@ class TrajectoryWriter:
         self.rows += len(t)
         self._t, self._states = [], []
 
-    def close(self, complete: bool = True) -> Path:
-        """Write what is buffered, finish the file and move it into place."""
+    def close(self, complete: bool = True, events: list[dict] | None = None) -> Path:
+        """Write what is buffered, finish the file and move it into place. `events` (the referee's,
+        as dicts) go into the file's metadata under `soccer3d_events`."""
         self.flush()
         if not complete:
             self._writer.add_key_value_metadata({"complete": "false"})
+        if events is not None:
+            self._writer.add_key_value_metadata({EVENTS_KEY.decode(): json.dumps(events)})
         self._writer.close()
         os.replace(self._tmp, self.path)
         return self.path
@@ -113,6 +117,12 @@ def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
     if b"complete" in meta:
         constants["complete"] = meta[b"complete"] == b"true"
     return table, constants
+
+
+def read_events(path: str | os.PathLike) -> list[dict]:
+    """The referee's events stored in a log (time, step, kind, detail), or [] if it has none."""
+    meta = pq.ParquetFile(path).metadata.metadata or {}
+    return json.loads(meta[EVENTS_KEY]) if EVENTS_KEY in meta else []
 
 
 def body_track(table: pa.Table, name: str) -> dict[str, np.ndarray]:

@@ -66,7 +66,7 @@ def test_no_ground_truth_in_observations():
     ts = env.reset()
     fields = {f.name for f in dataclasses.fields(Percept)}
     assert fields == {"time", "playmode", "objects", "vision", "seen", "agent_state", "pan_tilt", "battery",
-                      "temperature", "hear", "info"}
+                      "temperature", "hear", "info", "teleported"}
     # with noise on, what an agent sees of the ball is not the truth
     p = ts.observation[0]
     rel = env.world.ball_pos - env.world.player_pos[0]
