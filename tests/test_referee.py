@@ -45,9 +45,7 @@ def kick_along(env, i, direction, power, elevation=0.0):
     u = np.asarray(direction, float) / np.linalg.norm(direction)
     w.set_ball((*(p + u * REACH), R_B))
     actions = [None] * env.n_agents
-    sign = w.team_sign[i]
     actions[i] = Action(kick=(elevation, power))
-    del sign
     return env.step(actions)
 
 
@@ -128,14 +126,15 @@ def test_opponents_within_9_15_m_of_a_set_piece_are_moved_15_to_17_m_away():
     for _ in range(6):  # the 1 s pause, then the clearance
         env.step(idle(4))
     d = np.linalg.norm(env.world.player_pos[:, :2] - spot, axis=1)
-    # right_1, right_2 take the kick-in: they may stay; left_1, left_2 (opponents) are cleared
-    assert np.all((d[:2] >= 15.15 - 1e-9) & (d[:2] <= 17.15 + 1e-9)) or np.all(d[:2] >= 9.15)
-    assert np.all(d[:2] >= 9.15)
+    # right_1, right_2 take the kick-in and may stay; left_1, left_2 (opponents, 3 m away) are moved
+    assert np.all(d[:2] >= 15.15 - 1e-9)
+    assert np.all(d[2:] < 9.15)
     assert env.world.ball_pos[:2] == pytest.approx(spot)  # held on its spot
     teleports = [t for t in env.world.teleports if t.reason == "cleared"]
-    assert {t.player for t in teleports} <= {0, 1}
+    assert {t.player for t in teleports} == {0, 1}
     for t in teleports:
-        assert 15.15 - 1e-9 <= math.hypot(t.position[0] - spot[0], t.position[1] - spot[1]) <= 17.15 + 0.6
+        # 15.15-17.15 m, or the nearest free spot to it (players keep 0.5 m from each other)
+        assert 15.15 - 1e-9 <= math.hypot(t.position[0] - spot[0], t.position[1] - spot[1]) <= 17.15 + 0.5
 
 
 def test_first_touch_after_the_pause_gives_play_on():
