@@ -8,7 +8,7 @@ import os
 import sys
 from pathlib import Path
 
-from .config import GameConfig, parse_field
+from .config import Field, GameConfig, parse_field
 
 
 def _game_args(p: argparse.ArgumentParser) -> None:
@@ -16,10 +16,12 @@ def _game_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--field", type=parse_field, default=None, metavar="LxW",
                    help="fix the field size, e.g. 105x68 (default: drawn from the seed)")
     p.add_argument("--ball-mass", type=float, default=None, help="fix the ball mass in kg (default: drawn)")
+    p.add_argument("--goal-height", type=float, default=2.0, help="goal height in m (the paper's 2.0; the 2006 server's 1.6)")
 
 
 def _config(args) -> GameConfig:
-    return GameConfig.draw(args.seed, field_size=args.field, ball_mass=args.ball_mass)
+    return GameConfig.draw(args.seed, field_size=args.field, ball_mass=args.ball_mass,
+                           field=Field(goal_height=args.goal_height))
 
 
 def _out_path(text: str) -> Path:

@@ -143,12 +143,6 @@ class World:
         pos[1:, 2] = self.config.bodies.agent_radius
         return pos, vel
 
-    def to_global(self, team_xy: np.ndarray) -> np.ndarray:
-        """(A, 2+) team-frame vectors of each player to global ones (x and y flipped for the right team)."""
-        out = np.array(team_xy, dtype=float)
-        out[:, :2] *= self.team_sign[:, None]
-        return out
-
     # ------------------------------------------------------------------ trainer (ground truth tools)
     def set_ball(self, pos, vel=(0.0, 0.0, 0.0)) -> None:
         """Place the ball (global, m and m/s), at rest by default, and cancel kicks acting on it."""

@@ -117,6 +117,7 @@ def test_before_kick_off_holds_the_ball_and_stops_time_then_kick_off_and_game_ov
 def test_sense_latency_delivers_the_percept_of_0_1_s_before():
     base = GameConfig.draw(1, noise=Noise.off(), rules=False)
     cfg = dataclasses.replace(base, timing=Timing(sense_latency_steps=10))
+    assert Timing.server_2006().sense_latency_steps == Timing.server_2006().action_latency_steps == 10
     env = SoccerEnv(cfg, Roster.full(1, 0))
     env.reset()
     w = env.world

@@ -99,10 +99,11 @@ def test_a_short_scripted_match_plays_and_logs(tmp_path, capsys):
 
 def test_scene_command_writes_mjcf(tmp_path):
     out = tmp_path / "scene.xml"
-    assert main(["scene", "--field", "100x64", "--left", "2", "--right", "1", "--out", str(out)]) == 0
+    assert main(["scene", "--field", "100x64", "--goal-height", "1.6", "--left", "2", "--right", "1", "--out", str(out)]) == 0
     text = out.read_text()
     assert "left_2/" in text and "right_1/" in text and "post_1_r" in text
     import mujoco
 
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.site("F1R").pos.tolist() == [50.0, 32.0, 0.0]
+    assert m.geom("crossbar_r").pos[2] == pytest.approx(1.6 + 0.04)
