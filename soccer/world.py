@@ -25,6 +25,7 @@ TILT_STEP_MAX = math.radians(10.0)
 PAN_LIMIT = math.pi
 TILT_LIMIT = math.radians(10.0)
 TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
+PUSH_SPEED = 2.0  # m/s a collision may add to a player's or the ball's speed, for the touch bounds
 
 Recorder = Callable[[float, np.ndarray, np.ndarray], None]
 
@@ -310,15 +311,30 @@ class World:
         self.ball_path = [self.ball_pos]
         self.touches: list[tuple[int, int]] = []  # (step index, player) whenever a player touches the ball
 
-    def _track(self, recorder: Recorder | None) -> None:
-        """After every server step: the ball's position, who touches it, and the recorder."""
+    def _touch_candidates(self, duration: float) -> np.ndarray:
+        """Players that could reach the ball within `duration` s: bounds on the ball's speed (plus
+        a kick acting, plus what a collision can add) and each player's (plus full drive, plus a
+        push). The others are not checked step by step."""
+        d = self.data
+        b = self.config.bodies
+        v_ball = float(np.hypot(*d.qvel[self.scene.ball_dof : self.scene.ball_dof + 2]))
+        v_ball += float(np.linalg.norm(d.xfrc_applied[self.scene.ball_body, :2])) / self.config.ball_mass * duration
+        v_play = np.hypot(*d.qvel[self.scene.player_dof].T) + self.config.coefficients.F_dmax / b.agent_mass * duration + PUSH_SPEED
+        reach = np.sqrt(self._touch_reach2) + duration * (v_ball + 3 * v_play)
+        gap = np.hypot(*(d.qpos[self.scene.player_qpos] - d.qpos[self.scene.ball_qpos : self.scene.ball_qpos + 2]).T)
+        return np.flatnonzero(gap <= reach)
+
+    def _track(self, near: np.ndarray, near_q: np.ndarray, recorder: Recorder | None) -> None:
+        """After every server step: the ball's position, which of the `near` players (their
+        qpos indices `near_q`, (C, 2)) touch it, and the recorder."""
         q = self.data.qpos
         ball = q[self._ball_slice].copy()
         self.ball_path.append(ball)
-        rel = q[self._player_xy] - ball[:2]
-        d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
-        if d2.min() <= self._touch_reach2:
-            self.touches.extend((self.step_index, int(i)) for i in np.flatnonzero(d2 <= self._touch_reach2))
+        if len(near):
+            rel = q[near_q] - ball[:2]
+            d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
+            if d2.min() <= self._touch_reach2:
+                self.touches.extend((self.step_index, int(i)) for i in near[d2 <= self._touch_reach2])
         if recorder is not None:
             recorder(self.time, *self.body_states())
 
@@ -342,10 +358,12 @@ class World:
                 stop = min(stop, self.step_index + max(1, int(empty_in.min())))
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
+            near = self._touch_candidates(k * DT)
+            near_q = self._player_xy[near]
             for _ in range(k):
                 mujoco.mj_step(m, d, nstep=sub)
                 self.step_index += 1
-                self._track(recorder)
+                self._track(near, near_q, recorder)
             if driving.any():
                 self.battery[driving] = np.maximum(0.0, self.battery[driving] - force[driving] * BATTERY_DRAIN * k)
                 if (self.battery[driving] <= 0).any():

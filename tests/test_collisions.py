@@ -53,7 +53,9 @@ def test_ball_bounces_back_from_post_and_wall(world):
 def test_ball_bounces_off_a_player():
     w = make_world(noise=Noise.off())
     w.teleport([0], [[0.0, 0.0]], "test")
+    w.begin_cycle()
     track = fly(w, (-5.0, 0.0, 0.22), (30, 0, 0))
+    assert {p for _, p in w.touches} == {0}  # the touch is seen, 5 m away at the cycle's start
     # a stiff contact (omega = sqrt(1e5) /s) lets a 30 m/s ball sink about v / omega = 9.5 cm
     assert track[:, 0].max() < -(0.22 + R) + 0.1
     assert track[-1, 0] < -2.0  # rebounded
