@@ -219,8 +219,8 @@ class Contact:
     net_restitution: float = 0.1  # nets swallow the ball
     # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
     # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
-    # (measured: restitution 0.79-0.80 +- 0.01 from 2 to 13 m/s, 0.75 at 1 m/s; a step impedance gives
-    # +-0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
+    # (measured in the world: restitution 0.789-0.799, spread over the impact phase at most 0.008,
+    # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
     # resting penetration, so that the ball rests with its centre at its radius.
     ground_damping: float = 79.0
     ground_impedance_width: float = 0.05
