@@ -225,6 +225,7 @@ class SoccerEnv(dm_env.Environment):
             "seen": specs.Array((a, k), bool, "seen"),
             "pan_tilt": specs.Array((a, 2), float, "pan_tilt"),
             "battery": specs.Array((a,), float, "battery"),
+            "teleported": specs.Array((a,), bool, "teleported"),
         }
 
     def action_spec(self):

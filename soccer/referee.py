@@ -14,6 +14,10 @@ corner (last touched by the defenders) or a goal kick. Set pieces hold the ball 
 kick: the ball leaving the penalty area); 30 s without a touch gives a drop ball. Offside (on a
 team-mate's touch, FIFA-like) gives offside_X, a free kick for X. Halves of 300 s; GameOver.
 With `rules=False` (experiments) the game is PlayOn throughout and nothing is held or moved.
+
+Offside positions are judged with the players where they are at the end of the cycle of the pass
+(at most 0.2 s, about 0.3 m of running, after the touch): the world tracks the ball, not the
+players, step by step.
 """
 
 from __future__ import annotations
@@ -280,12 +284,16 @@ class Referee:
         self._offside_marks = marks
         self._offside_passer = player
 
-    def _touched(self, touches, path, first_step) -> None:
+    def _touched(self, touches, path, first_step, offside: bool = True) -> None:
+        """Record touches outside PlayOn's own check; `offside=False` for restarts that cannot
+        put a receiver offside (kick-in, corner and goal kick, as in FIFA's law 11)."""
         for step, player in touches:
             if player != self.last_touch:
                 self._event("touch", self.world.names[player])
             self.last_touch = player
             self._mark_offside(player, path[step - first_step])
+            if not offside:
+                self._offside_marks[:] = False
 
     # ------------------------------------------------------------------ set pieces
     def _start_set_piece(self, kind: str, taker: int, spot) -> None:
@@ -295,9 +303,10 @@ class Referee:
 
     def _set_piece(self, kind, taker, path, touches, first_step) -> None:
         rules = self.rules
+        restart_offside = kind not in ("KickIn", "corner_kick", "goal_kick")
         if kind == "goal_kick" and self.touched_since_mode:
             # the goal kick is taken: PlayOn once the ball has left the penalty area
-            self._touched(touches, path, first_step)
+            self._touched(touches, path, first_step, offside=False)
             if self._in_penalty_area(self.world.ball_pos, 1.0 if taker == 0 else -1.0):
                 self._clear_penalty_area(taker)
             else:
@@ -306,7 +315,7 @@ class Referee:
             return
         if touches and not self._held:
             self.touched_since_mode = True
-            self._touched(touches, path, first_step)
+            self._touched(touches, path, first_step, offside=restart_offside)
             if kind == "goal_kick":
                 self._clear_penalty_area(taker)
             else:

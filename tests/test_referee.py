@@ -272,3 +272,27 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
     assert total_goals > 0
     assert {"PlayOn", "GameOver", "BeforeKickOff"} <= seen_modes
     assert any(m.startswith("KickIn") for m in seen_modes)
+
+
+def test_no_offside_straight_from_a_kick_in():
+    env = game(left=2, right=2)
+    play_on(env, [[-10.0, 30.0], [20.0, 25.0], [50.0, 0.0], [0.0, 33.0]])
+    kick_along(env, 3, (0.0, 1.0), 30.0)  # right_2 puts the ball over the touch line
+    run_until(env, {"KickIn_Left"})
+    for _ in range(6):
+        env.step(idle(4))
+    # left_2 beyond the second-last defender (right_2, now at x = 10) when left_1 takes the kick-in
+    env.world.teleport([2, 3], [[50.0, 0.0], [10.0, 0.0]], "test")
+    spot = env.world.ball_pos[:2]
+    target = env.world.player_pos[1, :2]
+    u = (target - spot) / np.linalg.norm(target - spot)
+    env.world.teleport([0], [spot - u * REACH], "test")
+    acts = idle(4)
+    acts[0] = Action(kick=(0.0, 100.0))
+    env.step(acts)
+    for _ in range(30):
+        env.step(idle(4))
+        if any(e.kind == "touch" and e.detail == "left_2" for e in env.referee.events):
+            break
+    assert any(e.kind == "touch" and e.detail == "left_2" for e in env.referee.events)
+    assert not any(e.kind == "offside" for e in env.referee.events)
