@@ -1,7 +1,8 @@
 """The dm_env environment: one game, all agents stepping together one percept cycle (0.2 s) at a time.
 
 `step(actions)` takes one `Action` (or None) per agent, in world order (`env.names`); every
-`TimeStep.observation` is the `Percepts` of all agents (`observation[i]` is agent i's percept).
+`TimeStep.observation` is the `Percepts` of all agents (`observation[i]` is agent i's percept);
+the reward is +1 for every agent of a team that scored in the cycle and -1 for the other team's.
 Ground truth is on `env.world` and `env.ground_truth()`, never in an observation.
 """
 
@@ -161,6 +162,7 @@ class SoccerEnv(dm_env.Environment):
             return self.reset()
         batch = _Batch.of(actions, self.n_agents)  # raises before anything changes
         w, timing = self.world, self.config.timing
+        score = list(self.referee.score)
         w.begin_cycle()
         self.referee.begin_cycle()
         self._pending.append((w.step_index + timing.action_latency_steps, batch))
@@ -182,7 +184,9 @@ class SoccerEnv(dm_env.Environment):
             self._captured.append((end + sense, self._capture()))
         while self._captured and self._captured[0][0] <= w.step_index:
             self._last = self._captured.popleft()[1]
-        reward = np.zeros(self.n_agents)
+        # +1 to every agent of a team that scored in this cycle, -1 to the other team's
+        scored = np.subtract(self.referee.score, score)
+        reward = (scored[w.side] - scored[1 - w.side]).astype(float)
         if self.referee.game_over:
             self._needs_reset = True
             return dm_env.termination(reward, self._last)

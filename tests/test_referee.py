@@ -91,9 +91,14 @@ def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mod
     pos = [[-30, 0], [-20, 10], [30, 0], [20, -10]]
     pos[kicker] = [goal_x * (HL - 5.0), 0.5]
     play_on(env, pos)
-    kick_along(env, kicker, (goal_x, 0.0), 60.0)
-    run_until(env, {mode})
+    ts = kick_along(env, kicker, (goal_x, 0.0), 60.0)
+    rewards = [ts.reward]
+    while env.playmode != mode:
+        rewards.append(env.step(idle(4)).reward)
     assert env.referee.score == score
+    scorer = 0 if mode == "Goal_Left" else 1
+    expect = np.where(env.world.side == scorer, 1.0, -1.0)
+    assert np.array_equal(rewards[-1], expect) and all(np.all(r == 0) for r in rewards[:-1])
     ts = run_until(env, {"KickOff_Left", "KickOff_Right"}, cycles=20)
     assert env.playmode == ("KickOff_Right" if mode == "Goal_Left" else "KickOff_Left")
     assert env.referee.events[-1].time - next(e.time for e in env.referee.events if e.detail == mode) == pytest.approx(3.0)
