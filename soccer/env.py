@@ -179,7 +179,7 @@ class SoccerEnv(dm_env.Environment):
             self.referee.advance(n)
             if w.step_index == cap < end:
                 self._captured.append((cap + sense, self._capture()))
-        self.referee.after_cycle(w)  # before the cycle's last percept: it sees the referee's moves
+        self.referee.after_cycle()  # before the cycle's last percept: it sees the referee's moves
         if (end + sense) % timing.steps_per_percept == 0:
             self._captured.append((end + sense, self._capture()))
         while self._captured and self._captured[0][0] <= w.step_index:

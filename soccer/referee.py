@@ -175,10 +175,11 @@ class Referee:
             self.game_steps += nsteps
 
     # ------------------------------------------------------------------ the cycle
-    def after_cycle(self, world: World) -> None:
+    def after_cycle(self) -> None:
         """Apply the rules to the cycle just simulated."""
         if not self.config.rules:
             return
+        world = self.world
         path = np.array(world.ball_path)  # (n+1, 3): positions before and after every step
         first_step = world.step_index - (len(path) - 1)
         touches = sorted(set(world.touches))
