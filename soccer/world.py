@@ -339,8 +339,10 @@ class World:
             recorder(self.time, *self.body_states())
 
     def step(self, nsteps: int, recorder: Recorder | None = None) -> None:
-        """Advance `nsteps` physics steps. A recorder, if given, is called after every step with
-        (time, positions (B, 3), velocities (B, 3)) of `body_names`."""
+        """Advance `nsteps` physics steps (each `substeps` MuJoCo steps, run in C). After every step
+        the ball's position and the players touching it are added to `ball_path` and `touches`
+        (collected since `begin_cycle`), and a recorder, if given, is called with (time,
+        positions (B, 3), velocities (B, 3)) of `body_names`."""
         if nsteps < 0:
             raise ValueError(f"number of steps must be non-negative, got {nsteps}")
         end = self.step_index + nsteps
