@@ -77,20 +77,6 @@ class Percept:
         k = self.objects.index(name)
         return self.vision[k] if self.seen[k] else None
 
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Percept):
-            return NotImplemented
-        same_arrays = all(
-            np.array_equal(getattr(self, f), getattr(other, f), equal_nan=True) for f in ("vision", "seen", "pan_tilt")
-        )
-        scalars = (self.time, self.playmode, self.objects, self.agent_state, self.hear, self.info, self.teleported)
-        o_scalars = (other.time, other.playmode, other.objects, other.agent_state, other.hear, other.info,
-                     other.teleported)
-        batt = (self.battery == other.battery or (math.isnan(self.battery) and math.isnan(other.battery))) and (
-            self.temperature == other.temperature or (math.isnan(self.temperature) and math.isnan(other.temperature))
-        )
-        return same_arrays and scalars == o_scalars and batt
-
 
 @dataclass(frozen=True, eq=False)
 class Percepts:
