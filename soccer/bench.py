@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import platform
+import sys
 import time
 
 import mujoco
@@ -85,8 +86,11 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
 
 
 def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
+    print(f"  soccer3d 11 v 11, {seconds:g} simulated s ...", file=sys.stderr)
     x, env, replay = bench_env(seconds, seed)
+    print("  raw mj_step, same model and states ...", file=sys.stderr)
     y = bench_raw(env, replay)
+    print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
     z = bench_dm_control(min(seconds, 10.0), seed)
     return {
         "sim_seconds_per_wall_second": x,
