@@ -99,13 +99,10 @@ def _agent_segments(track, mass, xi0):
     # same[k]: intervals k and k+1 share a force, and neither is a teleport
     same = (jump <= np.maximum(1.0, 0.01 * scale)) & moved[1:] & moved[:-1]
     out = []
-    # a run of r True in `same` joins r + 1 intervals
-    for i, j in _runs(same):
-        first, last = i, j  # intervals i .. j
-        rows = slice(first, last + 2)
-        if last + 1 - first < MIN_AGENT_STEPS:
+    for i, j in _runs(same):  # same[i:j] all True: intervals i .. j share one force, rows i .. j + 1
+        if j + 1 - i < MIN_AGENT_STEPS:
             continue
-        piece = _piece(track, rows)
+        piece = _piece(track, slice(i, j + 2))
         if np.linalg.norm(piece[1][-1]) < 0.01:
             continue  # at rest: says nothing about the drive
         out.append(piece)
@@ -123,16 +120,16 @@ def _ball_segments(track, mass, xi0):
     kicks, frees = [], []
     n = len(f)
     runs = _runs(forced)
-    for idx, (i, j) in enumerate(runs):
-        nxt = runs[idx + 1][0] if idx + 1 < len(runs) else n
+    for idx, (i, j) in enumerate(runs):  # forced intervals i .. j-1, then free ones j .. end-1
+        end = runs[idx + 1][0] if idx + 1 < len(runs) else n
         seg_f = f[i:j]
-        z = track["z"][i : j + 1]
-        is_kick = (j - i == KICK_STEPS and np.all(np.linalg.norm(seg_f - seg_f.mean(axis=0), axis=1) <= 0.02 * fn[i:j].mean())
-                   and np.all(z <= z[0] + 0.01))
-        end = nxt  # free intervals j .. nxt-1 follow
-        if is_kick and end - j >= MIN_FREE_STEPS:
+        steady = np.all(np.linalg.norm(seg_f - seg_f.mean(axis=0), axis=1) <= 0.02 * fn[i:j].mean())
+        grounded = np.all(track["z"][i : j + 1] <= track["z"][i] + 0.01)
+        if end - j < MIN_FREE_STEPS:
+            continue
+        if j - i == KICK_STEPS and steady and grounded:
             kicks.append((i, end))
-        elif end - j >= MIN_FREE_STEPS:
+        else:
             frees.append((j, end))
     if runs and runs[0][0] >= MIN_FREE_STEPS:
         frees.append((0, runs[0][0]))
