@@ -107,3 +107,25 @@ def test_scene_command_writes_mjcf(tmp_path):
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.site("F1R").pos.tolist() == [50.0, 32.0, 0.0]
     assert m.geom("crossbar_r").pos[2] == pytest.approx(1.6 + 0.04)
+
+
+def test_an_interrupted_match_leaves_a_valid_log(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "cut.parquet"
+    proc = subprocess.Popen([sys.executable, "-m", "soccer.cli", "match", "--seconds", "600", "--quiet",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    partial = tmp_path / ".cut.parquet.partial"
+    deadline = time.monotonic() + 60
+    while not partial.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # let it play a while
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    table, consts = read_log(out)
+    assert consts["complete"] is False and table.num_rows > 0 and not partial.exists()
+    assert table.num_rows % 23 == 0  # whole steps only
