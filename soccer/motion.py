@@ -31,11 +31,14 @@ class MotionModel:
     ball_mass: float = 0.43
     ball_radius: float = 0.111
     restitution: float = 0.8  # the world's ground bounce, for the bounce-aware height model
+    agent_radius: float = 0.22
+    kick_reach: float = 0.401  # centre to centre
 
     @classmethod
     def of(cls, config: GameConfig) -> "MotionModel":
-        return cls(config.coefficients, config.bodies.agent_mass, config.ball_mass, config.bodies.ball_radius,
-                   config.contact.restitution)
+        b = config.bodies
+        return cls(config.coefficients, b.agent_mass, config.ball_mass, b.ball_radius, config.contact.restitution,
+                   b.agent_radius, b.kick_reach)
 
     # ------------------------------------------------------------------ constants
     @property

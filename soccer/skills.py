@@ -72,11 +72,10 @@ def kick_power_for(model: MotionModel, distance, arrive_speed=0.0):
 def behind_ball(model: MotionModel, ball, target, gap: float = 0.02):
     """Where to stand to kick the ball towards `target`: on the line, just out of contact."""
     ball, target = np.asarray(ball, float), np.asarray(target, float)
-    return ball - _unit(target - ball) * (0.22 + model.ball_radius + gap)
+    return ball - _unit(target - ball) * (model.agent_radius + model.ball_radius + gap)
 
 
-def kick_to(model: MotionModel, pos, vel, ball, target, power, reach: float = 0.401,
-            tolerance: float = math.radians(5.0)):
+def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
     """Commands to kick the ball towards `target`: (drive (A, 3), kick mask (A,), power (A,)).
     The kick direction is always agent -> ball, so the agent first goes behind the ball, around it
     if it stands in front."""
@@ -85,7 +84,9 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, reach: float = 0.
     to_ball = ball - pos
     dist = np.linalg.norm(to_ball, axis=-1)
     cos = np.sum(_unit(to_ball) * u, axis=-1)
-    kick = (dist <= reach) & (cos >= math.cos(tolerance))
+    # the kick reach is centre to centre in 3-D, and the ball's centre is lower than the agent's
+    centres = np.hypot(dist, model.agent_radius - model.ball_radius)
+    kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
     spot = behind_ball(model, ball, target)
     in_front = np.sum((pos - ball) * u, axis=-1) > -0.1
     side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
