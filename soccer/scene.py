@@ -37,9 +37,7 @@ class Scene:
     player_qpos: np.ndarray  # (A, 2) qpos indices of x and y
     player_dof: np.ndarray  # (A, 2) qvel indices
     player_ctrl: np.ndarray  # (A, 2) actuator indices (drive x, y)
-    player_geom: np.ndarray  # (A,) geom ids
     player_start: np.ndarray  # (A, 2) global x, y where init places each player
-    ball_geom: int
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -135,6 +133,7 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     if not slots:
         raise ValueError("the roster is empty: at least one agent must init before the game starts")
     spec = mujoco.MjSpec.from_file(_model_file("pitch.xml"))
+    spec.option.timestep = DT / config.contact.substeps
     f = config.field
     ground = spec.geom("ground")
     ground.size = [f.half_length + f.border + _THICK, f.half_width + f.border + _THICK, 0.1]
@@ -185,7 +184,6 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
     """Compile the game's model. Raises ValueError for an empty roster."""
     slots = roster.slots()
     model = _build_spec(config, roster).compile()
-    model.opt.timestep = DT / config.contact.substeps
     names, landmarks = config.field.landmarks()
     c = config.coefficients
     ball_joint = model.joint("ball/free")
@@ -200,7 +198,6 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
     player_qpos = np.array([[jidx(f"{s.name}/{a}", "qposadr") for a in "xy"] for s in slots])
     player_dof = np.array([[jidx(f"{s.name}/{a}", "dofadr") for a in "xy"] for s in slots])
     player_ctrl = np.array([[model.actuator(f"{s.name}/drive_{a}").id for a in "xy"] for s in slots])
-    player_geom = np.array([model.geom(f"{s.name}/body").id for s in slots])
     return Scene(
         model=model,
         slots=slots,
@@ -212,9 +209,7 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
         player_qpos=player_qpos,
         player_dof=player_dof,
         player_ctrl=player_ctrl,
-        player_geom=player_geom,
         player_start=np.array([start_position(s, config)[:2] for s in slots]),
-        ball_geom=model.geom("ball/ball").id,
     )
 
 

@@ -84,7 +84,6 @@ class World:
         b = config.bodies
         self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
         self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
-        self._player_xy = s.player_qpos
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -361,7 +360,7 @@ class World:
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
             near = self._touch_candidates(k * DT)
-            near_q = self._player_xy[near]
+            near_q = self.scene.player_qpos[near]
             for _ in range(k):
                 mujoco.mj_step(m, d, nstep=sub)
                 self.step_index += 1

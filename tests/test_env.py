@@ -70,8 +70,8 @@ def test_no_ground_truth_in_observations():
     # with noise on, what an agent sees of the ball is not the truth
     p = ts.observation[0]
     rel = env.world.ball_pos - env.world.player_pos[0]
-    if p.polar("ball") is not None:
-        assert p.polar("ball")[0] != pytest.approx(np.linalg.norm(rel), abs=1e-9)
+    assert p.polar("ball") is not None  # left_1 starts on its goal line facing the ball
+    assert p.polar("ball")[0] != pytest.approx(np.linalg.norm(rel), abs=1e-9)
 
 
 def test_the_same_seed_gives_the_same_trajectory():
