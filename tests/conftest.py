@@ -5,24 +5,30 @@ import dataclasses
 import numpy as np
 import pytest
 
-from soccer.config import GameConfig, Noise
-from soccer.env import SoccerEnv
-from soccer.roster import Roster
-from soccer.world import World
+from soccer.protocol.actions import Actions
+from soccer.protocol.constants import Noise
+from soccer.sim.config import GameConfig
+from soccer.sim.game import Game
+from soccer.sim.roster import Roster
+from soccer.sim.world import World
+
+
+def config(seed=0, noise=None, **kwargs) -> GameConfig:
+    cfg = GameConfig.draw(seed, field_size=(105.0, 68.0), ball_mass=0.43, **kwargs)
+    return cfg if noise is None else dataclasses.replace(cfg, noise=noise)
 
 
 def make_world(left=1, right=0, noise=None, seed=0, **kwargs) -> World:
-    cfg = GameConfig.draw(seed, field_size=(105.0, 68.0), ball_mass=0.43, **kwargs)
-    if noise is not None:
-        cfg = dataclasses.replace(cfg, noise=noise)
-    return World(cfg, Roster.full(left, right), np.random.default_rng(seed))
+    return World(config(seed, noise, **kwargs), Roster.full(left, right))
 
 
-def make_env(left=1, right=0, noise=None, seed=0, rules=True, **kwargs) -> SoccerEnv:
-    cfg = GameConfig.draw(seed, field_size=(105.0, 68.0), ball_mass=0.43, rules=rules, **kwargs)
-    if noise is not None:
-        cfg = dataclasses.replace(cfg, noise=noise)
-    return SoccerEnv(cfg, Roster.full(left, right))
+def make_game(left=1, right=0, noise=None, seed=0, rules=True, **kwargs) -> Game:
+    return Game(config(seed, noise, rules=rules, **kwargs), Roster.full(left, right))
+
+
+def step(game: Game, actions):
+    """One cycle with a list of Action (or None) per agent."""
+    return game.step(Actions.of(list(actions)))
 
 
 def std_within(samples, sigma, k=3.0) -> tuple[bool, float, float]:

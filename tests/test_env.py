@@ -1,194 +1,154 @@
-"""The dm_env environment: time steps, specs, seeding, play modes, latencies, bad input."""
+"""The dm_env environment: dm_env's own conformance suite, observations against the specs, actions in
+every form, rewards, bad input."""
 
-import dataclasses
 import math
+import unittest
 
 import dm_env
 import numpy as np
 import pytest
+import tree
+from dm_env import test_utils
 
-from soccer.config import GameConfig, Noise, Timing
-from soccer.env import Action, SoccerEnv
-from soccer.perception import Percept, Percepts
-from soccer.roster import Roster
+from soccer.env import SoccerEnv
+from soccer.protocol.actions import Action, Actions
+from soccer.protocol.constants import Noise
+from soccer.protocol.percepts import Percepts
+from soccer.protocol.playmodes import PLAY_MODES
+from soccer.sim.config import GameConfig, Rules, Timing
+from soccer.sim.roster import Roster
 
-from conftest import make_env
-
-
-def random_actions(rng, n):
-    drive = rng.uniform(-100, 100, (n, 3))
-    pan = rng.uniform(-1, 1, (n, 2))
-    return [Action(drive=tuple(drive[i]), kick=(float(rng.uniform(0, 0.9)), 100.0), pantilt=tuple(pan[i]),
-                   say="hi" if rng.random() < 0.1 else None, catch=bool(rng.random() < 0.1)) for i in range(n)]
+SHORT = Timing(half_time_s=3.0, halves=1, kickoff_wait_s=0.4)  # an episode ends within the suite's 20 steps
 
 
-def play(seed, cycles=60, action_seed=0):
-    env = SoccerEnv(GameConfig.draw(seed))
-    rng = np.random.default_rng(action_seed)
-    env.reset()
-    env.kick_off()
-    balls, obs = [], []
-    for _ in range(cycles):
-        ts = env.step(random_actions(rng, env.n_agents))
-        balls.append(env.world.ball_pos)
-        obs.append(ts.observation.vision)
-    return np.array(balls), env.world.player_pos, np.array(obs)
+class ElevenAside(test_utils.EnvironmentTestMixin, unittest.TestCase):
+    def make_object_under_test(self):
+        return SoccerEnv(GameConfig.draw(1, timing=SHORT), Roster.full(11, 11))
 
 
-def test_time_steps_and_percept_per_agent():
-    env = make_env(left=2, right=2)
+class OneAside(test_utils.EnvironmentTestMixin, unittest.TestCase):
+    def make_object_under_test(self):
+        return SoccerEnv(GameConfig.draw(2, timing=SHORT), Roster.full(1, 1))
+
+
+def validate(value, spec):
+    tree.assert_same_structure(value, spec)
+    tree.map_structure(lambda s, v: s.validate(v), spec, value)
+
+
+def random_spec_value(spec, rng):
+    """A random value inside a spec (what an RL library would sample)."""
+    if isinstance(spec, dm_env.specs.StringArray):
+        words = np.array(["", "pass", "ball_3", "x" * 20], dtype=object)
+        return rng.choice(words, spec.shape)
+    if spec.dtype == np.bool_:
+        return rng.random(spec.shape) < 0.5
+    lo, hi = np.broadcast_to(spec.minimum, spec.shape), np.broadcast_to(spec.maximum, spec.shape)
+    return rng.uniform(lo, hi).astype(spec.dtype)
+
+
+@pytest.mark.parametrize("left, right", [(11, 11), (1, 1)])
+def test_spec_generated_actions_for_100_cycles_give_observations_that_conform(left, right):
+    env = SoccerEnv(GameConfig.draw(3, timing=Timing(kickoff_wait_s=0.4)), Roster.full(left, right))
+    rng = np.random.default_rng(0)
     ts = env.reset()
-    assert ts.step_type == dm_env.StepType.FIRST and ts.reward is None
-    obs = ts.observation
-    assert isinstance(obs, Percepts) and len(obs) == 4
-    assert all(isinstance(p, Percept) for p in obs)
-    assert obs.vision.shape == (4, len(obs.objects), 3)
-    assert obs.objects[:9] == ("F1L", "F2L", "F1R", "F2R", "G1L", "G2L", "G1R", "G2R", "ball")
-    ts = env.step([None] * 4)
-    assert ts.step_type == dm_env.StepType.MID and ts.reward.shape == (4,) and ts.discount == 1.0
-    assert env.world.time == pytest.approx(0.2)
+    validate(ts.observation, env.observation_spec())
+    spec = env.action_spec()
+    modes = set()
+    for k in range(100):
+        action = tree.map_structure(lambda s: s.generate_value(), spec) if k % 2 else \
+            tree.map_structure(lambda s: random_spec_value(s, rng), spec)
+        ts = env.step(action)
+        validate(ts.observation, env.observation_spec())
+        validate(ts.reward, env.reward_spec())
+        validate(ts.discount, env.discount_spec())
+        modes.add(PLAY_MODES[int(ts.observation["playmode"])])
+        assert np.isfinite(env.game.world.ball_pos).all()
+    assert "PlayOn" in modes or any(m.startswith("KickOff") for m in modes)
 
 
-def test_observations_conform_to_the_specs():
-    env = make_env(left=2, right=1)
+def test_the_observation_is_the_percepts_arrays():
+    env = SoccerEnv(GameConfig.draw(4), Roster.full(2, 1))
     ts = env.reset()
-    spec = env.observation_spec()
-    o = ts.observation
-    for name, s in spec.items():
-        s.validate(np.asarray(getattr(o, name)))
-    env.reward_spec().validate(env.step([None] * 3).reward)
-    acts = env.action_spec()
-    assert len(acts) == 3 and acts[0]["kick"].maximum[0] == pytest.approx(math.radians(50))
+    p = env.percepts
+    assert isinstance(p, Percepts) and p.vision is ts.observation["vision"]
+    back = Percepts.from_observation(ts.observation, env.objects)
+    assert back.playmode == p.playmode == "BeforeKickOff" and back.info == p.info and back.info is not None
+    assert np.array_equal(back.vision, p.vision, equal_nan=True) and np.array_equal(back.seen, p.seen)
+    ts = env.step(Actions.none(3))
+    assert np.isnan(ts.observation["info"]).all()  # GameInfo comes in the first percept only
+    assert Percepts.from_observation(ts.observation, env.objects).info is None
+
+
+def test_actions_as_dicts_lists_and_batches_act_the_same():
+    def run(make):
+        env = SoccerEnv(GameConfig.draw(5, noise=Noise.off(), rules=False), Roster.full(2, 0))
+        env.reset()
+        for _ in range(5):
+            env.step(make())
+        return env.game.world.player_pos
+
+    listed = [Action(drive=(100.0, 0.0, 0.0)), Action(drive=(0.0, 50.0, 0.0), pantilt=(0.1, 0.0))]
+    as_list = run(lambda: listed)
+    as_batch = run(lambda: Actions.of(listed))
+    as_dict = run(lambda: {"drive": np.array([[100.0, 0, 0], [0, 50.0, 0]]), "drive_mask": np.array([True, True]),
+                           "pantilt": np.array([[0, 0], [0.1, 0]]), "pantilt_mask": np.array([False, True])})
+    assert np.array_equal(as_list, as_batch) and np.array_equal(as_list, as_dict)
+    assert as_list[0, 0] > -52.5 + 1.0  # it moved
 
 
 def test_no_ground_truth_in_observations():
-    env = make_env(left=1, right=1, noise=Noise())
+    env = SoccerEnv(GameConfig.draw(1, noise=Noise()), Roster.full(1, 1))
     ts = env.reset()
-    fields = {f.name for f in dataclasses.fields(Percept)}
-    assert fields == {"time", "playmode", "objects", "vision", "seen", "agent_state", "pan_tilt", "battery",
-                      "temperature", "hear", "info", "teleported"}
-    # with noise on, what an agent sees of the ball is not the truth
-    p = ts.observation[0]
-    rel = env.world.ball_pos - env.world.player_pos[0]
+    assert set(ts.observation) == set(env.observation_spec())
+    p = env.percepts[0]
+    w = env.game.world
+    rel = w.ball_pos - w.player_pos[0]
     assert p.polar("ball") is not None  # left_1 starts on its goal line facing the ball
-    assert p.polar("ball")[0] != pytest.approx(np.linalg.norm(rel), abs=1e-9)
+    assert p.polar("ball")[0] != pytest.approx(np.linalg.norm(rel), abs=1e-9)  # noisy, not the truth
 
 
-def test_the_same_seed_gives_the_same_trajectory():
-    a = play(7)
-    b = play(7)
-    for x, y in zip(a, b):
-        assert np.array_equal(x, y, equal_nan=True)
-    c = play(8)
-    assert not np.allclose(a[1], c[1])
+def test_reward_is_plus_one_for_the_scorers_and_minus_one_for_the_others():
+    cfg = GameConfig.draw(0, field_size=(105, 68), noise=Noise.off(), referee=Rules(first_kickoff="left"))
+    env = SoccerEnv(cfg, Roster.full(2, 2))
+    env.reset()
+    w = env.game.world
+    w.teleport([0, 1, 2, 3], [[47.0, 0.5], [-20, 10], [30, 0], [20, -10]], "test")
+    w.set_ball((47.0 + math.sqrt(0.37**2 - 0.109**2), 0.5, 0.111))
+    env.game.referee.set_mode("PlayOn")
+    rewards = [env.step([Action(kick=(0.0, 60.0)), None, None, None]).reward]
+    while env.game.playmode != "Goal_Left":
+        rewards.append(env.step([None] * 4).reward)
+    assert np.array_equal(rewards[-1], [1.0, 1.0, -1.0, -1.0])
+    assert all(np.all(r == 0) for r in rewards[:-1])
 
 
-def test_random_play_stays_finite_and_in_the_box():
-    balls, players, obs = play(3, cycles=300)  # a simulated minute, all 22 agents, all noise
-    assert np.isfinite(balls).all() and np.isfinite(players).all()
-    cfg = GameConfig.draw(3)
-    hl, hw = cfg.field.half_length + cfg.field.border, cfg.field.half_width + cfg.field.border
-    assert np.all(np.abs(balls[:, 0]) < hl) and np.all(np.abs(balls[:, 1]) < hw)
-    assert np.all(np.abs(players[:, 0]) < hl) and np.all(np.abs(players[:, 1]) < hw)
-
-
-def test_before_kick_off_holds_the_ball_and_stops_time_then_kick_off_and_game_over():
-    cfg = GameConfig.draw(1, timing=Timing(kickoff_wait_s=1.0, half_time_s=2.0, halves=1))
-    env = SoccerEnv(cfg, Roster.full(1, 1))
-    ts = env.reset()
-    assert ts.observation.playmode == "BeforeKickOff"
-    env.world.set_ball((3.0, 1.0, 0.111), (5.0, 0.0, 0.0))
-    env.world.teleport([1], [[-5.0, 0.0]], "test")  # a right player in the left half
-    ts = env.step([Action(drive=(100.0, 0, 0)), None])
-    assert env.world.ball_pos[:2] == pytest.approx([0.0, 0.0])
-    assert env.world.player_pos[1, 0] > 0  # back in its own half
-    assert env.game_time == 0.0
-    modes = [env.step([None, None]).observation.playmode for _ in range(4)]
-    assert modes[-1] in ("KickOff_Left", "KickOff_Right")  # nobody touches the ball: the clock runs
+def test_an_episode_ends_with_last_and_the_next_step_starts_a_new_one():
+    env = SoccerEnv(GameConfig.draw(1, timing=Timing(half_time_s=1.0, halves=1, kickoff_wait_s=0.2)), Roster.full(1, 1))
+    ts = env.step(Actions.none(2))  # a fresh environment resets
+    assert ts.first() and ts.reward is None and ts.discount is None
     steps = 0
     while not ts.last():
-        ts = env.step([None, None])
+        ts = env.step(Actions.none(2))
         steps += 1
-    assert ts.observation.playmode == "GameOver" and env.game_time == pytest.approx(2.0)
-    assert steps == 10
-    assert env.step([None, None]).first()  # the next step starts a new game
-
-
-def test_sense_latency_delivers_the_percept_of_0_1_s_before():
-    base = GameConfig.draw(1, noise=Noise.off(), rules=False)
-    cfg = dataclasses.replace(base, timing=Timing(sense_latency_steps=10))
-    assert Timing.server_2006().sense_latency_steps == Timing.server_2006().action_latency_steps == 10
-    env = SoccerEnv(cfg, Roster.full(1, 0))
-    env.reset()
-    w = env.world
-    w.teleport([0], [[0.0, 0.0]], "test")
-    w.set_ball((20.0, 0.0, 0.111))
-    env.step([Action(drive=(100.0, 0.0, 0.0))])
-    xs = []
-    env.recorder = lambda t, p, v: xs.append(p[1, 0])
-    ts = env.step([None])  # steps 21-40; delivers the percept taken at step 30
-    d = ts.observation[0].polar("ball")[0]
-    assert d == pytest.approx(math.hypot(20.0 - xs[9], 0.22 - 0.111))
-
-
-def test_action_latency_delays_the_drive_by_0_1_s():
-    base = GameConfig.draw(1, noise=Noise.off(), rules=False)
-    cfg = dataclasses.replace(base, timing=Timing(action_latency_steps=10))
-    env = SoccerEnv(cfg, Roster.full(1, 0))
-    env.reset()
-    xs = []
-    env.recorder = lambda t, p, v: xs.append(p[1, 0])
-    start = env.world.player_pos[0, 0]
-    env.step([Action(drive=(100.0, 0.0, 0.0))])
-    assert xs[9] == start and xs[10] > start  # the force acts from step 10
+    assert ts.discount == 0.0 and steps == 6  # 0.2 s before kick-off, then 1 s of play
+    assert env.step(Actions.none(2)).first()
 
 
 def test_bad_actions_raise_before_anything_changes():
-    env = make_env(left=2, right=0)
+    env = SoccerEnv(GameConfig.draw(0), Roster.full(2, 0))
     env.reset()
-    state = env.world.data.qpos.copy()
-    with pytest.raises(ValueError, match="drive must be finite"):
-        Action(drive=(np.nan, 0.0, 0.0))
+    state = env.game.world.data.qpos.copy()
     with pytest.raises(ValueError, match="one action per agent"):
         env.step([None])
     with pytest.raises(ValueError, match="must be an Action"):
         env.step([None, {"drive": (1, 0, 0)}])
-    with pytest.raises(ValueError, match="kick must have 2 numbers"):
-        Action(kick=(0.0,))
-    with pytest.raises(ValueError, match="say must be a string"):
-        Action(say=7)
-    assert np.array_equal(state, env.world.data.qpos) and env.world.step_index == 0
-
-
-def test_roster_refuses_a_third_team_and_bad_unums():
-    r = Roster()
-    assert r.init("RoboLog", 7).name == "left_7"
-    assert r.init("Other").name == "right_1"  # unum 0: the next free number
-    assert r.init("RoboLog").unum == 1
-    with pytest.raises(ValueError, match="third team"):
-        r.init("Third", 1)
-    with pytest.raises(ValueError, match="already taken"):
-        r.init("RoboLog", 7)
-    with pytest.raises(ValueError, match="unum must be in 1..11"):
-        r.init("RoboLog", 12)
-    with pytest.raises(ValueError, match="unum must be in 1..11"):
-        r.init("RoboLog", -1)
-    with pytest.raises(ValueError, match="team name"):
-        r.init("two words", 1)
-    assert [s.name for s in r.slots()] == ["left_1", "left_7", "right_1"]
-    with pytest.raises(ValueError, match="empty"):
-        SoccerEnv(GameConfig.draw(0), Roster())
-
-
-def test_config_draws_and_bad_config():
-    for seed in range(20):
-        c = GameConfig.draw(seed)
-        assert 100.0 <= c.field.length <= 110.9 and 64.0 <= c.field.width <= 75.9 and 0.41 <= c.ball_mass <= 0.45
-    assert GameConfig.draw(3) == GameConfig.draw(3) and GameConfig.draw(3) != GameConfig.draw(4)
-    c = GameConfig.draw(3, field_size=(105, 68), ball_mass=0.42)
-    assert (c.field.length, c.field.width, c.ball_mass) == (105.0, 68.0, 0.42)
-    with pytest.raises(ValueError, match="ball mass must be finite"):
-        GameConfig.draw(0, ball_mass=float("nan"))
-    with pytest.raises(ValueError, match="LENGTHxWIDTH"):
-        from soccer.config import parse_field
-        parse_field("105-68")
+    with pytest.raises(ValueError, match="drive of agent 1 must be finite"):
+        env.step({"drive": np.array([[0, 0, 0], [np.nan, 0, 0]]), "drive_mask": np.array([True, True])})
+    with pytest.raises(ValueError, match="unknown action keys"):
+        env.step({"drive": np.zeros((2, 3)), "jump": np.zeros(2)})
+    with pytest.raises(ValueError, match="drive_mask must be a boolean array"):
+        env.step({"drive_mask": np.array([1, 0])})
+    with pytest.raises(ValueError, match="say message"):
+        env.step({"say": np.array(["ok", "two words"], dtype=object)})
+    assert np.array_equal(state, env.game.world.data.qpos) and env.game.world.step_index == 0

@@ -1,0 +1,38 @@
+"""The one geometry of polar vision: (distance, theta, phi) <-> team-frame vectors, with pan and tilt.
+
+A vision percept gives each object's distance d between centres, theta = its horizontal angle in the
+agent's team frame minus the camera pan (normalised to (-pi, pi]), and phi = its elevation angle minus
+the camera tilt (PROTOCOL.md section 5). The simulator computes vision with `team_to_polar`; agents
+and the localizer invert it with `polar_to_team`. Numpy only, any leading shape; radians and metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def wrap(a):
+    """Angles to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - np.asarray(a, float), 2 * np.pi)
+
+
+def team_to_polar(rel, pan=0.0, tilt=0.0) -> np.ndarray:
+    """(..., 3) polar (d, theta, phi) of team-frame vectors `rel` (..., 3) from the agent's centre to
+    objects, seen by a camera at `pan`, `tilt` (broadcast against rel[..., 0])."""
+    rel = np.asarray(rel, float)
+    horiz = np.hypot(rel[..., 0], rel[..., 1])
+    d = np.hypot(horiz, rel[..., 2])
+    theta = wrap(np.arctan2(rel[..., 1], rel[..., 0]) - pan)
+    phi = np.arctan2(rel[..., 2], horiz) - tilt
+    return np.stack([d, theta, phi], axis=-1)
+
+
+def polar_to_team(polar, pan=0.0, tilt=0.0) -> np.ndarray:
+    """(..., 3) team-frame vectors from the agent's centre to objects seen at `polar` (..., 3) by a
+    camera at `pan`, `tilt`: the inverse of `team_to_polar`."""
+    polar = np.asarray(polar, float)
+    d = polar[..., 0]
+    azimuth = polar[..., 1] + pan
+    elevation = polar[..., 2] + tilt
+    h = d * np.cos(elevation)
+    return np.stack([h * np.cos(azimuth), h * np.sin(azimuth), d * np.sin(elevation)], axis=-1)

@@ -1,0 +1,123 @@
+"""Skills: a goal and the agent's beliefs in, effector commands out (paper section 3.6).
+
+Everything is in the agent's team frame (the frame `drive` uses), arrays over agents (A, 2).
+Skills read beliefs only (what the agent estimated from its percepts and its own commands), never
+the simulator's ground truth. Skills that command effectors return `Actions`; the others compute
+what a decision needs (kick powers, interception points). Commands change once per percept cycle
+(`model.cycle`).
+
+Goto follows eq. (40): full force while the agent, coasting from where one more cycle of full force
+would take it, would stop short of the target (D_dest > D_stop); in the last cycle the force is the
+one after which the coast ends on the target. Commands only change every percept cycle (0.2 s), so
+eq. (40) is applied to the state one cycle ahead (eqs. 11 and 40 give the rest point
+p + tau_A v + F / xi_A T in closed form); deciding on the current state, as the paper writes it,
+would overshoot by up to v T = 0.32 m.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..protocol.actions import Actions
+from .motion import MotionModel
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
+
+
+def _drive(percent_xy: np.ndarray) -> np.ndarray:
+    out = np.zeros(percent_xy.shape[:-1] + (3,))
+    out[..., :2] = percent_xy
+    return out
+
+
+def goto_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
+    """Drive commands (A, 3), percent, that bring agents at `pos` moving at `vel` to rest on `target`."""
+    pos, vel, target = (np.asarray(a, float) for a in (pos, vel, target))
+    need = target - (pos + model.tau_A * vel)  # what the coast alone leaves to do (eq. 40)
+    force = model.coefficients.xi_A * need / model.cycle  # the force for one cycle that ends the coast on target
+    F = np.linalg.norm(force, axis=-1, keepdims=True)
+    scale = np.minimum(1.0, model.coefficients.F_dmax / np.maximum(F, 1e-300))
+    return _drive(force * scale / model.coefficients.F_dmax * 100.0)
+
+
+def goto(model: MotionModel, pos, vel, target) -> Actions:
+    """Goto for agents (A, 2): the drive of `goto_drive` as their actions."""
+    return Actions.drives(goto_drive(model, pos, vel, target))
+
+
+def dribble_cycles(model: MotionModel, d: float) -> int:
+    """Whole percept cycles an agent at top speed needs to cover about d metres (at least 2)."""
+    return max(2, int(round(d / (model.v_AT * model.cycle))))
+
+
+def dribble_kick_power(model: MotionModel, agent_vel, ball_vel, direction, cycles: int):
+    """Kick power (percent) so that the ball, kicked along `direction`, is level with the agent again
+    after `cycles` percept cycles while the agent runs at full drive along it: the displacement of
+    eq. (11) over that time equals the ball's of eqs. (18), (27) and (29), keeping the ball's own
+    speed (eq. 41 drops it)."""
+    u = _unit(np.asarray(direction, float))
+    t = cycles * model.cycle
+    v_a = np.sum(np.asarray(agent_vel, float) * u, axis=-1)
+    v_b = np.sum(np.asarray(ball_vel, float) * u, axis=-1)
+    x_agent = model.v_AT * t + model.tau_A * (v_a - model.v_AT) * (1 - math.exp(-t / model.tau_A))
+    force = model.kick_force_for_displacement(x_agent, t, v_b)
+    return np.clip(force / model.coefficients.F_kmax * 100.0, 1.0, 100.0)
+
+
+def kick_power_for(model: MotionModel, distance, arrive_speed=0.0):
+    """Power (percent, clamped to [1, 100]) of a flat kick that passes `distance` at `arrive_speed`."""
+    return np.clip(model.kick_power_for_arrival(distance, arrive_speed), 1.0, 100.0)
+
+
+def behind_ball(model: MotionModel, ball, target, gap: float = 0.02):
+    """Where to stand to kick the ball towards `target`: on the line, just out of contact."""
+    ball, target = np.asarray(ball, float), np.asarray(target, float)
+    return ball - _unit(target - ball) * (model.agent_radius + model.ball_radius + gap)
+
+
+def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)) -> Actions:
+    """Actions (A agents) that kick the ball towards `target` with `power` (percent): a flat kick for
+    agents in reach and aligned within `tolerance`, who stop driving; a run for the others. The kick
+    direction is always agent -> ball, so an agent first goes behind the ball, around it if it stands
+    in front."""
+    pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
+    u = _unit(target - ball)
+    to_ball = ball - pos
+    dist = np.linalg.norm(to_ball, axis=-1)
+    cos = np.sum(_unit(to_ball) * u, axis=-1)
+    # the kick reach is centre to centre in 3-D, and the ball's centre is lower than the agent's
+    centres = np.hypot(dist, model.agent_radius - model.ball_radius)
+    kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
+    spot = behind_ball(model, ball, target)
+    in_front = np.sum((pos - ball) * u, axis=-1) > -0.1
+    side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+    side = np.where((np.sum((pos - ball) * side, axis=-1) >= 0)[..., None], side, -side)
+    detour = ball + side * 0.6 - u * 0.3
+    goal = np.where((in_front & ~kick)[..., None], detour, spot)
+    drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))
+    power = np.broadcast_to(np.asarray(power, float), kick.shape)
+    acts = Actions.drives(drive)
+    return dataclasses.replace(acts, kick=np.stack([np.zeros_like(power), power], axis=-1), kick_mask=kick)
+
+
+def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0, step: float = 0.05):
+    """The earliest point on the ball's predicted path (eq. 29) that the agent reaches no later than
+    the ball, and when: (points (A, 2), times (A,)). Where no point is reached within the horizon,
+    the ball's rest point and the time to reach it."""
+    pos, vel, ball, ball_vel = (np.asarray(a, float) for a in (pos, vel, ball, ball_vel))
+    times = np.arange(0.0, horizon + step / 2, step)  # (T,)
+    path, _ = model.ball_state(times[:, None], ball[None], ball_vel[None], gravity=False)  # (T, A, 2)
+    reach = model.time_to_reach(pos[None], vel[None], path)  # (T, A)
+    ok = reach <= times[:, None]
+    first = np.argmax(ok, axis=0)
+    found = ok.any(axis=0)
+    idx = np.arange(pos.shape[0]) if pos.ndim > 1 else 0
+    point = np.where(found[..., None], path[first, idx], model.rest_point(ball, ball_vel))
+    when = np.where(found, times[first], model.time_to_reach(pos, vel, model.rest_point(ball, ball_vel)))
+    return point, when

@@ -1,0 +1,46 @@
+"""What agents know of themselves from their own commands, for a batch of A agents: the camera's pan
+and tilt (each command clamped as the effector clamps it; reset whenever AgentState reports them)
+and the velocity (eq. 10 under the drive commanded, which persists until changed; zeroed when the
+agent is teleported). Team frame, radians, m/s. Commands are taken to act for the whole next cycle
+(no action latency)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..protocol.actions import Actions
+from ..protocol.constants import DRIVE_MAX, PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX
+from ..protocol.percepts import Percepts
+from .motion import MotionModel
+
+
+class SelfTracker:
+    """Pan, tilt (A, 2) and velocity (A, 2) of A agents, from their percepts and commands."""
+
+    def __init__(self, n: int, model: MotionModel) -> None:
+        self.model = model
+        self.pan_tilt = np.zeros((n, 2))
+        self.vel = np.zeros((n, 2))
+        self.drive = np.zeros((n, 2))  # the persistent drive command, percent
+
+    def observe(self, percepts: Percepts) -> None:
+        """Take what a percept reports: the rounded pan/tilt of AgentState; a teleport (velocity 0)."""
+        if percepts.agent_state:
+            ok = np.isfinite(percepts.pan_tilt)
+            self.pan_tilt = np.where(ok, percepts.pan_tilt, self.pan_tilt)
+        self.vel[percepts.teleported] = 0.0
+
+    def commanded(self, actions: Actions) -> None:
+        """Account for the commands sent this cycle: the camera moves by the clamped pantilt, the
+        velocity follows eq. (10) over one cycle under the (clipped) drive."""
+        m = actions.pantilt_mask
+        if m.any():
+            d = np.clip(actions.pantilt[m], [-PAN_STEP_MAX, -TILT_STEP_MAX], [PAN_STEP_MAX, TILT_STEP_MAX])
+            self.pan_tilt[m] = np.clip(self.pan_tilt[m] + d, [-PAN_LIMIT, -TILT_LIMIT], [PAN_LIMIT, TILT_LIMIT])
+        m = actions.drive_mask
+        if m.any():
+            v = actions.drive[m, :]
+            length = np.linalg.norm(v, axis=1, keepdims=True)
+            self.drive[m] = (v * np.minimum(1.0, DRIVE_MAX / np.maximum(length, 1e-300)))[:, :2]
+        force = self.model.drive_force(self.drive)
+        self.vel = self.model.agent_velocity(self.model.cycle, self.vel, force)

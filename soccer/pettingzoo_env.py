@@ -1,0 +1,138 @@
+"""A PettingZoo `ParallelEnv` over the game engine: one agent per player (`left_1` ... `right_11`),
+each with its own percept as observation and its own commands as action (install the `rl` extra).
+
+Observations are the dm_env observation's arrays for one agent, made RL-ready: values a percept does
+not report (NaN there) are 0 here, with the flags that say what is reported (`seen`, `agent_state`,
+an empty `hear_message`, `info` only in the first percept); booleans are 0/1. Actions are the dm_env
+action's rows for one agent, with 0/1 masks. Rewards as in `soccer.env`; every agent terminates at
+GameOver.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from .protocol import actions as action_layout
+from .protocol import percepts as percept_layout
+from .protocol.actions import Actions
+from .protocol.constants import MAX_MESSAGE
+from .protocol.percepts import Percepts
+from .sim.config import GameConfig
+from .sim.game import Game
+from .sim.roster import Roster
+
+MESSAGE_CHARS = "".join(chr(c) for c in range(33, 127) if chr(c) not in "()")
+
+
+def _space(shape, dtype, lo, hi):
+    """The gymnasium space of one agent's row of a layout entry."""
+    if dtype is str:
+        text = spaces.Text(MAX_MESSAGE, min_length=0, charset=MESSAGE_CHARS)
+        return text if shape == () else spaces.Tuple([text] * int(np.prod(shape)))
+    if dtype is np.bool_:
+        return spaces.Discrete(2) if shape == () else spaces.MultiBinary(shape)
+    if dtype is np.int64:
+        return spaces.Discrete(hi - lo + 1, start=lo)
+    lo = -np.inf if lo is None else lo
+    hi = np.inf if hi is None else hi
+    return spaces.Box(np.broadcast_to(np.asarray(lo, float), shape).copy(),
+                      np.broadcast_to(np.asarray(hi, float), shape).copy(), shape, np.float64)
+
+
+class SoccerParallelEnv(ParallelEnv):
+    """All agents of one game acting together, one percept cycle (0.2 s) per step."""
+
+    metadata = {"name": "soccer3d_v0", "render_modes": []}
+
+    def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
+        self.game = Game(config, roster)
+        self.possible_agents = list(self.game.names)
+        self.agents: list[str] = []
+        self._index = {name: i for i, name in enumerate(self.possible_agents)}
+        n, k = self.game.n_agents, len(self.game.objects)
+        obs = percept_layout.layout(n, k)
+        # one agent's slice: drop the leading agent axis of per-agent arrays
+        self._per_agent = {name for name, (shape, *_) in obs.items() if shape[:1] == (n,)}
+        self._obs_layout = {name: (shape[1:] if name in self._per_agent else shape, *rest)
+                            for name, (shape, *rest) in obs.items()}
+        f = self.game.config.field
+        acts = action_layout.layout(n, f.half_length, f.half_width, f.wall_height)
+        self._act_layout = {name: (shape[1:], *rest) for name, (shape, *rest) in acts.items()}
+
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent: str) -> spaces.Dict:
+        return spaces.Dict({name: _space(*entry) for name, entry in self._obs_layout.items()})
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent: str) -> spaces.Dict:
+        return spaces.Dict({name: _space(*entry) for name, entry in self._act_layout.items()})
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        percepts = self.game.reset(seed=seed)
+        self.agents = list(self.possible_agents)
+        return self._observations(percepts), {a: {} for a in self.agents}
+
+    def step(self, actions: dict):
+        """Step with a dict agent -> action (an agent left out does nothing)."""
+        unknown = set(actions) - set(self.agents)
+        if unknown:
+            raise ValueError(f"actions for agents not in play: {sorted(unknown)}")
+        g = self.game
+        before = g.score
+        percepts = g.step(self._actions(actions))
+        scored = np.subtract(g.score, before)
+        side = g.world.side
+        reward = scored[side] - scored[1 - side]
+        obs = self._observations(percepts)
+        rewards = {a: float(reward[self._index[a]]) for a in self.agents}
+        done = g.game_over
+        terminations = {a: done for a in self.agents}
+        truncations = {a: False for a in self.agents}
+        infos = {a: {} for a in self.agents}
+        if done:
+            self.agents = []
+        return obs, rewards, terminations, truncations, infos
+
+    def _observations(self, percepts: Percepts) -> dict:
+        full = percepts.observation()
+        clean = {}
+        for name, value in full.items():
+            shape, dtype, *_ = self._obs_layout[name]
+            if dtype is np.float64:
+                value = np.asarray(np.nan_to_num(value, nan=0.0))
+            elif dtype is np.bool_:
+                value = np.asarray(value, np.int8) if np.ndim(value) else int(value)
+            elif dtype is np.int64:
+                value = int(value)
+            clean[name] = value
+        out = {}
+        for agent in self.agents:
+            i = self._index[agent]
+            row = {}
+            for name, value in clean.items():
+                v = value[i] if name in self._per_agent else value
+                shape, dtype, *_ = self._obs_layout[name]
+                if dtype is str:
+                    v = tuple(v)
+                elif dtype is np.float64:
+                    v = np.asarray(v)
+                elif shape == ():
+                    v = int(v)
+                row[name] = v
+            out[agent] = row
+        return out
+
+    def _actions(self, actions: dict) -> Actions:
+        n = self.game.n_agents
+        out = {name: np.array(value) for name, value in Actions.none(n).as_dict().items()}
+        for agent, action in actions.items():
+            i = self._index[agent]
+            for name, value in action.items():
+                if name not in out:
+                    raise ValueError(f"unknown action key {name!r} for {agent}; the keys are {', '.join(out)}")
+                out[name][i] = bool(value) if out[name].dtype == np.bool_ else value
+        return Actions(**out)

@@ -1,0 +1,243 @@
+"""Constants of the field, bodies, coefficients, noise and timing, and the per-game draws.
+
+Everything here is a frozen dataclass. Values follow the paper (section 2, Table 1, eqs. 35-38) and
+the 2006 server (shared PROTOCOL.md); where they disagree the paper wins and the server's value is an
+option.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass
+from dataclasses import field as _default
+
+import numpy as np
+
+from ..protocol.constants import (AGENT_STATE_EVERY, CATCH_MARGIN, DT, KICK_MARGIN, RESTITUTION, STEPS_PER_PERCEPT,
+                                  Coefficients, Noise, finite, positive)
+from ..protocol.field import Field
+from ..protocol.percepts import GameInfo
+from ..protocol.side import Side
+from ..seeding import check_seed, stream
+
+FIELD_LENGTH_RANGE = (100.0, 110.9)
+FIELD_WIDTH_RANGE = (64.0, 75.9)
+BALL_MASS_RANGE = (0.41, 0.45)
+
+
+@dataclass(frozen=True)
+class Bodies:
+    """Masses and radii of the sphere agents and the ball (kg, m)."""
+
+    agent_mass: float = 75.0
+    agent_radius: float = 0.22
+    agent_max_speed: float = 10.0  # reported in GameState only, as the server did
+    ball_radius: float = 0.111
+    kick_margin: float = KICK_MARGIN  # kick reach beyond contact, centre to centre 0.401 m
+    catch_margin: float = CATCH_MARGIN  # catch reach beyond contact
+
+    @property
+    def kick_reach(self) -> float:
+        return self.agent_radius + self.ball_radius + self.kick_margin
+
+    @property
+    def catch_reach(self) -> float:
+        return self.agent_radius + self.ball_radius + self.catch_margin
+
+
+def parse_field(text: str) -> tuple[float, float]:
+    """Parse a field size `LENGTHxWIDTH` in metres, e.g. `105x68`."""
+    m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*[xX]\s*([0-9]*\.?[0-9]+)\s*", text)
+    if not m:
+        raise ValueError(f"field size must look like LENGTHxWIDTH (e.g. 105x68), got {text!r}")
+    return float(m.group(1)), float(m.group(2))
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Percept cycle and latencies, in physics steps of DT."""
+
+    steps_per_percept: int = STEPS_PER_PERCEPT
+    sense_latency_steps: int = 0  # the 2006 server: 10 (0.1 s)
+    action_latency_steps: int = 0  # the 2006 server: 10 (0.1 s)
+    agent_state_every: int = AGENT_STATE_EVERY  # AgentState in every 10th percept
+    kickoff_wait_s: float = 1.0  # BeforeKickOff lasts this long unless kick-off is called
+    half_time_s: float = 300.0
+    halves: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("steps_per_percept", "agent_state_every", "halves"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+        for name in ("sense_latency_steps", "action_latency_steps"):
+            if int(getattr(self, name)) < 0:
+                raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
+        positive("half_time_s", self.half_time_s)
+        if not math.isfinite(self.kickoff_wait_s) or self.kickoff_wait_s < 0:
+            raise ValueError(f"kickoff_wait_s must be finite and non-negative, got {self.kickoff_wait_s}")
+
+    @property
+    def cycle(self) -> float:
+        """Seconds between percepts (and between an agent's commands)."""
+        return self.steps_per_percept * DT
+
+    @classmethod
+    def server_2006(cls) -> "Timing":
+        """The 2006 server's 0.1 s sense and action latencies."""
+        return cls(sense_latency_steps=10, action_latency_steps=10)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Contact parameters: direct solref (-stiffness, -damping), reliable where the soft-contact
+    model's positive solref is not. Stiffness 1e5 at the 2 ms substep (omega dt = 0.63): a 30 m/s ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
+
+    substeps: int = 5  # MuJoCo steps of DT / substeps inside every server step of DT
+    stiffness: float = 1.0e5
+    restitution: float = RESTITUTION  # ball on ground, walls, posts and players
+    net_restitution: float = 0.1  # nets swallow the ball
+    # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
+    # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
+    # (measured in the world: restitution 0.789-0.799, spread over the impact phase at most 0.008,
+    # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
+    # resting penetration, so that the ball rests with its centre at its radius.
+    ground_damping: float = 79.0
+    ground_impedance_width: float = 0.05
+    ground_margin: float = 0.0107
+
+    def __post_init__(self) -> None:
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {self.substeps}")
+        positive("contact stiffness", self.stiffness)
+        for name in ("restitution", "net_restitution"):
+            e = getattr(self, name)
+            if not 0 < e < 1:
+                raise ValueError(f"{name} must be in (0, 1), got {e}")
+        for name in ("ground_damping", "ground_impedance_width"):
+            positive(name, getattr(self, name))
+        if not (math.isfinite(self.ground_margin) and self.ground_margin >= 0):
+            raise ValueError(f"ground_margin must be finite and non-negative, got {self.ground_margin}")
+
+    def solref(self, restitution: float) -> tuple[float, float]:
+        """Direct solref giving a restitution for a damped linear spring of this stiffness."""
+        e = restitution
+        zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+        return (-self.stiffness, -2.0 * zeta * math.sqrt(self.stiffness))
+
+    def ground(self) -> dict:
+        """solref, solimp and margin of the ground's contact with the ball."""
+        return {
+            "solref": [-self.stiffness, -self.ground_damping],
+            "solimp": [0.0, 0.95, self.ground_impedance_width, 0.5, 2.0],
+            "margin": self.ground_margin,
+        }
+
+    def solref_inelastic(self) -> tuple[float, float]:
+        """Critically damped: players against players, goals and walls (the ball's own solref rules
+        its contacts, by priority)."""
+        return (-self.stiffness, -2.0 * math.sqrt(self.stiffness))
+
+
+@dataclass(frozen=True)
+class Rules:
+    """The referee's rules (PROTOCOL.md sections 6-7). Durations in game seconds, distances in m."""
+
+    first_kickoff: str = "coin"  # who kicks off the first half: "coin" (seeded toss), "left", "right"
+    offside: bool = True
+    set_piece_pause_s: float = 1.0  # before opponents are cleared and the ball may be played
+    goal_pause_s: float = 3.0  # after a goal, before the kick-off
+    drop_ball_s: float = 30.0  # a set piece nobody touches for this long restarts as PlayOn
+    clear_radius: float = 9.15  # opponents are kept this far from a set piece's ball
+    clear_to: tuple[float, float] = (15.15, 17.15)  # and moved to a distance drawn from this range
+    goal_kick_distance: float = 5.0  # the goal kick's spot, in front of the goal
+
+    def __post_init__(self) -> None:
+        if self.first_kickoff not in ("coin", "left", "right"):
+            raise ValueError(f"first_kickoff must be 'coin', 'left' or 'right', got {self.first_kickoff!r}")
+        for name in ("set_piece_pause_s", "goal_pause_s", "drop_ball_s", "clear_radius", "goal_kick_distance"):
+            positive(name, getattr(self, name))
+        lo, hi = self.clear_to
+        if not (self.clear_radius <= lo <= hi):
+            raise ValueError(f"clear_to must be a range beyond clear_radius {self.clear_radius}, got {self.clear_to}")
+
+
+@dataclass(frozen=True)
+class GameConfig:
+    """Everything that fixes one game. Build with `GameConfig.draw(seed, ...)` for the per-game draws."""
+
+    field: Field = _default(default_factory=Field)
+    ball_mass: float = 0.43
+    bodies: Bodies = _default(default_factory=Bodies)
+    coefficients: Coefficients = _default(default_factory=Coefficients)
+    noise: Noise = _default(default_factory=Noise)
+    timing: Timing = _default(default_factory=Timing)
+    contact: Contact = _default(default_factory=Contact)
+    seed: int = 0
+    rules: bool = True  # False: the rule-free mode for experiments (beam any time, time runs)
+    referee: Rules = _default(default_factory=Rules)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ball_mass", positive("ball mass", self.ball_mass))
+        object.__setattr__(self, "seed", check_seed(self.seed))
+
+    def stream(self, name: str, *index: int) -> np.random.Generator:
+        """The random stream `name` of this game's seed (`soccer.seeding`)."""
+        return stream(self.seed, name, *index)
+
+    @classmethod
+    def draw(
+        cls,
+        seed: int = 0,
+        *,
+        field_size: tuple[float, float] | None = None,
+        ball_mass: float | None = None,
+        **kwargs,
+    ) -> "GameConfig":
+        """Draw field length U[100, 110.9], width U[64, 75.9] and ball mass U[0.41, 0.45] from the seed;
+        `field_size` (length, width) and `ball_mass` fix them instead."""
+        # the per-game draws keep the stream they have had since the first release, so that every
+        # seed keeps its field and ball; it is independent of the named streams of soccer.seeding
+        rng = np.random.default_rng([check_seed(seed), 0x5EED])
+        length = rng.uniform(*FIELD_LENGTH_RANGE)
+        width = rng.uniform(*FIELD_WIDTH_RANGE)
+        mass = rng.uniform(*BALL_MASS_RANGE)
+        if field_size is not None:
+            length, width = (positive("field length", field_size[0]), positive("field width", field_size[1]))
+        if ball_mass is not None:
+            mass = positive("ball mass", ball_mass)
+        base = kwargs.pop("field", Field())
+        fld = dataclasses.replace(base, length=float(length), width=float(width))
+        return cls(field=fld, ball_mass=float(mass), seed=seed, **kwargs)
+
+    def game_info(self, unum: int, side: Side) -> GameInfo:
+        """What the first GameState tells agent `unum` of `side` about this game."""
+        f, b, t = self.field, self.bodies, self.timing
+        return GameInfo(int(unum), Side(side), f.length, f.width, f.wall_height, f.goal_width, f.goal_depth,
+                        f.goal_height, 2 * f.border, b.agent_mass, b.agent_radius, b.agent_max_speed, b.ball_radius,
+                        self.ball_mass, step=DT, percept_interval=t.cycle, kick_margin=b.kick_margin,
+                        catch_margin=b.catch_margin)
+
+    def constants(self) -> dict:
+        """The game's constants as plain JSON-able values (for logs and GameState)."""
+        c = self.coefficients
+        return {
+            "ball_mass": self.ball_mass,
+            "agent_mass": self.bodies.agent_mass,
+            "agent_radius": self.bodies.agent_radius,
+            "ball_radius": self.bodies.ball_radius,
+            "kick_margin": self.bodies.kick_margin,
+            "field_length": self.field.length,
+            "field_width": self.field.width,
+            "goal_width": self.field.goal_width,
+            "goal_depth": self.field.goal_depth,
+            "goal_height": self.field.goal_height,
+            "F_dmax": c.F_dmax,
+            "xi_A": c.xi_A,
+            "F_kmax": c.F_kmax,
+            "xi_B": c.xi_B,
+            "dt": DT,
+            "percept_interval": self.timing.cycle,
+            "seed": self.seed,
+        }

@@ -1,0 +1,150 @@
+"""The cycle engine of one game: the one loop that the dm_env environment, `soccer match` and a
+network server all drive.
+
+A cycle is one percept interval (0.2 s, 20 physics steps). `step(actions)` queues the commands to take
+effect after the action latency, runs the world in stretches between events (a queued command, a
+percept capture), lets the referee judge the cycle, and returns the percepts due by its end (each
+captured at a step whose sense latency ends on a percept boundary). Ground truth stays here and in
+`world`; what leaves is `Percepts`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from ..protocol.actions import Actions
+from ..protocol.percepts import Percepts
+from ..seeding import check_seed
+from .config import GameConfig
+from .perception import Perception
+from .referee import Referee
+from .roster import Roster
+from .world import Recorder, World
+
+
+class Game:
+    """One game between the agents of a roster. The same config and actions give the same game."""
+
+    def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
+        self.config = config if config is not None else GameConfig.draw(0)
+        self.roster = roster if roster is not None else Roster.full()
+        self.world = World(self.config, self.roster)
+        w = self.world
+        self.perception = Perception(self.config, w.names, w.side, w.unum, w.scene.landmark_names, w.scene.landmarks)
+        self.referee = Referee(self.config)
+        self.recorder: Recorder | None = None  # observes every physics step from the side
+        self.percepts: Percepts | None = None  # the last percepts delivered
+
+    # ------------------------------------------------------------------ what the engine exposes
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.world.names
+
+    @property
+    def n_agents(self) -> int:
+        return self.world.n_players
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        """The rows of every agent's vision: 8 landmarks, the ball, every player."""
+        return self.perception.objects
+
+    @property
+    def playmode(self) -> str:
+        return self.referee.playmode
+
+    @property
+    def game_time(self) -> float:
+        return self.referee.game_time
+
+    @property
+    def score(self) -> tuple[int, int]:
+        return tuple(self.referee.score)
+
+    @property
+    def game_over(self) -> bool:
+        return self.referee.game_over
+
+    def kick_off(self) -> None:
+        """Start the game now instead of after the BeforeKickOff wait."""
+        self.referee.kick_off()
+
+    # ------------------------------------------------------------------ the loop
+    def reset(self, seed: int | None = None) -> Percepts:
+        """Start the game again (the world at its start, the referee in BeforeKickOff) and return the
+        first percepts, which carry GameInfo. With `seed`, every noise stream restarts from it (the
+        field and the ball stay those of the config)."""
+        if seed is not None:
+            check_seed(seed)
+            self.world.reseed(seed)
+            self.perception.reseed(seed)
+            self.referee.reseed(seed)
+        self.world.reset()
+        self.perception.reset()
+        self.referee.reset(self.world)
+        self._pending: deque[tuple[int, Actions]] = deque()
+        self._captured: deque[tuple[int, Percepts]] = deque()
+        self._n_percepts = 0
+        self.percepts = self._capture()
+        if self.recorder is not None:
+            self.recorder(self.world.time, *self.world.body_states())
+        return self.percepts
+
+    def step(self, actions: Actions) -> Percepts:
+        """Run one percept cycle with these commands (they take effect after the action latency) and
+        return the percepts delivered by its end."""
+        if not isinstance(actions, Actions) or len(actions) != self.n_agents:
+            raise ValueError(f"step takes the Actions of all {self.n_agents} agents, got {actions!r}")
+        w, timing = self.world, self.config.timing
+        w.begin_cycle()
+        self.referee.begin_cycle()
+        self._pending.append((w.step_index + timing.action_latency_steps, actions))
+        end = w.step_index + timing.steps_per_percept
+        sense = timing.sense_latency_steps
+        while w.step_index < end:
+            while self._pending and self._pending[0][0] <= w.step_index:
+                self._apply(self._pending.popleft()[1])
+            # the next capture: a step c with (c + sense latency) a multiple of the percept interval
+            cap = w.step_index + 1 + (-(w.step_index + 1 + sense)) % timing.steps_per_percept
+            stop = min(end, cap, self._pending[0][0] if self._pending else end)
+            n = stop - w.step_index
+            w.step(n, self.recorder)
+            self.referee.advance(n)
+            if w.step_index == cap < end:
+                self._captured.append((cap + sense, self._capture()))
+        self.referee.after_cycle()  # before the cycle's last percept: it sees the referee's moves
+        if (end + sense) % timing.steps_per_percept == 0:
+            self._captured.append((end + sense, self._capture()))
+        while self._captured and self._captured[0][0] <= w.step_index:
+            self.percepts = self._captured.popleft()[1]
+        return self.percepts
+
+    def _apply(self, a: Actions) -> None:
+        """The effectors, in the server's order, under the referee's permissions."""
+        w, ref = self.world, self.referee
+        if a.beam_mask.any() and ref.beam_allowed:
+            w.beam(a.beam_mask, a.beam)
+        w.drive(a.drive_mask, a.drive)
+        if not ref.ball_held:
+            w.kick(a.kick_mask, a.kick[:, 0], a.kick[:, 1])
+        if ref.catch_allowed:
+            w.catch(a.catch)
+        w.pantilt(a.pantilt_mask, a.pantilt)
+        speakers = np.flatnonzero(a.say != "")
+        if len(speakers):
+            self.perception.say(speakers, a.say[speakers], ref.game_time, w.time)
+
+    def _capture(self) -> Percepts:
+        w = self.world
+        p = self.perception.sense(self.referee.game_time, self.referee.playmode, self._n_percepts, w.player_pos,
+                                  w.ball_pos, w.pan_tilt, w.battery, w.take_moved())
+        self._n_percepts += 1
+        return p
+
+    # ------------------------------------------------------------------ ground truth, for logs and scoring
+    def ground_truth(self) -> dict[str, np.ndarray]:
+        """Positions and velocities of the ball and every player (global frame)."""
+        w = self.world
+        return {"ball_pos": w.ball_pos, "ball_vel": w.ball_vel, "player_pos": w.player_pos, "player_vel": w.player_vel}

@@ -1,0 +1,116 @@
+"""Percepts of every agent at once from the world's ground truth: Vision, GameState, AgentState and
+hear (PROTOCOL.md section 5), with the paper's Table 1 noise. What they contain is described in
+`soccer.protocol.percepts`; this module is the only place that computes them, and the only place
+that handles `say` and hearing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from localization.geometry import team_to_polar, wrap
+
+from ..protocol.actions import legal_message
+from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
+from ..protocol.percepts import OPPONENTS, OWN, Percepts
+from ..protocol.side import Side, signs
+from ..seeding import stream
+from .config import GameConfig
+
+
+class Perception:
+    """Computes the noisy percepts of all agents, and delivers what they said."""
+
+    def __init__(self, config: GameConfig, names: tuple[str, ...], side: np.ndarray, unum: np.ndarray,
+                 landmark_names: tuple[str, ...], landmarks: np.ndarray) -> None:
+        self.config = config
+        self.reseed(config.seed)
+        self.names = names
+        self.n = len(names)
+        self.side = np.asarray(side, dtype=int)
+        self.team_sign = signs(self.side)
+        self.landmarks = np.asarray(landmarks, float)
+        self.objects = tuple(landmark_names) + ("ball",) + tuple(names)
+        self._n_static = len(landmark_names) + 1
+        # an agent never sees itself
+        self._self_mask = np.zeros((self.n, len(self.objects)), dtype=bool)
+        self._self_mask[np.arange(self.n), self._n_static + np.arange(self.n)] = True
+        self.info = tuple(config.game_info(int(u), Side(int(s))) for s, u in zip(self.side, unum))
+        self.reset()
+
+    def reseed(self, seed: int) -> None:
+        self.rng = stream(seed, "vision")
+
+    def reset(self) -> None:
+        self._last_heard = np.full((self.n, 2), -np.inf)  # sim time, per listener and speaker side
+        self._said: list[tuple[int, str, float, float]] = []  # speaker, text, game time, sim time
+
+    def vision(self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Noisy polar vision (A, K, 3) and the seen mask (A, K) for every agent."""
+        obj = np.concatenate([self.landmarks, ball_pos[None], player_pos])  # (K, 3)
+        rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3)
+        rel[:, :, :2] *= self.team_sign[:, None, None]
+        polar = team_to_polar(rel, pan_tilt[:, 0:1], pan_tilt[:, 1:2])
+        d, theta, phi = polar[..., 0], polar[..., 1].copy(), polar[..., 2]
+        seen = (d >= MIN_DISTANCE) & (np.abs(theta) <= HALF_FOV_H) & (np.abs(phi) <= HALF_FOV_V) & ~self._self_mask
+        s_d, s_theta, s_phi = self.config.noise.vision_sigma
+        if s_d > 0 or s_theta > 0 or s_phi > 0:
+            z = self.rng.standard_normal(polar.shape)  # all three drawn, whichever are on
+            polar[..., 0] *= 1.0 + s_d * z[..., 0]
+            polar[..., 1] = wrap(theta + s_theta * z[..., 1])
+            polar[..., 2] += s_phi * z[..., 2]
+        polar[~seen] = np.nan
+        return polar, seen
+
+    # ------------------------------------------------------------------ say and hear
+    def say(self, speakers: np.ndarray, texts: np.ndarray, game_time: float, sim_time: float) -> None:
+        """Queue the messages of `speakers` (indices; `texts` theirs) said now. Illegal texts are
+        dropped, as the server dropped them (`Actions` refuses them before they get here)."""
+        for i, text in zip(speakers, texts):
+            if legal_message(text):
+                self._said.append((int(i), text, game_time, sim_time))
+
+    def _hear(self, player_pos: np.ndarray):
+        """Deliver the messages said since the last percept, in order of arrival: heard within 50 m;
+        per listener at most one message per speaker team every 0.4 s (the first wins)."""
+        n = self.n
+        time = np.full((n, 2), np.nan)
+        direction = np.full((n, 2), np.nan)
+        me = np.zeros((n, 2), dtype=bool)
+        message = np.full((n, 2), "", dtype=object)
+        listeners = np.arange(n)
+        for speaker, text, t_game, t_sim in self._said:
+            team = int(self.side[speaker])
+            rel = player_pos[speaker, :2] - player_pos[:, :2]
+            dist = np.hypot(rel[:, 0], rel[:, 1])
+            listen = (dist <= HEAR_RANGE) & (t_sim - self._last_heard[:, team] >= HEAR_INTERVAL - 1e-9)
+            slot = np.where(self.side == team, OWN, OPPONENTS)
+            i, s = listeners[listen], slot[listen]
+            time[i, s] = t_game
+            direction[i, s] = np.arctan2(rel[i, 1] * self.team_sign[i], rel[i, 0] * self.team_sign[i])
+            me[i, s] = i == speaker
+            direction[i[i == speaker], OWN] = np.nan
+            message[i, s] = text
+            self._last_heard[listen, team] = t_sim
+        self._said = []
+        return time, direction, me, message
+
+    def sense(self, time: float, playmode: str, index: int, player_pos: np.ndarray, ball_pos: np.ndarray,
+              pan_tilt: np.ndarray, battery: np.ndarray, teleported: np.ndarray) -> Percepts:
+        """The percepts of the `index`-th percept cycle (0 = the first, carrying GameInfo)."""
+        vision, seen = self.vision(player_pos, ball_pos, pan_tilt)
+        agent_state = index % self.config.timing.agent_state_every == 0
+        if agent_state:
+            pt = pan_tilt.copy()
+            if self.config.noise.agent_state_rounding:
+                pt = np.radians(np.round(np.degrees(pt)))
+            batt = battery.copy()
+        else:
+            pt = np.full((self.n, 2), np.nan)
+            batt = np.full(self.n, np.nan)
+        h_time, h_dir, h_self, h_msg = self._hear(player_pos)
+        return Percepts(time=time, playmode=playmode, objects=self.objects, vision=vision, seen=seen,
+                        agent_state=agent_state, pan_tilt=pt, battery=batt, hear_time=h_time, hear_direction=h_dir,
+                        hear_self=h_self, hear_message=h_msg, info=self.info if index == 0 else None,
+                        teleported=teleported)
+

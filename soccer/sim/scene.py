@@ -1,0 +1,222 @@
+"""Assemble models/ into one MjModel for a game: the field at its size, the goals, walls, lines,
+landmark sites, the ball and every player of the roster."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+
+import mujoco
+import numpy as np
+
+from ..protocol.constants import DT
+from ..protocol.side import Side
+from .config import GameConfig
+from .roster import Roster, Slot
+
+TEAM_RGBA = ((0.15, 0.3, 0.95, 1.0), (0.95, 0.2, 0.15, 1.0))
+_THICK = 1.0  # walls are this thick, so that nothing tunnels through them
+_NET = 0.2  # nets are boxes this thick, outside the goal box
+_CIRCLE_SEGMENTS = 48
+
+
+def _model_file(name: str) -> str:
+    return str(resources.files("soccer").joinpath("models", name))
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A compiled game model and where its players and ball live in MjData's flat arrays."""
+
+    model: mujoco.MjModel
+    slots: tuple[Slot, ...]
+    landmark_names: tuple[str, ...]
+    landmarks: np.ndarray  # (8, 3) global positions
+    ball_body: int
+    ball_qpos: int  # qpos[ball_qpos : +7] is the ball's free joint (x y z qw qx qy qz)
+    ball_dof: int  # qvel[ball_dof : +6]
+    player_qpos: np.ndarray  # (A, 2) qpos indices of x and y
+    player_dof: np.ndarray  # (A, 2) qvel indices
+    player_ctrl: np.ndarray  # (A, 2) actuator indices (drive x, y)
+    player_start: np.ndarray  # (A, 2) global x, y where init places each player
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.slots)
+
+    @property
+    def n_players(self) -> int:
+        return len(self.slots)
+
+
+def start_position(slot: Slot, config: GameConfig) -> np.ndarray:
+    """Where `init` places an agent: just inside its own goal line, spread out by unum (global, m)."""
+    f = config.field
+    x_team = -f.half_length + 1.0
+    y_team = (slot.unum - 6) * min(3.0, (f.half_width - 1.0) / 5.5)
+    sign = slot.side.sign
+    return np.array([sign * x_team, sign * y_team, config.bodies.agent_radius])
+
+
+def _box(body, default, name, centre, half):
+    body.add_geom(default, name=name, pos=list(map(float, centre)), size=list(map(float, half)))
+
+
+def _add_lines(spec: mujoco.MjSpec, config: GameConfig) -> None:
+    f = config.field
+    body, cls = spec.body("lines"), spec.find_default("line")
+    hl, hw, w, z = f.half_length, f.half_width, f.line_width / 2, 0.002
+
+    def segment(name, a, b):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        mid, d = (a + b) / 2, b - a
+        length = float(np.hypot(*d))
+        yaw = math.atan2(d[1], d[0])
+        body.add_geom(
+            cls,
+            name=name,
+            pos=[mid[0], mid[1], z],
+            size=[length / 2 + w, w, 0.001],
+            quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)],
+        )
+
+    segment("touch_line_1", (-hl, hw), (hl, hw))
+    segment("touch_line_2", (-hl, -hw), (hl, -hw))
+    segment("goal_line_l", (-hl, -hw), (-hl, hw))
+    segment("goal_line_r", (hl, -hw), (hl, hw))
+    segment("halfway_line", (0, -hw), (0, hw))
+    for s, tag in ((-1, "l"), (1, "r")):
+        for depth, half, kind in ((f.penalty_depth, f.penalty_half_width, "penalty"), (f.goal_area_depth, f.goal_width / 2 + f.goal_area_depth, "goal_area")):
+            x0, x1 = s * hl, s * (hl - depth)
+            segment(f"{kind}_{tag}_1", (x0, half), (x1, half))
+            segment(f"{kind}_{tag}_2", (x0, -half), (x1, -half))
+            segment(f"{kind}_{tag}_front", (x1, -half), (x1, half))
+    angles = np.linspace(0, 2 * math.pi, _CIRCLE_SEGMENTS + 1)
+    pts = f.centre_radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    for i in range(_CIRCLE_SEGMENTS):
+        segment(f"centre_circle_{i}", pts[i], pts[i + 1])
+
+
+def _add_goal(spec: mujoco.MjSpec, config: GameConfig, side: Side) -> None:
+    """Posts and crossbar (boxes of line width), side, back and roof nets, behind the goal line of
+    `side`'s goal."""
+    f = config.field
+    s = -side.sign  # the left team's goal is at -x
+    tag = side.letter
+    body = spec.body(f"goal_{side.lower}")
+    post, net = spec.find_default("post"), spec.find_default("net")
+    hw, lw, h, depth = f.goal_width / 2, f.line_width, f.goal_height, f.goal_depth
+    x_line = s * f.half_length
+    x_post = x_line + s * lw / 2  # posts stand just behind the line: the goal line is the posts' front face
+    for k, y in ((1, hw + lw / 2), (2, -(hw + lw / 2))):
+        _box(body, post, f"post_{k}_{tag}", (x_post, y, h / 2), (lw / 2, lw / 2, h / 2))
+    _box(body, post, f"crossbar_{tag}", (x_post, 0.0, h + lw / 2), (lw / 2, hw + lw, lw / 2))
+    x_mid = x_line + s * (lw + depth) / 2
+    half_depth = (depth - lw) / 2
+    for k, y in ((1, hw + _NET / 2), (2, -(hw + _NET / 2))):
+        _box(body, net, f"side_net_{k}_{tag}", (x_mid, y, h / 2), (half_depth, _NET / 2, h / 2))
+    _box(body, net, f"back_net_{tag}", (x_line + s * (depth + _NET / 2), 0.0, h / 2), (_NET / 2, hw + _NET, h / 2))
+    _box(body, net, f"roof_net_{tag}", (x_mid, 0.0, h + _NET / 2 + lw), (half_depth, hw + _NET, _NET / 2))
+
+
+def _add_walls(spec: mujoco.MjSpec, config: GameConfig) -> None:
+    f = config.field
+    body, cls = spec.body("walls"), spec.find_default("wall")
+    bx, by, hh = f.half_length + f.border, f.half_width + f.border, f.wall_height / 2
+    t = _THICK / 2
+    _box(body, cls, "wall_x_pos", (bx + t, 0, hh), (t, by + 2 * t, hh))
+    _box(body, cls, "wall_x_neg", (-bx - t, 0, hh), (t, by + 2 * t, hh))
+    _box(body, cls, "wall_y_pos", (0, by + t, hh), (bx + 2 * t, t, hh))
+    _box(body, cls, "wall_y_neg", (0, -by - t, hh), (bx + 2 * t, t, hh))
+
+
+def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
+    slots = roster.slots()
+    if not slots:
+        raise ValueError("the roster is empty: at least one agent must init before the game starts")
+    spec = mujoco.MjSpec.from_file(_model_file("pitch.xml"))
+    spec.option.timestep = DT / config.contact.substeps
+    f = config.field
+    ground = spec.geom("ground")
+    ground.size = [f.half_length + f.border + _THICK, f.half_width + f.border + _THICK, 0.1]
+    for key, value in config.contact.ground().items():
+        setattr(ground, key, value)
+    _add_lines(spec, config)
+    _add_goal(spec, config, Side.LEFT)
+    _add_goal(spec, config, Side.RIGHT)
+    _add_walls(spec, config)
+    names, landmarks = f.landmarks()
+    marks = spec.body("landmarks")
+    for n, p in zip(names, landmarks):
+        marks.add_site(spec.find_default("landmark"), name=n, pos=list(map(float, p)))
+
+    ball_spec = mujoco.MjSpec.from_file(_model_file("ball.xml"))
+    bg = ball_spec.geom("ball")
+    bg.size = [config.bodies.ball_radius, 0, 0]
+    bg.mass = config.ball_mass
+    bg.solref = list(config.contact.solref(config.contact.restitution))
+    ball_spec.body("ball").pos = [0, 0, config.bodies.ball_radius]
+    spec.attach(ball_spec, prefix="ball/", frame=spec.worldbody.add_frame())
+    contact = config.contact
+    for g in spec.geoms:
+        if g.name.startswith(("side_net", "back_net", "roof_net")):
+            g.solref = list(contact.solref(contact.net_restitution))
+        elif g.name.startswith(("post", "crossbar", "wall")):
+            g.solref = list(contact.solref_inelastic())
+
+    c, b = config.coefficients, config.bodies
+    for slot in slots:
+        p = mujoco.MjSpec.from_file(_model_file("player.xml"))
+        geom = p.geom("body")
+        geom.size = [b.agent_radius, 0, 0]
+        geom.mass = b.agent_mass
+        geom.rgba = list(TEAM_RGBA[slot.side])
+        geom.solref = list(config.contact.solref_inelastic())
+        for j in ("x", "y"):
+            p.joint(j).damping = [c.xi_A, 0.0, 0.0]
+        for a in ("drive_x", "drive_y"):
+            p.actuator(a).ctrlrange = [-c.F_dmax, c.F_dmax]
+        p.body("player").pos = [0, 0, b.agent_radius]
+        # the body sits at the origin with qpos0 = 0, so a player's qpos is its global x, y
+        spec.attach(p, prefix=f"{slot.name}/", frame=spec.worldbody.add_frame())
+    return spec
+
+
+def build_scene(config: GameConfig, roster: Roster) -> Scene:
+    """Compile the game's model. Raises ValueError for an empty roster."""
+    slots = roster.slots()
+    model = _build_spec(config, roster).compile()
+    names, landmarks = config.field.landmarks()
+    c = config.coefficients
+    ball_joint = model.joint("ball/free")
+    ball_dof = int(ball_joint.dofadr[0])
+    # xi_B on the three translational dofs only; MJCF damping on a free joint would also stop its spin.
+    model.dof_damping[ball_dof : ball_dof + 3] = c.xi_B
+    model.dof_damping[ball_dof + 3 : ball_dof + 6] = 0.0
+
+    def jidx(name, attr):
+        return int(getattr(model.joint(name), attr)[0])
+
+    player_qpos = np.array([[jidx(f"{s.name}/{a}", "qposadr") for a in "xy"] for s in slots])
+    player_dof = np.array([[jidx(f"{s.name}/{a}", "dofadr") for a in "xy"] for s in slots])
+    player_ctrl = np.array([[model.actuator(f"{s.name}/drive_{a}").id for a in "xy"] for s in slots])
+    return Scene(
+        model=model,
+        slots=slots,
+        landmark_names=names,
+        landmarks=landmarks,
+        ball_body=model.body("ball/ball").id,
+        ball_qpos=int(ball_joint.qposadr[0]),
+        ball_dof=ball_dof,
+        player_qpos=player_qpos,
+        player_dof=player_dof,
+        player_ctrl=player_ctrl,
+        player_start=np.array([start_position(s, config)[:2] for s in slots]),
+    )
+
+
+def scene_xml(config: GameConfig, roster: Roster) -> str:
+    """The assembled MJCF of a game, e.g. to open in MuJoCo's viewer. The ball's per-dof drag is set
+    after compiling (build_scene) and is not in the text."""
+    return _build_spec(config, roster).to_xml()

@@ -1,0 +1,415 @@
+"""The world of one game: effectors applied to all players as arrays, stepping, ground truth.
+
+Effectors follow PROTOCOL.md section 4 with the paper's Table 1 noise. Forces are set on MjData and
+MuJoCo runs the steps in C; the stepping is split only where something changes (a kick's force ends,
+a battery runs out). Angles are radians; vectors given in a team frame are converted here (the right
+team's frame is the global one rotated by 180 degrees).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from ..protocol.constants import (BATTERY_DRAIN, DRIVE_MAX, DT, KICK_POWER_MAX, KICK_POWER_MIN, KICK_STEPS,
+                                  PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX)
+from ..protocol.side import signs
+from ..seeding import stream
+from .config import GameConfig
+from .roster import Roster
+from .scene import Scene, build_scene
+
+PLAYER_GAP = 0.5  # a placed player keeps this far (centre to centre) from every other body
+TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
+PUSH_SPEED = 2.0  # m/s a collision may add to a player's or the ball's speed, for the touch bounds
+
+Recorder = Callable[[float, np.ndarray, np.ndarray], None]
+
+
+@dataclass(frozen=True)
+class Teleport:
+    """A player moved by the rules (beam, catch clearance, referee): velocity zeroed."""
+
+    step: int  # the physics step at which it happened
+    player: int
+    position: tuple[float, float, float]  # global, m
+    reason: str
+
+
+def require_finite(what: str, values: np.ndarray, mask: np.ndarray, names: tuple[str, ...]) -> None:
+    """Raise ValueError naming the first player whose `values` row is not finite."""
+    bad = mask & ~np.isfinite(values).reshape(len(mask), -1).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{what} of {names[i]} must be finite, got {values[i].tolist()}")
+
+
+def _as_mask(mask, n: int) -> np.ndarray:
+    m = np.asarray(mask, dtype=bool)
+    if m.shape != (n,):
+        raise ValueError(f"player mask must have shape ({n},), got {m.shape}")
+    return m
+
+
+def _rows(values, n: int, width: int, what: str) -> np.ndarray:
+    v = np.asarray(values, dtype=float)
+    if v.shape != (n, width):
+        raise ValueError(f"{what} must have shape ({n}, {width}), got {v.shape}")
+    return v
+
+
+class World:
+    """MuJoCo world of one game. All per-player quantities are arrays over players (A, ...)."""
+
+    def __init__(self, config: GameConfig, roster: Roster) -> None:
+        self.config = config
+        self.scene: Scene = build_scene(config, roster)
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        self.reseed(config.seed)
+        s = self.scene
+        self.names = s.names
+        self.n_players = s.n_players
+        self.side = np.array([int(slot.side) for slot in s.slots])
+        self.unum = np.array([slot.unum for slot in s.slots])
+        self.team_sign = signs(self.side)  # team frame x, y = sign * global x, y
+        # qpos / qvel indices of x and y of every body, ball first (ball, players...)
+        self._xy_qpos = np.vstack([[s.ball_qpos, s.ball_qpos + 1], s.player_qpos])
+        self._xy_dof = np.vstack([[s.ball_dof, s.ball_dof + 1], s.player_dof])
+        self.body_names = ("ball",) + self.names
+        b = config.bodies
+        self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
+        self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Players at their start positions, the ball at the centre, everything at rest."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[self.scene.player_qpos] = self.scene.player_start
+        n = self.n_players
+        self.step_index = 0
+        self.drive_force = np.zeros((n, 2))  # global, N; persistent
+        self.kick_force = np.zeros((n, 3))  # global, N; acts while step_index < kick_until
+        self.kick_until = np.zeros(n, dtype=np.int64)
+        self.pan_tilt = np.zeros((n, 2))  # team frame, rad
+        self.battery = np.full(n, 100.0)  # percent
+        self.teleports: list[Teleport] = []  # since the referee last drained them
+        self.moved = np.zeros(n, dtype=bool)  # teleported since the percept capture last took them
+        mujoco.mj_forward(self.model, self.data)
+        self.begin_cycle()
+
+    def reseed(self, seed: int) -> None:
+        """Effector noise streams of `seed` (`soccer.seeding`): one per effector."""
+        self.rng = {name: stream(seed, name) for name in ("drive", "kick", "pantilt", "catch")}
+
+    def drain_teleports(self) -> list[Teleport]:
+        """The teleports since the last call (the referee logs them)."""
+        out, self.teleports = self.teleports, []
+        return out
+
+    def take_moved(self) -> np.ndarray:
+        """(A,) players teleported since the last call (a percept reports them), and clear it."""
+        out = self.moved.copy()
+        self.moved[:] = False
+        return out
+
+    @property
+    def time(self) -> float:
+        """Simulated time since reset (s)."""
+        return self.step_index * DT
+
+    @property
+    def ball_pos(self) -> np.ndarray:
+        q = self.scene.ball_qpos
+        return self.data.qpos[q : q + 3].copy()
+
+    @property
+    def ball_vel(self) -> np.ndarray:
+        v = self.scene.ball_dof
+        return self.data.qvel[v : v + 3].copy()
+
+    @property
+    def player_pos(self) -> np.ndarray:
+        """(A, 3) global centres."""
+        p = np.empty((self.n_players, 3))
+        p[:, :2] = self.data.qpos[self.scene.player_qpos]
+        p[:, 2] = self.config.bodies.agent_radius
+        return p
+
+    @property
+    def player_vel(self) -> np.ndarray:
+        v = np.zeros((self.n_players, 3))
+        v[:, :2] = self.data.qvel[self.scene.player_dof]
+        return v
+
+    def body_states(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities (B, 3) of the ball and every player, in `body_names` order."""
+        d, s = self.data, self.scene
+        pos = np.empty((self.n_players + 1, 3))
+        vel = np.zeros((self.n_players + 1, 3))
+        pos[:, :2] = d.qpos[self._xy_qpos]
+        vel[:, :2] = d.qvel[self._xy_dof]
+        pos[0, 2] = d.qpos[s.ball_qpos + 2]
+        vel[0, 2] = d.qvel[s.ball_dof + 2]
+        pos[1:, 2] = self.config.bodies.agent_radius
+        return pos, vel
+
+    # ------------------------------------------------------------------ trainer (ground truth tools)
+    def set_ball(self, pos, vel=(0.0, 0.0, 0.0)) -> None:
+        """Place the ball (global, m and m/s), at rest by default, and cancel kicks acting on it."""
+        pos, vel = np.asarray(pos, float), np.asarray(vel, float)
+        if pos.shape != (3,) or vel.shape != (3,) or not (np.isfinite(pos).all() and np.isfinite(vel).all()):
+            raise ValueError(f"ball position and velocity must be 3 finite numbers, got {pos.tolist()}, {vel.tolist()}")
+        q, v = self.scene.ball_qpos, self.scene.ball_dof
+        self.data.qpos[q : q + 3] = pos
+        self.data.qpos[q + 3 : q + 7] = (1, 0, 0, 0)
+        self.data.qvel[v : v + 3] = vel
+        self.data.qvel[v + 3 : v + 6] = 0
+        self.kick_until[:] = 0
+        mujoco.mj_forward(self.model, self.data)
+
+    def teleport(self, players, positions, reason: str) -> None:
+        """Move players (global x, y) and zero their velocity; reported in `teleports`."""
+        players = np.atleast_1d(np.asarray(players, dtype=int))
+        positions = np.asarray(positions, dtype=float).reshape(len(players), -1)[:, :2]
+        if not np.isfinite(positions).all():
+            raise ValueError(f"teleport positions must be finite, got {positions.tolist()}")
+        s = self.scene
+        self.data.qpos[s.player_qpos[players]] = positions
+        self.data.qvel[s.player_dof[players]] = 0.0
+        r = self.config.bodies.agent_radius
+        for i, p in zip(players, positions):
+            self.teleports.append(Teleport(self.step_index, int(i), (float(p[0]), float(p[1]), r), reason))
+        self.moved[players] = True
+        mujoco.mj_forward(self.model, self.data)
+
+    def place(self, i: int, target, reason: str, keep_from=None) -> None:
+        """Teleport player i to the free spot nearest `target` (global x, y) inside the walls: no other
+        player within PLAYER_GAP, not on the ball, and outside `keep_from` (centre, radius) if given.
+        Every player the rules move is placed this way."""
+        f, b = self.config.field, self.config.bodies
+        lim = np.array([f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05])
+        others = np.delete(self.player_pos[:, :2], i, axis=0)
+        ball = self.ball_pos[:2]
+        target = np.asarray(target, float)
+        for radius in np.arange(0.0, 20.0, 0.25):
+            n = 1 if radius == 0 else max(8, int(2 * math.pi * radius / 0.25))
+            a = np.linspace(0, 2 * math.pi, n, endpoint=False)
+            p = np.clip(target + radius * np.stack([np.cos(a), np.sin(a)], axis=1), -lim, lim)  # (n, 2)
+            ok = np.linalg.norm(p - ball, axis=1) >= PLAYER_GAP
+            if len(others):
+                ok &= np.linalg.norm(p[:, None] - others[None], axis=2).min(axis=1) >= PLAYER_GAP
+            if keep_from is not None:
+                ok &= np.linalg.norm(p - np.asarray(keep_from[0], float), axis=1) >= keep_from[1]
+            if ok.any():
+                self.teleport([i], [p[int(np.argmax(ok))]], reason)
+                return
+        raise RuntimeError(f"no free spot to move {self.names[i]} to near {target.tolist()}")
+
+    # ------------------------------------------------------------------ effectors
+    def drive(self, mask, vector) -> None:
+        """Set the persistent drive of the masked players: a team-frame vector in percent of F_dmax,
+        its length clipped to 100, each component times N(1, sigma) drawn once per command. The z
+        component is ignored (spheres cannot jump)."""
+        n = self.n_players
+        mask, vector = _as_mask(mask, n), _rows(vector, n, 3, "drive vector")
+        require_finite("drive", vector, mask, self.names)
+        if not mask.any():
+            return
+        v = vector[mask]
+        length = np.linalg.norm(v, axis=1, keepdims=True)
+        v = v * np.minimum(1.0, DRIVE_MAX / np.maximum(length, 1e-300))
+        sigma = self.config.noise.drive
+        if sigma > 0:
+            v[:, :2] *= 1.0 + sigma * self.rng["drive"].standard_normal((len(v), 2))
+        force = v[:, :2] / 100.0 * self.config.coefficients.F_dmax
+        self.drive_force[mask] = force * self.team_sign[mask, None]
+        self._apply_drive()
+
+    def _apply_drive(self) -> None:
+        ctrl = np.where((self.battery > 0)[:, None], self.drive_force, 0.0)
+        self.data.ctrl[self.scene.player_ctrl] = ctrl
+
+    def in_kick_reach(self) -> np.ndarray:
+        """(A,) players whose centre is within kick reach (0.401 m) of the ball's centre."""
+        return np.linalg.norm(self.player_pos - self.ball_pos, axis=1) <= self.config.bodies.kick_reach
+
+    def kick(self, mask, elevation, power) -> np.ndarray:
+        """Kick for the masked players in reach whose previous kick no longer acts. The direction is
+        from the agent's centre to the ball's (plus noise), the elevation clamped to [0, 50] degrees
+        then noised, the power clamped to [1, 100] then noised; the force acts for 10 steps.
+        Returns the (A,) mask of kicks that took effect."""
+        n = self.n_players
+        mask = _as_mask(mask, n)
+        elevation = np.broadcast_to(np.asarray(elevation, float), (n,))
+        power = np.broadcast_to(np.asarray(power, float), (n,))
+        require_finite("kick elevation", elevation, mask, self.names)
+        require_finite("kick power", power, mask, self.names)
+        ok = mask & self.in_kick_reach() & (self.kick_until <= self.step_index)
+        if not ok.any():
+            return ok
+        k = int(ok.sum())
+        noise = self.config.noise
+        rel = self.ball_pos[None, :2] - self.player_pos[ok, :2]
+        azimuth = np.arctan2(rel[:, 1], rel[:, 0])
+        elev_deg = np.clip(np.degrees(elevation[ok]), 0.0, 50.0)
+        pw = np.clip(power[ok], KICK_POWER_MIN, KICK_POWER_MAX)
+        sigma_elev = noise.kick_elevation_sigma_deg(elev_deg)
+        if noise.kick_direction_rad > 0 or noise.kick_power > 0 or np.any(sigma_elev > 0):
+            z = self.rng["kick"].standard_normal((k, 3))  # all three drawn, whichever are on
+            azimuth = azimuth + noise.kick_direction_rad * z[:, 0]
+            elev_deg = elev_deg + sigma_elev * z[:, 1]
+            pw = pw + noise.kick_power * z[:, 2]
+        f = pw / 100.0 * self.config.coefficients.F_kmax
+        phi = np.radians(elev_deg)
+        self.kick_force[ok] = np.stack(
+            [f * np.cos(phi) * np.cos(azimuth), f * np.cos(phi) * np.sin(azimuth), f * np.sin(phi)], axis=1
+        )
+        self.kick_until[ok] = self.step_index + KICK_STEPS
+        self.touches.extend((self.step_index, int(i)) for i in np.flatnonzero(ok))
+        return ok
+
+    def beam(self, mask, position) -> None:
+        """Teleport the masked players to a team-frame position: x clamped to the own half, y to the
+        field, z forced to the agent radius, velocity zeroed. No noise."""
+        n = self.n_players
+        mask, position = _as_mask(mask, n), _rows(position, n, 3, "beam position")
+        require_finite("beam", position, mask, self.names)
+        if not mask.any():
+            return
+        f = self.config.field
+        x = np.clip(position[mask, 0], -f.half_length, 0.0)
+        y = np.clip(position[mask, 1], -f.half_width, f.half_width)
+        xy = np.stack([x, y], axis=1) * self.team_sign[mask, None]
+        self.teleport(np.flatnonzero(mask), xy, "beam")
+
+    def pantilt(self, mask, delta) -> None:
+        """Relative camera move (rad): each part clamped to 90 / 10 degrees per command, plus
+        N(0, 0.25 deg); the result clamped to pan [-180, 180] and tilt [-10, 10] degrees."""
+        n = self.n_players
+        mask, delta = _as_mask(mask, n), _rows(delta, n, 2, "pantilt")
+        require_finite("pantilt", delta, mask, self.names)
+        if not mask.any():
+            return
+        d = np.stack(
+            [np.clip(delta[mask, 0], -PAN_STEP_MAX, PAN_STEP_MAX), np.clip(delta[mask, 1], -TILT_STEP_MAX, TILT_STEP_MAX)],
+            axis=1,
+        )
+        sigma = math.radians(self.config.noise.pantilt_deg)
+        if sigma > 0:
+            d = d + sigma * self.rng["pantilt"].standard_normal(d.shape)
+        pt = self.pan_tilt[mask] + d
+        pt[:, 0] = np.clip(pt[:, 0], -PAN_LIMIT, PAN_LIMIT)
+        pt[:, 1] = np.clip(pt[:, 1], -TILT_LIMIT, TILT_LIMIT)
+        self.pan_tilt[mask] = pt
+
+    def in_own_penalty_area(self, point: np.ndarray) -> np.ndarray:
+        """(A,) whether a global point lies in each player's own penalty area."""
+        f = self.config.field
+        team = point[None, :2] * self.team_sign[:, None]
+        return (team[:, 0] >= -f.half_length) & (team[:, 0] <= -f.half_length + f.penalty_depth) & (
+            np.abs(team[:, 1]) <= f.penalty_half_width
+        )
+
+    def catch(self, mask) -> np.ndarray:
+        """Goalkeepers (unum 1) catch a ball in their own penalty area within 0.22 + 0.111 + 0.8 m:
+        it is placed at rest in front of the keeper, and other players within 2 m are moved 5 to 7 m
+        away. Returns the (A,) mask of the catch that took effect (at most one)."""
+        mask = _as_mask(mask, self.n_players)
+        ball = self.ball_pos
+        dist = np.linalg.norm(self.player_pos - ball, axis=1)
+        ok = mask & (self.unum == 1) & self.in_own_penalty_area(ball) & (dist <= self.config.bodies.catch_reach)
+        done = np.zeros_like(ok)
+        if not ok.any():
+            return done
+        k = int(np.flatnonzero(ok)[0])
+        done[k] = True
+        b = self.config.bodies
+        keeper = self.player_pos[k]
+        front = keeper[:2] + np.array([self.team_sign[k], 0.0]) * (b.agent_radius + b.ball_radius + 0.01)
+        self.set_ball((front[0], front[1], b.ball_radius))
+        self.touches.append((self.step_index, k))
+        away = np.linalg.norm(self.player_pos[:, :2] - keeper[:2], axis=1)
+        near = np.flatnonzero((away < 2.0) & (np.arange(self.n_players) != k))
+        if len(near):
+            d = self.player_pos[near, :2] - keeper[:2]
+            norm = np.linalg.norm(d, axis=1, keepdims=True)
+            d = np.where(norm > 1e-9, d / np.maximum(norm, 1e-300), [[self.team_sign[k], 0.0]])
+            target = keeper[:2] + d * self.rng["catch"].uniform(5.0, 7.0, (len(near), 1))
+            for i, p in zip(near, target):
+                self.place(int(i), p, "catch")
+        return done
+
+    # ------------------------------------------------------------------ stepping
+    def begin_cycle(self) -> None:
+        """Start collecting the ball's path and the touches of the steps to come (for the referee)."""
+        self.ball_path = [self.ball_pos]
+        self.touches: list[tuple[int, int]] = []  # (step index, player) whenever a player touches the ball
+
+    def _touch_candidates(self, duration: float) -> np.ndarray:
+        """Players that could reach the ball within `duration` s: bounds on the ball's speed (plus
+        a kick acting, plus what a collision can add) and each player's (plus full drive, plus a
+        push). The others are not checked step by step."""
+        d = self.data
+        b = self.config.bodies
+        v_ball = float(np.hypot(*d.qvel[self.scene.ball_dof : self.scene.ball_dof + 2]))
+        v_ball += float(np.linalg.norm(d.xfrc_applied[self.scene.ball_body, :2])) / self.config.ball_mass * duration
+        v_play = np.hypot(*d.qvel[self.scene.player_dof].T) + self.config.coefficients.F_dmax / b.agent_mass * duration + PUSH_SPEED
+        reach = np.sqrt(self._touch_reach2) + duration * (v_ball + 3 * v_play)
+        gap = np.hypot(*(d.qpos[self.scene.player_qpos] - d.qpos[self.scene.ball_qpos : self.scene.ball_qpos + 2]).T)
+        return np.flatnonzero(gap <= reach)
+
+    def _track(self, near: np.ndarray, near_q: np.ndarray, recorder: Recorder | None) -> None:
+        """After every server step: the ball's position, which of the `near` players (their
+        qpos indices `near_q`, (C, 2)) touch it, and the recorder."""
+        q = self.data.qpos
+        ball = q[self._ball_slice].copy()
+        self.ball_path.append(ball)
+        if len(near):
+            rel = q[near_q] - ball[:2]
+            d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
+            if d2.min() <= self._touch_reach2:
+                self.touches.extend((self.step_index, int(i)) for i in near[d2 <= self._touch_reach2])
+        if recorder is not None:
+            recorder(self.time, *self.body_states())
+
+    def step(self, nsteps: int, recorder: Recorder | None = None) -> None:
+        """Advance `nsteps` physics steps (each `substeps` MuJoCo steps, run in C). After every step
+        the ball's position and the players touching it are added to `ball_path` and `touches`
+        (collected since `begin_cycle`), and a recorder, if given, is called with (time,
+        positions (B, 3), velocities (B, 3)) of `body_names`."""
+        if nsteps < 0:
+            raise ValueError(f"number of steps must be non-negative, got {nsteps}")
+        end = self.step_index + nsteps
+        m, d, ball = self.model, self.data, self.scene.ball_body
+        sub = self.config.contact.substeps
+        while self.step_index < end:
+            acting = self.kick_until > self.step_index
+            stop = end
+            if acting.any():
+                stop = min(stop, int(self.kick_until[acting].min()))
+            force = np.linalg.norm(self.drive_force, axis=1)
+            driving = (force > 0) & (self.battery > 0)
+            if driving.any():
+                empty_in = np.ceil(self.battery[driving] / (force[driving] * BATTERY_DRAIN)).astype(np.int64)
+                stop = min(stop, self.step_index + max(1, int(empty_in.min())))
+            d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
+            k = stop - self.step_index
+            near = self._touch_candidates(k * DT)
+            near_q = self.scene.player_qpos[near]
+            for _ in range(k):
+                mujoco.mj_step(m, d, nstep=sub)
+                self.step_index += 1
+                self._track(near, near_q, recorder)
+            if driving.any():
+                self.battery[driving] = np.maximum(0.0, self.battery[driving] - force[driving] * BATTERY_DRAIN * k)
+                if (self.battery[driving] <= 0).any():
+                    self._apply_drive()
+        d.xfrc_applied[ball, :3] = 0.0
+        if not np.isfinite(d.qpos).all():
+            raise FloatingPointError(f"the simulation diverged (NaN state) at t = {self.time:.2f} s")

@@ -1,0 +1,1 @@
+"""The commands: cli, matches, scenarios, experiments, the coefficient fit, trajectory logs, benchmarks."""

@@ -1,0 +1,110 @@
+"""`soccer bench world`: the environment's speed against raw MuJoCo and dm_control's own soccer,
+measured in the same run on this machine."""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import time
+
+import mujoco
+import numpy as np
+
+from ..env import SoccerEnv
+from ..protocol.actions import Actions
+from ..sim.config import GameConfig
+
+
+def _machine() -> dict:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mujoco.__version__}
+
+
+def _random_actions(rng: np.random.Generator, n: int) -> Actions:
+    on = np.ones(n, dtype=bool)
+    return Actions(drive=rng.uniform(-100, 100, (n, 3)), drive_mask=on, kick=np.tile([0.2, 100.0], (n, 1)),
+                   kick_mask=on, beam=np.zeros((n, 3)), beam_mask=~on, pantilt=rng.uniform(-0.5, 0.5, (n, 2)),
+                   pantilt_mask=on, catch=~on, say=np.full(n, "", dtype=object))
+
+
+def bench_env(seconds: float, seed: int = 0) -> tuple[float, SoccerEnv, dict]:
+    """Sim seconds per wall second of 11 v 11 with random commands and every agent's percepts.
+    Also returns the environment and what the raw replay needs: the starting state and the drive
+    forces of every cycle."""
+    env = SoccerEnv(GameConfig.draw(seed))
+    rng = np.random.default_rng(seed)
+    env.reset()
+    env.game.kick_off()
+    world = env.game.world
+    d = world.data
+    start_state = (d.qpos.copy(), d.qvel.copy())
+    cycle = env.game.config.timing.cycle
+    cycles = int(round(seconds / cycle))
+    actions = [_random_actions(rng, env.n_agents) for _ in range(cycles)]
+    ctrl = np.empty((cycles, world.model.nu))
+    start = time.perf_counter()
+    for k, a in enumerate(actions):
+        env.step(a)
+        ctrl[k] = d.ctrl  # cheap, and the same in both runs
+    wall = time.perf_counter() - start
+    return cycles * cycle / wall, env, {"state": start_state, "ctrl": ctrl}
+
+
+def bench_raw(env: SoccerEnv, replay: dict) -> float:
+    """Sim seconds per wall second of bare mj_step on the same model, from the same state, with the
+    drive forces the environment applied: the limit the environment can approach."""
+    config = env.game.config
+    m = env.game.world.model
+    d = mujoco.MjData(m)
+    d.qpos[:], d.qvel[:] = replay["state"]
+    mujoco.mj_forward(m, d)
+    nstep = config.timing.steps_per_percept * config.contact.substeps
+    start = time.perf_counter()
+    for c in replay["ctrl"]:
+        d.ctrl[:] = c
+        mujoco.mj_step(m, d, nstep=nstep)
+    return len(replay["ctrl"]) * config.timing.cycle / (time.perf_counter() - start)
+
+
+def bench_dm_control(seconds: float, seed: int = 0) -> float:
+    """Sim seconds per wall second of dm_control's 2 v 2 BoxHead soccer with random actions."""
+    os.environ.setdefault("MUJOCO_GL", "disable")
+    from dm_control.locomotion import soccer as dm_soccer
+
+    env = dm_soccer.load(team_size=2, time_limit=1e6, random_state=seed, terminate_on_goal=False)
+    rng = np.random.default_rng(seed)
+    spec = env.action_spec()
+    env.reset()
+    dt = env.control_timestep()
+    steps = int(round(seconds / dt))
+    acts = [[rng.uniform(s.minimum, s.maximum) for s in spec] for _ in range(steps)]
+    start = time.perf_counter()
+    for a in acts:
+        env.step(a)
+    return steps * dt / (time.perf_counter() - start)
+
+
+def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
+    print(f"  soccer3d 11 v 11, {seconds:g} simulated s ...", file=sys.stderr)
+    x, env, replay = bench_env(seconds, seed)
+    print("  raw mj_step, same model and states ...", file=sys.stderr)
+    y = bench_raw(env, replay)
+    print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
+    z = bench_dm_control(min(seconds, 10.0), seed)
+    return {
+        "sim_seconds_per_wall_second": x,
+        "raw_mj_step_sim_seconds_per_wall_second": y,
+        "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
+        "env_over_raw": x / y,
+        "env_over_dm_control_2v2": x / z,
+        "players": env.n_agents,
+        "physics": f"Euler, {env.game.config.contact.substeps} substeps of {env.game.world.model.opt.timestep * 1000:g} ms",
+        "seconds_simulated": seconds,
+        "machine": _machine(),
+    }

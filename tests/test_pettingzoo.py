@@ -1,0 +1,40 @@
+"""The PettingZoo adapter, checked by PettingZoo's own API and seeding tests."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pettingzoo")
+from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
+
+from soccer.pettingzoo_env import SoccerParallelEnv  # noqa: E402
+from soccer.sim.config import GameConfig, Timing  # noqa: E402
+from soccer.sim.roster import Roster  # noqa: E402
+
+SHORT = Timing(half_time_s=4.0, halves=1, kickoff_wait_s=0.4)
+
+
+@pytest.mark.parametrize("left, right", [(11, 11), (1, 1)])
+def test_parallel_api(left, right):
+    parallel_api_test(SoccerParallelEnv(GameConfig.draw(1, timing=SHORT), Roster.full(left, right)), num_cycles=40)
+
+
+def test_parallel_seeding():
+    parallel_seed_test(lambda: SoccerParallelEnv(GameConfig.draw(2, timing=SHORT), Roster.full(2, 2)), num_cycles=30)
+
+
+def test_observations_and_sampled_actions_lie_in_their_spaces():
+    env = SoccerParallelEnv(GameConfig.draw(3, timing=SHORT), Roster.full(3, 2))
+    obs, _ = env.reset(seed=7)
+    assert env.agents == ["left_1", "left_2", "left_3", "right_1", "right_2"]
+    for agent in env.agents:
+        env.action_space(agent).seed(1)
+    steps = 0
+    while env.agents:
+        for agent, o in obs.items():
+            assert env.observation_space(agent).contains(o), agent
+        actions = {agent: env.action_space(agent).sample() for agent in env.agents}
+        obs, rewards, terms, truncs, _ = env.step(actions)
+        assert set(rewards) == set(terms) == set(truncs)
+        steps += 1
+    assert steps == 22 and all(terms.values())  # 0.4 s before kick-off, then 4 s
+    assert np.isfinite(env.game.world.ball_pos).all()

@@ -1,0 +1,37 @@
+"""E1 from the command line, and the notebook that reproduces it."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from soccer.tools.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_experiment_motion_meets_table_2_and_beats_it(tmp_path, capsys):
+    assert main(["experiment", "motion", "--json", "--plots", str(tmp_path)]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["agent"]["mean"] <= 0.002
+    assert r["ball_xy"]["mean"] <= 0.005
+    assert r["ball_z_bounce"]["mean"] <= 0.05
+    assert r["ball_z_bounce"]["mean"] < r["ball_z"]["mean"] / 5  # a small fraction of the no-bounce model's
+    assert r["agent"]["paper_mean"] == 0.001913 and r["ball_z"]["paper_mean"] == 0.418519
+    assert r["goto"]["final_error"] < 0.05 and r["goto"]["max_overshoot"] <= 0.02
+    assert r["dribble"]["min_gap"] > r["dribble"]["contact_gap"] and r["dribble"]["max_agent_slowdown_per_step"] == 0
+    for f in r["figures"]:
+        assert Path(f).stat().st_size > 10_000
+
+
+def test_motion_notebook_runs(tmp_path):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    path = ROOT / "notebooks" / "motion_models.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert "Table 2" in text and "F_dmax" in text
+    images = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if "image/png" in o.get("data", {})]
+    assert len(images) >= 2

@@ -1,0 +1,121 @@
+"""The coefficient refit: known coefficients from a synthetic log, the paper's from the world's
+noise-free scenarios, and clear refusals."""
+
+import json
+import math
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from soccer.tools import scenarios
+from soccer.tools.cli import main
+from soccer.protocol.constants import Coefficients
+from soccer.sim.config import GameConfig
+from soccer.tools.fit import fit_logs
+from soccer.agent.motion import MotionModel
+from soccer.tools.trajectory import COLUMNS, TrajectoryWriter
+
+TRUE = Coefficients(F_dmax=250.0, xi_A=150.0, F_kmax=40.0, xi_B=0.3)
+
+
+def synthetic_log(path, rng):
+    """An agent under piecewise-constant drives (most at full power, some at 60 %, a teleport in
+    between) and a ball kicked twice (full and half power) by a kicker standing behind it, from the
+    analytic models."""
+    model = MotionModel(ball_mass=0.42, coefficients=TRUE, agent_mass=80.0)
+    dt, n = 0.01, 1200
+    t = np.arange(n) * dt
+    agent = np.zeros((n, 2, 2))  # position, velocity
+    p, v = np.zeros(2), np.zeros(2)
+    for c in range(n // 20):
+        D = 100.0 if rng.random() < 0.7 else 60.0
+        ang = rng.uniform(-np.pi, np.pi)
+        F = model.drive_force(D) * np.array([np.cos(ang), np.sin(ang)])
+        s = np.arange(20) * dt
+        agent[c * 20:(c + 1) * 20, 0] = model.agent_position(s, p, v, F)
+        agent[c * 20:(c + 1) * 20, 1] = model.agent_velocity(s, v, F)
+        p, v = model.agent_position(0.2, p, v, F), model.agent_velocity(0.2, v, F)
+        if c == 30:
+            p, v = p + np.array([5.0, -3.0]), np.zeros(2)  # teleported by the referee
+    ball = np.zeros((n, 2, 2))
+    pb, vb = np.zeros(2), np.zeros(2)
+    kicks = {50: (100.0, 0.3), 600: (50.0, 2.0)}
+    k0, Fk = 0, np.zeros(2)
+    for k in range(n):
+        if k in kicks:
+            K, ang = kicks[k]
+            pb, vb = model.ball_state((k - k0) * dt, pb, vb, Fk, gravity=False)
+            k0, Fk = k, model.kick_force(K) * np.array([np.cos(ang), np.sin(ang)])
+        ball[k] = model.ball_state((k - k0) * dt, pb, vb, Fk, gravity=False)
+    ball[:, 0] += [30.0, 20.0]  # away from the driving agent, which would be a second player in reach
+    kicker = np.tile([0.0, -30.0], (n, 1))  # far away, but for the kicks
+    for k, (_, ang) in kicks.items():
+        kicker[k] = ball[k, 0] - math.sqrt(0.35**2 - 0.109**2) * np.array([np.cos(ang), np.sin(ang)])
+    consts = {"agent_mass": 80.0, "ball_mass": 0.42, "seed": -1}
+    with TrajectoryWriter(path, ("ball", "left_1", "left_2"), consts) as log:
+        for k in range(n):
+            pos = np.array([[*ball[k, 0], 0.111], [*agent[k, 0], 0.22], [*kicker[k], 0.22]])
+            vel = np.array([[*ball[k, 1], 0.0], [*agent[k, 1], 0.0], [0.0, 0.0, 0.0]])
+            log(t[k], pos, vel)
+    return path
+
+
+def test_fit_recovers_known_coefficients_from_a_synthetic_log(tmp_path):
+    r = fit_logs([synthetic_log(tmp_path / "synthetic.parquet", np.random.default_rng(1))])
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        assert r[name] == pytest.approx(getattr(TRUE, name), rel=1e-6), name
+        assert r[name + "_se"] >= 0
+    assert r["segments"]["ball_kick"] == 2 and r["segments"]["ball_full_kick"] == 1
+    assert r["residuals"]["agent"]["rms"] < 1e-6
+
+
+def test_fit_of_the_noise_free_scenarios_is_within_1_percent_of_the_paper(tmp_path, capsys):
+    cfg = GameConfig.draw(9)
+    s = scenarios.sprint(tmp_path / "sprint.parquet", cfg)
+    k = scenarios.kick(tmp_path / "kick.parquet", cfg)
+    assert main(["fit", str(s), str(k), "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    paper = Coefficients()
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        assert r[name] == pytest.approx(getattr(paper, name), rel=0.01), name
+        assert r[name + "_se"] is not None
+
+
+def test_fit_refuses_bad_logs(tmp_path):
+    # everything at rest: no segment to fit
+    with TrajectoryWriter(tmp_path / "rest.parquet", ("ball", "left_1"), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
+        for k in range(200):
+            log(k * 0.01, np.array([[0, 0, 0.111], [-1, 0, 0.22]]), np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="no usable segment"):
+        fit_logs([tmp_path / "rest.parquet"])
+    # too few rows
+    with TrajectoryWriter(tmp_path / "short.parquet", ("ball",), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
+        for k in range(5):
+            log(k * 0.01, np.zeros((1, 3)), np.zeros((1, 3)))
+    with pytest.raises(ValueError, match="rows; a fit needs at least"):
+        fit_logs([tmp_path / "short.parquet"])
+    # wrong columns
+    cols = {c: [0.0] * 100 for c in COLUMNS if c not in ("vx", "object")}
+    pq.write_table(pa.table(cols), tmp_path / "cols.parquet")
+    with pytest.raises(ValueError, match="lacks the columns"):
+        fit_logs([tmp_path / "cols.parquet"])
+    with pytest.raises(ValueError, match="at least one"):
+        fit_logs([])
+
+
+def test_fit_command_reports_errors(tmp_path, capsys):
+    assert main(["fit", str(tmp_path / "none.parquet")]) == 2
+    assert "no such log file" in capsys.readouterr().err
+
+
+def test_fit_works_on_a_whole_noisy_match(tmp_path):
+    """Scripted players drive mostly at full power and kick flat at full power; all noise is on.
+    Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments."""
+    assert main(["match", "--seconds", "60", "--seed", "1", "--out", str(tmp_path / "m.parquet"), "--quiet"]) == 0
+    r = fit_logs([tmp_path / "m.parquet"])
+    paper = Coefficients()
+    assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        assert r[name] == pytest.approx(getattr(paper, name), rel=0.01), name
