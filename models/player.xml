@@ -1,6 +1,8 @@
 <!-- A sphere agent: radius 0.22 m, mass 75 kg, sliding on the ground along x and y.
      Joint damping is the agent's linear drag xi_A, the two motors its drive force (eqs. 4-11).
-     soccer/scene.py writes the game's coefficients over these defaults. -->
+     soccer/sim/scene.py writes the game's coefficients and the agent's start position over these
+     defaults: the body stands there and the slides' ref is that position, so qpos is the global
+     position and the model's initial state is the start of the game. -->
 <mujoco model="soccer3d player">
   <compiler angle="radian" autolimits="true"/>
   <worldbody>

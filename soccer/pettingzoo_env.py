@@ -10,8 +10,6 @@ GameOver.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
@@ -62,14 +60,17 @@ class SoccerParallelEnv(ParallelEnv):
         f = self.game.config.field
         acts = action_layout.layout(n, f.half_length, f.half_width, f.wall_height)
         self._act_layout = {name: (shape[1:], *rest) for name, (shape, *rest) in acts.items()}
+        # one space object per agent, built once (seeding a space must stick)
+        self._observation_spaces = {a: spaces.Dict({name: _space(*e) for name, e in self._obs_layout.items()})
+                                    for a in self.possible_agents}
+        self._action_spaces = {a: spaces.Dict({name: _space(*e) for name, e in self._act_layout.items()})
+                               for a in self.possible_agents}
 
-    @functools.lru_cache(maxsize=None)
     def observation_space(self, agent: str) -> spaces.Dict:
-        return spaces.Dict({name: _space(*entry) for name, entry in self._obs_layout.items()})
+        return self._observation_spaces[agent]
 
-    @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> spaces.Dict:
-        return spaces.Dict({name: _space(*entry) for name, entry in self._act_layout.items()})
+        return self._action_spaces[agent]
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         percepts = self.game.reset(seed=seed)
@@ -98,30 +99,23 @@ class SoccerParallelEnv(ParallelEnv):
         return obs, rewards, terminations, truncations, infos
 
     def _observations(self, percepts: Percepts) -> dict:
+        """Each agent's row of the observation, NaN as 0, booleans as 0/1, texts as tuples."""
         full = percepts.observation()
-        clean = {}
-        for name, value in full.items():
-            shape, dtype, *_ = self._obs_layout[name]
-            if dtype is np.float64:
-                value = np.asarray(np.nan_to_num(value, nan=0.0))
-            elif dtype is np.bool_:
-                value = np.asarray(value, np.int8) if np.ndim(value) else int(value)
-            elif dtype is np.int64:
-                value = int(value)
-            clean[name] = value
         out = {}
         for agent in self.agents:
             i = self._index[agent]
             row = {}
-            for name, value in clean.items():
-                v = value[i] if name in self._per_agent else value
+            for name, value in full.items():
                 shape, dtype, *_ = self._obs_layout[name]
+                v = value[i] if name in self._per_agent else value
                 if dtype is str:
                     v = tuple(v)
                 elif dtype is np.float64:
-                    v = np.asarray(v)
+                    v = np.asarray(np.nan_to_num(v, nan=0.0))
                 elif shape == ():
                     v = int(v)
+                else:
+                    v = np.asarray(v, np.int8)
                 row[name] = v
             out[agent] = row
         return out

@@ -1,7 +1,9 @@
-"""The scripted chaser team: until the paper's agent stack plays, the two players of each team nearest
-the ball (as each sees it) run at it, get behind it and kick it towards the opponent goal; the others
-hold their formation places. Before kick-off everyone beams to its place. They act on percepts only,
-for any batch of agents (one team or both), all at once."""
+"""The scripted chaser team: the player of each team nearest the ball (as each sees it) gets behind it
+and kicks it at full power towards the opponent goal (`skills.kick_to`, aimed between the goal's posts
+when they are in sight, else straight ahead); the next nearest runs straight at the ball (two at the
+same spot would block each other); the others stop. Before kick-off everyone
+beams to its formation place. They act on percepts only, in their own relative frame (no
+localization), for any batch of agents (one team or both), all at once."""
 
 from __future__ import annotations
 
@@ -12,9 +14,10 @@ import numpy as np
 from localization.geometry import polar_to_team
 
 from ..protocol.actions import Actions
-from ..protocol.constants import PAN_STEP_MAX
+from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from ..protocol.percepts import Percepts
 from .motion import MotionModel
+from .skills import kick_to
 from .tracking import SelfTracker
 
 # team-frame formation places by unum (x as a fraction of the half length, y of the half width)
@@ -23,6 +26,7 @@ FORMATION = np.array(
      [-0.4, -0.15], [-0.4, 0.15], [-0.4, 0.5], [-0.15, -0.2], [-0.15, 0.2]]
 )
 CHASERS = 2
+KICK_ALIGNMENT = np.radians(15.0)  # kick when the ball is within this of the line to the goal
 
 
 def formation_places(percepts: Percepts) -> np.ndarray:
@@ -36,7 +40,8 @@ def formation_places(percepts: Percepts) -> np.ndarray:
 class Chasers:
     """Percept-driven scripted players. `act` takes the first percepts (with GameInfo) first."""
 
-    def __init__(self) -> None:
+    def __init__(self, chasers: int = CHASERS) -> None:
+        self.chasers = chasers  # players of a team that go for the ball
         self.tracker: SelfTracker | None = None
 
     def _start(self, percepts: Percepts) -> None:
@@ -51,6 +56,9 @@ class Chasers:
         self.players = np.array([k for k, n in enumerate(objects) if n.startswith(("left_", "right_"))])
         self.player_side = np.array([0 if objects[k].startswith("left_") else 1 for k in self.players])
         self.side = np.array([int(g.side) for g in info])
+        # the opponent goal's posts: G1R, G2R for the left team, G1L, G2L for the right
+        self.posts = np.array([[objects.index(f"G{k}{'R' if s == 0 else 'L'}") for k in (1, 2)] for s in self.side])
+        self.sweep = np.ones(len(percepts))  # which way to turn when the ball is not in sight
 
     def act(self, percepts: Percepts) -> Actions:
         """The commands of every agent of `percepts` for this cycle."""
@@ -74,23 +82,23 @@ class Chasers:
         mate_to_ball = np.linalg.norm(mates - ball[:, None, :], axis=2)
         my_dist = np.linalg.norm(ball, axis=1)
         closer = (same & percepts.seen[:, self.players] & (mate_to_ball < my_dist[:, None])).sum(axis=1)
-        chase = seen & (closer < CHASERS)
-        # look at the ball, or turn 90 degrees to find it
-        turn = np.where(seen, np.clip(np.nan_to_num(ball_polar[:, 1]), -PAN_STEP_MAX, PAN_STEP_MAX), PAN_STEP_MAX)
-        ahead = ball[:, 0] > 0.1 * my_dist + 0.05
-        kick = chase & (ball_polar[:, 0] <= self.model.kick_reach) & ahead
-        target = ball + np.array([-0.3, 0.0])
-        side_step = np.stack([np.full(n, -0.5), -0.6 * np.sign(np.nan_to_num(ball[:, 1]) + 1e-300)], axis=1)
-        target = np.where((ball[:, 0] < 0.1)[:, None], ball + side_step, target)  # beside or behind: go round
-        dist = np.linalg.norm(target, axis=1, keepdims=True)
-        run = np.where(dist > 0.05, 100.0 * target / np.maximum(dist, 1e-300), 0.0)
-        drive = np.zeros((n, 3))
-        drive[:, :2] = np.where((chase & ~kick)[:, None], np.nan_to_num(run), 0.0)
-        kicks = np.zeros((n, 2))
-        kicks[:, 1] = 100.0
-        acts = Actions(drive=drive, drive_mask=np.ones(n, bool), kick=kicks, kick_mask=kick,
-                       beam=np.zeros((n, 3)), beam_mask=np.zeros(n, bool),
-                       pantilt=np.stack([turn, np.zeros(n)], axis=1), pantilt_mask=np.ones(n, bool),
-                       catch=np.zeros(n, bool), say=np.full(n, "", dtype=object))
+        chase = seen & (closer < self.chasers)
+        nearest = seen & (closer == 0)
+        # look at the ball, or turn 90 degrees to find it, sweeping back at the pan limits
+        self.sweep = np.where(np.abs(pan + self.sweep * PAN_STEP_MAX) > PAN_LIMIT + 1e-9, -self.sweep, self.sweep)
+        turn = np.where(seen, np.clip(np.nan_to_num(ball_polar[:, 1]), -PAN_STEP_MAX, PAN_STEP_MAX),
+                        self.sweep * PAN_STEP_MAX)
+        # aim between the opponent posts when both are in sight, else straight ahead
+        rows = np.arange(n)[:, None]
+        posts = polar_to_team(percepts.vision[rows, self.posts], pan[:, None], tilt[:, None])[..., :2]
+        both = percepts.seen[rows, self.posts].all(axis=1)
+        goal = np.where(both[:, None], posts.mean(axis=1), ball + [20.0, 0.0])
+        here = np.zeros((n, 2))
+        acts = kick_to(self.model, here, tr.vel, np.nan_to_num(ball), np.nan_to_num(goal), 100.0, KICK_ALIGNMENT)
+        rush = np.zeros((n, 3))
+        rush[:, :2] = 100.0 * np.nan_to_num(ball) / np.maximum(my_dist, 1e-9)[:, None]
+        drive = np.where(nearest[:, None], acts.drive, np.where(chase[:, None], rush, 0.0))
+        acts = dataclasses.replace(acts, drive=drive, kick_mask=acts.kick_mask & chase,
+                                   pantilt=np.stack([turn, np.zeros(n)], axis=1), pantilt_mask=np.ones(n, bool))
         tr.commanded(acts)
         return acts

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..protocol.actions import Actions
-from ..protocol.constants import DRIVE_MAX, PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX
+from ..protocol.actions import Actions, clip_drive
+from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX
 from ..protocol.percepts import Percepts
 from .motion import MotionModel
 
@@ -39,8 +39,6 @@ class SelfTracker:
             self.pan_tilt[m] = np.clip(self.pan_tilt[m] + d, [-PAN_LIMIT, -TILT_LIMIT], [PAN_LIMIT, TILT_LIMIT])
         m = actions.drive_mask
         if m.any():
-            v = actions.drive[m, :]
-            length = np.linalg.norm(v, axis=1, keepdims=True)
-            self.drive[m] = (v * np.minimum(1.0, DRIVE_MAX / np.maximum(length, 1e-300)))[:, :2]
+            self.drive[m] = clip_drive(actions.drive[m])[:, :2]
         force = self.model.drive_force(self.drive)
         self.vel = self.model.agent_velocity(self.model.cycle, self.vel, force)

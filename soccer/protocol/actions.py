@@ -41,6 +41,17 @@ def check_message(message) -> str:
     return message
 
 
+def clip_drive(v: np.ndarray) -> np.ndarray:
+    """Drive commands (..., 3) with the length of each clipped to 100, as the 2006 server did: the
+    whole (x, y, z) vector counts, so (100, 0, 100) drives at 70.7 % along x (z itself cannot lift a
+    sphere). Computed without overflow for any finite command."""
+    v = np.asarray(v, float)
+    scale = np.abs(v).max(axis=-1, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    length = scale * np.linalg.norm(v / safe, axis=-1, keepdims=True)
+    return np.where(length > DRIVE_MAX, v / np.where(length > 0, length, 1.0) * DRIVE_MAX, v)
+
+
 def _vector(name: str, value, size: int) -> tuple[float, ...] | None:
     """A command's numbers as a tuple of `size` finite floats; None stays None."""
     if value is None:

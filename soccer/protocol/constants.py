@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 # ---------------------------------------------------------------------- timing
-DT = 0.01  # physics step, s
+STEPS_PER_SECOND = 100  # times are steps / STEPS_PER_SECOND (steps * DT would print as 5.6000000000000005)
+DT = 1.0 / STEPS_PER_SECOND  # physics step, s
 STEPS_PER_PERCEPT = 20  # a percept every 0.2 s
 KICK_STEPS = 10  # a kick's force acts for 10 physics steps
 AGENT_STATE_EVERY = 10  # AgentState in every 10th percept
@@ -64,19 +65,53 @@ def positive(name: str, value) -> float:
     return v
 
 
+def in_range(name: str, value, lo: float, hi: float, unit: str = "", integer: bool = False):
+    """`value` if it is a number in [lo, hi] (an integer if `integer`), else ValueError naming the
+    value and the range."""
+    if integer:
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)) or (
+                not float(value).is_integer()):
+            raise ValueError(f"{name} must be an integer in [{lo:g}, {hi:g}]{unit and ' ' + unit}, got {value!r}")
+        value = int(value)
+    else:
+        if isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{name} must be a number, got {value!r}")
+        value = finite(name, value)
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}]{unit and ' ' + unit}, got {value:g}")
+    return value
+
+
+def ranged(default, lo: float, hi: float, unit: str = "", integer: bool = False):
+    """A dataclass field with its valid range, which `check_ranges` enforces and `ranges` lists."""
+    return dataclasses.field(default=default, metadata={"range": (lo, hi, unit, integer)})
+
+
+def check_ranges(obj, what: str) -> None:
+    """Check (and normalise to float or int) every ranged field of a frozen dataclass instance."""
+    for f in dataclasses.fields(obj):
+        r = f.metadata.get("range")
+        if r is not None:
+            object.__setattr__(obj, f.name, in_range(f"{what} {f.name}", getattr(obj, f.name), *r))
+
+
+def ranges(cls) -> list[tuple[str, object, float, float, str]]:
+    """(field, default, minimum, maximum, unit) of every ranged field of a dataclass: its documentation."""
+    return [(f.name, f.default, *f.metadata["range"][:3]) for f in dataclasses.fields(cls) if "range" in f.metadata]
+
+
 @dataclass(frozen=True)
 class Coefficients:
     """The paper's fitted motion-model coefficients (eqs. 35-38), SI units: the world is calibrated
     to them and agents model with them."""
 
-    F_dmax: float = 308.0904  # N, drive force at D = 100
-    xi_A: float = 190.65  # kg/s, agent linear drag
-    F_kmax: float = 57.304638  # N, kick force at K = 100
-    xi_B: float = 0.214785  # kg/s, ball linear drag
+    F_dmax: float = ranged(308.0904, 10.0, 2000.0, "N")  # drive force at D = 100
+    xi_A: float = ranged(190.65, 10.0, 2000.0, "kg/s")  # agent linear drag
+    F_kmax: float = ranged(57.304638, 1.0, 500.0, "N")  # kick force at K = 100
+    xi_B: float = ranged(0.214785, 0.01, 10.0, "kg/s")  # ball linear drag
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, positive(f.name, getattr(self, f.name)))
+        check_ranges(self, "coefficient")
 
 
 @dataclass(frozen=True)
@@ -87,26 +122,20 @@ class Noise:
     Angles in degrees, as in Table 1 and the protocol; `kick_direction_rad` in radians as Table 1.
     """
 
-    drive: float = 0.005  # multiplicative, per component, drawn once per drive command
-    kick_power: float = 0.4  # additive, in power units (percent)
-    kick_direction_rad: float = 0.02  # horizontal kick direction, radians (Table 1)
-    kick_elevation_end_deg: float = 0.9  # at elevation 0 or 50 degrees
-    kick_elevation_mid_deg: float = 4.5  # elsewhere
+    drive: float = ranged(0.005, 0.0, 0.5)  # multiplicative, per component, drawn once per drive command
+    kick_power: float = ranged(0.4, 0.0, 20.0, "%")  # additive, in power units (percent)
+    kick_direction_rad: float = ranged(0.02, 0.0, 0.5, "rad")  # horizontal kick direction (Table 1)
+    kick_elevation_end_deg: float = ranged(0.9, 0.0, 20.0, "deg")  # at elevation 0 or 50 degrees
+    kick_elevation_mid_deg: float = ranged(4.5, 0.0, 20.0, "deg")  # elsewhere
     kick_elevation_model: str = "paper"  # "paper": step as in Table 1; "server": linear between
-    vision_distance: float = 0.000965  # relative: sigma = 0.000965 d
-    vision_theta_deg: float = 0.1225
-    vision_phi_deg: float = 0.1480
-    pantilt_deg: float = 0.25
+    vision_distance: float = ranged(0.000965, 0.0, 0.1)  # relative: sigma = 0.000965 d
+    vision_theta_deg: float = ranged(0.1225, 0.0, 10.0, "deg")
+    vision_phi_deg: float = ranged(0.1480, 0.0, 10.0, "deg")
+    pantilt_deg: float = ranged(0.25, 0.0, 10.0, "deg")
     agent_state_rounding: bool = True  # AgentState reports pan/tilt rounded to integer degrees
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if f.type == "float":
-                v = finite(f"noise {f.name}", v)
-                if v < 0:
-                    raise ValueError(f"noise {f.name} must be non-negative, got {v}")
-                object.__setattr__(self, f.name, v)
+        check_ranges(self, "noise")
         if self.kick_elevation_model not in ("paper", "server"):
             raise ValueError(
                 f"kick_elevation_model must be 'paper' or 'server', got {self.kick_elevation_model!r}"

@@ -3,12 +3,11 @@ builds and referees it) and agents (which build it from GameInfo); one penalty-a
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import positive
+from .constants import check_ranges, ranged
 
 LANDMARK_NAMES = ("F1L", "F2L", "F1R", "F2R", "G1L", "G2L", "G1R", "G2R")
 
@@ -17,22 +16,35 @@ LANDMARK_NAMES = ("F1L", "F2L", "F1R", "F2R", "G1L", "G2L", "G1R", "G2R")
 class Field:
     """Field geometry (m). The game draws length and width per game unless fixed."""
 
-    length: float = 105.0
-    width: float = 68.0
-    goal_width: float = 7.32
-    goal_depth: float = 2.0
-    goal_height: float = 2.0  # the paper's; the 2006 server used 1.6
-    line_width: float = 0.08  # posts and crossbar are boxes of this width
-    border: float = 5.0  # walls stand this far beyond every line
-    wall_height: float = 40.0
-    penalty_depth: float = 16.5
-    penalty_half_width: float = 16.5 + 7.32 / 2
-    goal_area_depth: float = 5.5
-    centre_radius: float = 9.15
+    length: float = ranged(105.0, 90.0, 120.0, "m")  # FIFA's range
+    width: float = ranged(68.0, 45.0, 90.0, "m")
+    goal_width: float = ranged(7.32, 1.0, 12.0, "m")
+    goal_depth: float = ranged(2.0, 0.5, 5.0, "m")
+    goal_height: float = ranged(2.0, 0.5, 5.0, "m")  # the paper's; the 2006 server used 1.6
+    line_width: float = ranged(0.08, 0.02, 0.5, "m")  # posts and crossbar are boxes of this width
+    border: float = ranged(5.0, 1.0, 20.0, "m")  # walls stand this far beyond every line
+    wall_height: float = ranged(40.0, 6.0, 100.0, "m")
+    penalty_depth: float = ranged(16.5, 5.0, 25.0, "m")
+    penalty_half_width: float = ranged(16.5 + 7.32 / 2, 5.0, 40.0, "m")
+    goal_area_depth: float = ranged(5.5, 1.0, 10.0, "m")
+    centre_radius: float = ranged(9.15, 1.0, 15.0, "m")
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, positive(f"field {f.name}", getattr(self, f.name)))
+        check_ranges(self, "field")
+        # what must fit beyond the ranges (which already keep the penalty areas and the centre circle
+        # apart along the field, and the goal below the walls): the penalty area across the field, the
+        # goal area inside the penalty area
+        fits = (
+            (2 * self.penalty_half_width <= self.width,
+             f"the penalty area ({2 * self.penalty_half_width:g} m wide) needs a field width of at least that, "
+             f"got {self.width:g}"),
+            (self.goal_width / 2 + self.goal_area_depth <= self.penalty_half_width
+             and self.goal_area_depth <= self.penalty_depth,
+             "the goal area must lie inside the penalty area"),
+        )
+        for ok, message in fits:
+            if not ok:
+                raise ValueError(message)
 
     @property
     def half_length(self) -> float:

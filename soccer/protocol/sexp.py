@@ -33,30 +33,69 @@ def _deg(x: float) -> str:
 
 
 # ---------------------------------------------------------------------- reading s-expressions
-def parse_sexp(text: str) -> list:
-    """The top-level expressions of a message as nested lists of string atoms."""
-    out: list = []
-    stack = [out]
-    token = []
-    for c in text:
+MAX_TEXT = 1 << 16  # characters: a longer message is refused (a percept of 22 agents is about 3,000)
+
+
+class Atom(str):
+    """A token of a message, with the position (character index) where it starts."""
+
+    pos: int = 0
+
+
+class Expr(list):
+    """A parenthesised expression: its atoms and sub-expressions, with the position of its '('."""
+
+    pos: int = 0
+
+
+def _atom(text: str, pos: int) -> Atom:
+    a = Atom(text)
+    a.pos = pos
+    return a
+
+
+def parse_sexp(text: str) -> list[Expr]:
+    """The top-level expressions of a message, as nested `Expr` lists of `Atom`s. Raises ValueError,
+    with the position, for unbalanced or empty parentheses, text outside an expression, characters
+    that are not printable ASCII, and messages longer than MAX_TEXT."""
+    if not isinstance(text, str):
+        raise ValueError(f"a message must be text, got {type(text).__name__}")
+    if len(text) > MAX_TEXT:
+        raise ValueError(f"a message may have at most {MAX_TEXT} characters, got {len(text)}")
+    out: list[Expr] = []
+    stack: list[Expr] = []
+    start = None  # where the current token began
+    for i, c in enumerate(text + " "):
         if c in "() \t\n\r":
-            if token:
-                stack[-1].append("".join(token))
-                token = []
+            if start is not None:
+                if not stack:
+                    raise ValueError(f"text outside an expression at position {start}: {text[start:i]!r}")
+                stack[-1].append(_atom(text[start:i], start))
+                start = None
             if c == "(":
-                stack[-1].append([])
-                stack.append(stack[-1][-1])
+                e = Expr()
+                e.pos = i
+                (stack[-1] if stack else out).append(e)
+                stack.append(e)
             elif c == ")":
-                if len(stack) == 1:
-                    raise ValueError(f"unbalanced ')' in {text[:80]!r}")
+                if not stack:
+                    raise ValueError(f"unbalanced ')' at position {i}")
+                if not stack[-1]:
+                    raise ValueError(f"empty expression () at position {stack[-1].pos}")
+                if not isinstance(stack[-1][0], Atom):
+                    raise ValueError(f"an expression must start with a name, at position {stack[-1].pos}")
                 stack.pop()
-        else:
-            token.append(c)
-    if token:
-        stack[-1].append("".join(token))
-    if len(stack) != 1:
-        raise ValueError(f"unbalanced '(' in {text[:80]!r}")
+        elif not 33 <= ord(c) <= 126:
+            raise ValueError(f"character {c!r} at position {i} is not printable ASCII")
+        elif start is None:
+            start = i
+    if stack:
+        raise ValueError(f"unbalanced '(' at position {stack[-1].pos}")
     return out
+
+
+def _bad(expr: Expr, what: str) -> ValueError:
+    return ValueError(f"bad ({expr[0]} ...) at position {expr.pos}: {what}")
 
 
 def _fields(expr: list) -> dict:
@@ -104,39 +143,42 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
     agent_state, pan_tilt, battery, temp = False, np.full(2, np.nan), math.nan, math.nan
     hear = []
     for expr in parse_sexp(text):
-        head = expr[0]
-        if head == "Vision":
-            for obj in expr[1:]:
-                f = _fields(obj[1:])
-                kind = obj[0]
-                if kind == "Ball":
-                    name = "ball"
-                elif kind in ("Flag", "Goal"):
-                    num, end = f["id"][0].split("_")
-                    name = f"{kind[0]}{num}{end.upper()}"
-                elif kind == "Player":
-                    side = "left" if f["team"][0] == teams[0] else "right"
-                    name = f"{side}_{f['id'][0]}"
-                else:
-                    continue
-                if name in index:
-                    d, th, ph = (float(x) for x in f["pol"])
-                    vision[index[name]] = (d, math.radians(th), math.radians(ph))
-                    seen[index[name]] = True
-        elif head == "GameState":
-            f = _fields(expr[1:])
-            time, playmode = float(f["time"][0]), f["playmode"][0]
-            if "unum" in f:
-                values = {attr: float(f[key][0]) for key, attr in _INFO_KEYS if key in f}
-                info = GameInfo(unum=int(f["unum"][0]), side=f["team"][0], **values)
-        elif head == "AgentState":
-            f = _fields(expr[1:])
-            agent_state = True
-            pan_tilt = np.radians([float(x) for x in f["pan_tilt"]])
-            battery, temp = float(f["battery"][0]), float(f["temp"][0])
-        elif head == "hear":
-            t, where, message = expr[1], expr[2], expr[3]
-            hear.append(Heard(float(t), None if where == "self" else math.radians(float(where)), message))
+        try:
+            head = expr[0]
+            if head == "Vision":
+                for obj in expr[1:]:
+                    f = _fields(obj[1:])
+                    kind = obj[0]
+                    if kind == "Ball":
+                        name = "ball"
+                    elif kind in ("Flag", "Goal"):
+                        num, end = f["id"][0].split("_")
+                        name = f"{kind[0]}{num}{end.upper()}"
+                    elif kind == "Player":
+                        side = "left" if f["team"][0] == teams[0] else "right"
+                        name = f"{side}_{f['id'][0]}"
+                    else:
+                        continue
+                    if name in index:
+                        d, th, ph = (float(x) for x in f["pol"])
+                        vision[index[name]] = (d, math.radians(th), math.radians(ph))
+                        seen[index[name]] = True
+            elif head == "GameState":
+                f = _fields(expr[1:])
+                time, playmode = float(f["time"][0]), str(f["playmode"][0])
+                if "unum" in f:
+                    values = {attr: float(f[key][0]) for key, attr in _INFO_KEYS if key in f}
+                    info = GameInfo(unum=int(f["unum"][0]), side=f["team"][0], **values)
+            elif head == "AgentState":
+                f = _fields(expr[1:])
+                agent_state = True
+                pan_tilt = np.radians([float(x) for x in f["pan_tilt"]])
+                battery, temp = float(f["battery"][0]), float(f["temp"][0])
+            elif head == "hear":
+                t, where, message = expr[1], expr[2], expr[3]
+                hear.append(Heard(float(t), None if where == "self" else math.radians(float(where)), str(message)))
+        except (KeyError, IndexError, TypeError, ValueError) as e:
+            raise ValueError(f"malformed ({expr[0]} ...) at position {expr.pos}: {e!r}") from None
     return Percept(time=time, playmode=playmode, objects=tuple(objects), vision=vision, seen=seen,
                    agent_state=agent_state, pan_tilt=pan_tilt, battery=battery, temperature=temp,
                    hear=tuple(hear), info=info)
@@ -144,7 +186,8 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
 
 # ---------------------------------------------------------------------- effector commands
 def serialize_action(a: Action) -> str:
-    """An agent's commands of one cycle as the text it would send."""
+    """An agent's commands of one cycle as the text it would send: one well-formed command per field
+    (an Action holds finite numbers and legal messages only, so nothing else can be written)."""
     parts = []
     if a.beam is not None:
         parts.append("(beam {} {} {})".format(*map(_g, a.beam)))
@@ -163,21 +206,30 @@ def serialize_action(a: Action) -> str:
 
 def parse_action(text: str) -> Action:
     """An Action from an agent's message. Unknown heads (create, init, ...) are ignored, as the
-    server ignored them in a cycle's commands; bad numbers raise ValueError."""
+    server ignored them in a cycle's commands; a malformed command raises ValueError with its
+    position and what is wrong."""
+    arity = {"drive": 3, "beam": 3, "kick": 2, "pantilt": 2, "say": 1, "catch": 0}
     fields: dict = {}
     for expr in parse_sexp(text):
         head, args = expr[0], expr[1:]
+        if head not in arity:
+            continue
+        if len(args) != arity[head] or not all(isinstance(a, Atom) for a in args):
+            raise _bad(expr, f"takes {arity[head]} plain values, got {len(args)}")
+        if head == "say":
+            fields["say"] = str(args[0])
+            continue
+        if head == "catch":
+            fields["catch"] = True
+            continue
         try:
-            if head in ("drive", "beam"):
-                fields[head] = tuple(float(x) for x in args)
-            elif head == "kick":
-                fields["kick"] = (math.radians(float(args[0])), float(args[1]))
-            elif head == "pantilt":
-                fields["pantilt"] = (math.radians(float(args[0])), math.radians(float(args[1])))
-            elif head == "say":
-                fields["say"] = args[0]
-            elif head == "catch":
-                fields["catch"] = True
-        except (IndexError, ValueError):
-            raise ValueError(f"bad ({head} ...) command: {expr!r}") from None
-    return Action(**fields)
+            values = [float(a) for a in args]
+        except ValueError:
+            raise _bad(expr, f"the values must be numbers, got {' '.join(args)}") from None
+        if head in ("kick", "pantilt"):
+            values = [math.radians(values[0]), values[1] if head == "kick" else math.radians(values[1])]
+        fields[head] = tuple(values)
+    try:
+        return Action(**fields)
+    except ValueError as e:
+        raise ValueError(f"bad command in {text[:80]!r}: {e}") from None

@@ -15,13 +15,15 @@ from dataclasses import field as _default
 
 import numpy as np
 
-from ..protocol.constants import (AGENT_STATE_EVERY, CATCH_MARGIN, DT, KICK_MARGIN, RESTITUTION, STEPS_PER_PERCEPT,
-                                  Coefficients, Noise, finite, positive)
+from ..protocol.constants import (AGENT_STATE_EVERY, CATCH_MARGIN, DT, KICK_MARGIN, KICK_STEPS, RESTITUTION,
+                                  STEPS_PER_PERCEPT, STEPS_PER_SECOND, Coefficients, Noise, check_ranges, finite,
+                                  in_range, ranged)
 from ..protocol.field import Field
 from ..protocol.percepts import GameInfo
 from ..protocol.side import Side
 from ..seeding import check_seed, stream
 
+MAX_BALL_SPEED = 30.0  # m/s: the contacts are tested not to let a ball this fast through (tests/sim/test_collisions.py)
 FIELD_LENGTH_RANGE = (100.0, 110.9)
 FIELD_WIDTH_RANGE = (64.0, 75.9)
 BALL_MASS_RANGE = (0.41, 0.45)
@@ -31,12 +33,15 @@ BALL_MASS_RANGE = (0.41, 0.45)
 class Bodies:
     """Masses and radii of the sphere agents and the ball (kg, m)."""
 
-    agent_mass: float = 75.0
-    agent_radius: float = 0.22
-    agent_max_speed: float = 10.0  # reported in GameState only, as the server did
-    ball_radius: float = 0.111
-    kick_margin: float = KICK_MARGIN  # kick reach beyond contact, centre to centre 0.401 m
-    catch_margin: float = CATCH_MARGIN  # catch reach beyond contact
+    agent_mass: float = ranged(75.0, 20.0, 300.0, "kg")
+    agent_radius: float = ranged(0.22, 0.1, 0.5, "m")
+    agent_max_speed: float = ranged(10.0, 1.0, 20.0, "m/s")  # in GameState; the drive's top speed may not exceed it
+    ball_radius: float = ranged(0.111, 0.05, 0.3, "m")
+    kick_margin: float = ranged(KICK_MARGIN, 0.0, 0.5, "m")  # kick reach beyond contact, centre to centre 0.401 m
+    catch_margin: float = ranged(CATCH_MARGIN, 0.0, 2.0, "m")  # catch reach beyond contact
+
+    def __post_init__(self) -> None:
+        check_ranges(self, "bodies")
 
     @property
     def kick_reach(self) -> float:
@@ -48,7 +53,7 @@ class Bodies:
 
 
 def parse_field(text: str) -> tuple[float, float]:
-    """Parse a field size `LENGTHxWIDTH` in metres, e.g. `105x68`."""
+    """Parse a field size `LENGTHxWIDTH` in metres, e.g. `105x68` (its range is checked by Field)."""
     m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+)\s*[xX]\s*([0-9]*\.?[0-9]+)\s*", text)
     if not m:
         raise ValueError(f"field size must look like LENGTHxWIDTH (e.g. 105x68), got {text!r}")
@@ -59,29 +64,21 @@ def parse_field(text: str) -> tuple[float, float]:
 class Timing:
     """Percept cycle and latencies, in physics steps of DT."""
 
-    steps_per_percept: int = STEPS_PER_PERCEPT
-    sense_latency_steps: int = 0  # the 2006 server: 10 (0.1 s)
-    action_latency_steps: int = 0  # the 2006 server: 10 (0.1 s)
-    agent_state_every: int = AGENT_STATE_EVERY  # AgentState in every 10th percept
-    kickoff_wait_s: float = 1.0  # BeforeKickOff lasts this long unless kick-off is called
-    half_time_s: float = 300.0
-    halves: int = 2
+    steps_per_percept: int = ranged(STEPS_PER_PERCEPT, 1, 100, "steps", integer=True)
+    sense_latency_steps: int = ranged(0, 0, 100, "steps", integer=True)  # the 2006 server: 10 (0.1 s)
+    action_latency_steps: int = ranged(0, 0, 100, "steps", integer=True)  # the 2006 server: 10 (0.1 s)
+    agent_state_every: int = ranged(AGENT_STATE_EVERY, 1, 1000, "percepts", integer=True)
+    kickoff_wait_s: float = ranged(1.0, 0.0, 600.0, "s")  # BeforeKickOff lasts this long unless kick-off is called
+    half_time_s: float = ranged(300.0, 0.01, 3600.0, "s")
+    halves: int = ranged(2, 1, 10, integer=True)
 
     def __post_init__(self) -> None:
-        for name in ("steps_per_percept", "agent_state_every", "halves"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
-        for name in ("sense_latency_steps", "action_latency_steps"):
-            if int(getattr(self, name)) < 0:
-                raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
-        positive("half_time_s", self.half_time_s)
-        if not math.isfinite(self.kickoff_wait_s) or self.kickoff_wait_s < 0:
-            raise ValueError(f"kickoff_wait_s must be finite and non-negative, got {self.kickoff_wait_s}")
+        check_ranges(self, "timing")
 
     @property
     def cycle(self) -> float:
         """Seconds between percepts (and between an agent's commands)."""
-        return self.steps_per_percept * DT
+        return self.steps_per_percept / STEPS_PER_SECOND
 
     @classmethod
     def server_2006(cls) -> "Timing":
@@ -94,31 +91,23 @@ class Contact:
     """Contact parameters: direct solref (-stiffness, -damping), reliable where the soft-contact
     model's positive solref is not. Stiffness 1e5 at the 2 ms substep (omega dt = 0.63): a 30 m/s ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
 
-    substeps: int = 5  # MuJoCo steps of DT / substeps inside every server step of DT
-    stiffness: float = 1.0e5
-    restitution: float = RESTITUTION  # ball on ground, walls, posts and players
-    net_restitution: float = 0.1  # nets swallow the ball
+    # fewer than 5 substeps let a fast ball through posts and nets; softer contacts let it sink too
+    # deep, stiffer ones are unstable at the 2 ms substep (shared PERFORMANCE.md, PHYSICS.md)
+    substeps: int = ranged(5, 5, 50, integer=True)  # MuJoCo steps of DT / substeps inside every server step of DT
+    stiffness: float = ranged(1.0e5, 5.0e4, 2.0e5, "N/m per kg")
+    restitution: float = ranged(RESTITUTION, 0.05, 0.95)  # ball on ground, walls, posts and players
+    net_restitution: float = ranged(0.1, 0.05, 0.95)  # nets swallow the ball
     # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
     # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
     # (measured in the world: restitution 0.789-0.799, spread over the impact phase at most 0.008,
     # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
     # resting penetration, so that the ball rests with its centre at its radius.
-    ground_damping: float = 79.0
-    ground_impedance_width: float = 0.05
-    ground_margin: float = 0.0107
+    ground_damping: float = ranged(79.0, 1.0, 1000.0)
+    ground_impedance_width: float = ranged(0.05, 0.001, 0.2, "m")
+    ground_margin: float = ranged(0.0107, 0.0, 0.05, "m")
 
     def __post_init__(self) -> None:
-        if int(self.substeps) != self.substeps or self.substeps < 1:
-            raise ValueError(f"substeps must be a positive integer, got {self.substeps}")
-        positive("contact stiffness", self.stiffness)
-        for name in ("restitution", "net_restitution"):
-            e = getattr(self, name)
-            if not 0 < e < 1:
-                raise ValueError(f"{name} must be in (0, 1), got {e}")
-        for name in ("ground_damping", "ground_impedance_width"):
-            positive(name, getattr(self, name))
-        if not (math.isfinite(self.ground_margin) and self.ground_margin >= 0):
-            raise ValueError(f"ground_margin must be finite and non-negative, got {self.ground_margin}")
+        check_ranges(self, "contact")
 
     def solref(self, restitution: float) -> tuple[float, float]:
         """Direct solref giving a restitution for a damped linear spring of this stiffness."""
@@ -146,21 +135,23 @@ class Rules:
 
     first_kickoff: str = "coin"  # who kicks off the first half: "coin" (seeded toss), "left", "right"
     offside: bool = True
-    set_piece_pause_s: float = 1.0  # before opponents are cleared and the ball may be played
-    goal_pause_s: float = 3.0  # after a goal, before the kick-off
-    drop_ball_s: float = 30.0  # a set piece nobody touches for this long restarts as PlayOn
-    clear_radius: float = 9.15  # opponents are kept this far from a set piece's ball
-    clear_to: tuple[float, float] = (15.15, 17.15)  # and moved to a distance drawn from this range
-    goal_kick_distance: float = 5.0  # the goal kick's spot, in front of the goal
+    set_piece_pause_s: float = ranged(1.0, 0.0, 60.0, "s")  # before opponents are cleared and the ball may be played
+    goal_pause_s: float = ranged(3.0, 0.0, 60.0, "s")  # after a goal, before the kick-off
+    drop_ball_s: float = ranged(30.0, 1.0, 600.0, "s")  # a set piece nobody touches for this long restarts as PlayOn
+    clear_radius: float = ranged(9.15, 1.0, 20.0, "m")  # opponents are kept this far from a set piece's ball
+    clear_to: tuple[float, float] = (15.15, 17.15)  # and moved to a distance drawn from this range (m)
+    goal_kick_distance: float = ranged(5.0, 0.5, 16.5, "m")  # the goal kick's spot, in front of the goal
 
     def __post_init__(self) -> None:
         if self.first_kickoff not in ("coin", "left", "right"):
             raise ValueError(f"first_kickoff must be 'coin', 'left' or 'right', got {self.first_kickoff!r}")
-        for name in ("set_piece_pause_s", "goal_pause_s", "drop_ball_s", "clear_radius", "goal_kick_distance"):
-            positive(name, getattr(self, name))
-        lo, hi = self.clear_to
-        if not (self.clear_radius <= lo <= hi):
-            raise ValueError(f"clear_to must be a range beyond clear_radius {self.clear_radius}, got {self.clear_to}")
+        if not isinstance(self.offside, (bool, np.bool_)):
+            raise ValueError(f"offside must be True or False, got {self.offside!r}")
+        check_ranges(self, "rules")
+        lo, hi = (in_range("rules clear_to", v, self.clear_radius, 30.0, "m") for v in self.clear_to)
+        if lo > hi:
+            raise ValueError(f"rules clear_to must be a range (low, high), got {self.clear_to}")
+        object.__setattr__(self, "clear_to", (lo, hi))
 
 
 @dataclass(frozen=True)
@@ -168,7 +159,9 @@ class GameConfig:
     """Everything that fixes one game. Build with `GameConfig.draw(seed, ...)` for the per-game draws."""
 
     field: Field = _default(default_factory=Field)
-    ball_mass: float = 0.43
+    # within a factor of about two of a football: below 0.2 kg a full kick exceeds the 30 m/s up to
+    # which the contacts are tested not to let the ball through posts and nets
+    ball_mass: float = ranged(0.43, 0.2, 2.0, "kg")
     bodies: Bodies = _default(default_factory=Bodies)
     coefficients: Coefficients = _default(default_factory=Coefficients)
     noise: Noise = _default(default_factory=Noise)
@@ -179,8 +172,26 @@ class GameConfig:
     referee: Rules = _default(default_factory=Rules)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "ball_mass", positive("ball mass", self.ball_mass))
+        for name, kind in (("field", Field), ("bodies", Bodies), ("coefficients", Coefficients), ("noise", Noise),
+                           ("timing", Timing), ("contact", Contact), ("referee", Rules)):
+            if not isinstance(getattr(self, name), kind):
+                raise ValueError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
+        check_ranges(self, "game")
         object.__setattr__(self, "seed", check_seed(self.seed))
+        if not isinstance(self.rules, (bool, np.bool_)):
+            raise ValueError(f"rules must be True or False, got {self.rules!r}")
+        c, b = self.coefficients, self.bodies
+        top = c.F_dmax / c.xi_A
+        if top > b.agent_max_speed:
+            raise ValueError(f"the agents' top speed F_dmax / xi_A = {top:.3g} m/s exceeds agent_max_speed "
+                             f"{b.agent_max_speed:g} m/s")
+        kick = c.F_kmax / c.xi_B * (1 - math.exp(-KICK_STEPS * DT * c.xi_B / self.ball_mass))
+        if kick > MAX_BALL_SPEED:
+            raise ValueError(f"a full kick would send the ball at {kick:.3g} m/s, over the {MAX_BALL_SPEED:g} m/s up to "
+                             f"which contacts hold (ball mass {self.ball_mass:g} kg, F_kmax {c.F_kmax:g} N)")
+        if self.referee.goal_kick_distance > self.field.penalty_depth:
+            raise ValueError(f"the goal kick spot ({self.referee.goal_kick_distance:g} m) must lie in the penalty area "
+                             f"({self.field.penalty_depth:g} m deep)")
 
     def stream(self, name: str, *index: int) -> np.random.Generator:
         """The random stream `name` of this game's seed (`soccer.seeding`)."""
@@ -204,9 +215,9 @@ class GameConfig:
         width = rng.uniform(*FIELD_WIDTH_RANGE)
         mass = rng.uniform(*BALL_MASS_RANGE)
         if field_size is not None:
-            length, width = (positive("field length", field_size[0]), positive("field width", field_size[1]))
+            length, width = (finite("field length", field_size[0]), finite("field width", field_size[1]))
         if ball_mass is not None:
-            mass = positive("ball mass", ball_mass)
+            mass = finite("game ball_mass", ball_mass)
         base = kwargs.pop("field", Field())
         fld = dataclasses.replace(base, length=float(length), width=float(width))
         return cls(field=fld, ball_mass=float(mass), seed=seed, **kwargs)
@@ -238,6 +249,9 @@ class GameConfig:
             "F_kmax": c.F_kmax,
             "xi_B": c.xi_B,
             "dt": DT,
+            "substeps": self.contact.substeps,
             "percept_interval": self.timing.cycle,
+            "noise_drive": self.noise.drive,
+            "noise_kick_power": self.noise.kick_power,
             "seed": self.seed,
         }

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..protocol.constants import DT
+from ..protocol.constants import DT, STEPS_PER_SECOND
 from ..protocol.playmodes import PLAY_MODES, SET_PIECES, mode_kind, mode_name
 from ..protocol.side import Side
 from ..seeding import stream
@@ -82,7 +82,7 @@ class Referee:
 
     @property
     def game_time(self) -> float:
-        return self.game_steps * DT
+        return self.game_steps / STEPS_PER_SECOND
 
     @property
     def clock_runs(self) -> bool:
@@ -263,6 +263,14 @@ class Referee:
                 self._offside_marks[:] = False
 
     # ------------------------------------------------------------------ set pieces
+    def set_piece(self, mode: str, spot) -> None:
+        """Trainer: start the set piece `mode` (e.g. "corner_kick_left") with the ball on `spot`
+        (global x, y, moved into the field), as if the ball had gone out there."""
+        kind, side = mode_kind(mode)
+        if kind not in SET_PIECES or side is None:
+            raise ValueError(f"{mode!r} is not a set piece; they are {', '.join(m for m in PLAY_MODES if mode_kind(m)[0] in SET_PIECES)}")
+        self._start_set_piece(kind, side, spot)
+
     def _start_set_piece(self, kind: str, taker: int, spot) -> None:
         self.set_mode(mode_name(kind, taker))
         self.spot = self._inside(np.asarray(spot, float))
@@ -352,13 +360,13 @@ class Referee:
         pos = np.array([self.spot[0], self.spot[1], b.ball_radius])
         if np.all(np.abs(w.ball_pos - pos) <= 1e-3) and np.all(np.abs(w.ball_vel) <= 1e-2):  # still there
             return
-        w.set_ball(pos)
         d = np.linalg.norm(w.player_pos[:, :2] - self.spot, axis=1)
         for i in np.flatnonzero(d < b.agent_radius + b.ball_radius + 0.05):
             away = w.player_pos[i, :2] - self.spot
             n = np.linalg.norm(away)
             away = away / n if n > 1e-9 else np.array([-w.team_sign[i], 0.0])
-            w.place(i, self.spot + away * PLAYER_GAP, "ball placed")
+            w.place(i, self.spot + away * PLAYER_GAP, "ball placed", keep_from=[(self.spot, PLAYER_GAP)])
+        w.set_ball(pos)
 
     def _keep_halves(self) -> None:
         """Players in the opponent half go back to their own (team-frame x <= 0)."""
@@ -380,7 +388,7 @@ class Referee:
             if own_half and away[0] * w.team_sign[i] > 0:
                 away[0] = -away[0]
             target = centre + away * self.rng.uniform(*rules.clear_to)
-            w.place(i, target, "cleared", keep_from=(centre, rules.clear_radius))
+            w.place(i, target, "cleared", keep_from=[(centre, rules.clear_radius)])
 
     # ------------------------------------------------------------------ log
     def _event(self, kind: str, detail: str) -> None:

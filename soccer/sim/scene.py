@@ -22,7 +22,7 @@ _CIRCLE_SEGMENTS = 48
 
 
 def _model_file(name: str) -> str:
-    return str(resources.files("soccer").joinpath("models", name))
+    return str(resources.files("soccer.models").joinpath(name))
 
 
 @dataclass(frozen=True)
@@ -34,12 +34,11 @@ class Scene:
     landmark_names: tuple[str, ...]
     landmarks: np.ndarray  # (8, 3) global positions
     ball_body: int
-    ball_qpos: int  # qpos[ball_qpos : +7] is the ball's free joint (x y z qw qx qy qz)
+    ball_qpos: int  # qpos[ball_qpos : +7] is the ball's position and orientation (x y z qw qx qy qz)
     ball_dof: int  # qvel[ball_dof : +6]
     player_qpos: np.ndarray  # (A, 2) qpos indices of x and y
     player_dof: np.ndarray  # (A, 2) qvel indices
     player_ctrl: np.ndarray  # (A, 2) actuator indices (drive x, y)
-    player_start: np.ndarray  # (A, 2) global x, y where init places each player
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -151,12 +150,16 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     for n, p in zip(names, landmarks):
         marks.add_site(spec.find_default("landmark"), name=n, pos=list(map(float, p)))
 
+    c, b = config.coefficients, config.bodies
     ball_spec = mujoco.MjSpec.from_file(_model_file("ball.xml"))
     bg = ball_spec.geom("ball")
-    bg.size = [config.bodies.ball_radius, 0, 0]
+    bg.size = [b.ball_radius, 0, 0]
     bg.mass = config.ball_mass
     bg.solref = list(config.contact.solref(config.contact.restitution))
-    ball_spec.body("ball").pos = [0, 0, config.bodies.ball_radius]
+    ball_spec.body("ball").pos = [0, 0, b.ball_radius]
+    for j in ("x", "y", "z"):
+        ball_spec.joint(j).damping = [c.xi_B, 0.0, 0.0]
+    ball_spec.joint("z").ref = b.ball_radius  # qpos is the global position
     spec.attach(ball_spec, prefix="ball/", frame=spec.worldbody.add_frame())
     contact = config.contact
     for g in spec.geoms:
@@ -165,7 +168,6 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
         elif g.name.startswith(("post", "crossbar", "wall")):
             g.solref = list(contact.solref_inelastic())
 
-    c, b = config.coefficients, config.bodies
     for slot in slots:
         p = mujoco.MjSpec.from_file(_model_file("player.xml"))
         geom = p.geom("body")
@@ -173,12 +175,13 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
         geom.mass = b.agent_mass
         geom.rgba = list(TEAM_RGBA[slot.side])
         geom.solref = list(config.contact.solref_inelastic())
-        for j in ("x", "y"):
+        start = start_position(slot, config)
+        for j, ref in zip(("x", "y"), start):
             p.joint(j).damping = [c.xi_A, 0.0, 0.0]
+            p.joint(j).ref = float(ref)  # qpos is the global position, and qpos0 the start
         for a in ("drive_x", "drive_y"):
             p.actuator(a).ctrlrange = [-c.F_dmax, c.F_dmax]
-        p.body("player").pos = [0, 0, b.agent_radius]
-        # the body sits at the origin with qpos0 = 0, so a player's qpos is its global x, y
+        p.body("player").pos = list(map(float, start))
         spec.attach(p, prefix=f"{slot.name}/", frame=spec.worldbody.add_frame())
     return spec
 
@@ -188,12 +191,8 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
     slots = roster.slots()
     model = _build_spec(config, roster).compile()
     names, landmarks = config.field.landmarks()
-    c = config.coefficients
-    ball_joint = model.joint("ball/free")
+    ball_joint = model.joint("ball/x")  # then y, z and the ball joint: qpos x y z qw qx qy qz
     ball_dof = int(ball_joint.dofadr[0])
-    # xi_B on the three translational dofs only; MJCF damping on a free joint would also stop its spin.
-    model.dof_damping[ball_dof : ball_dof + 3] = c.xi_B
-    model.dof_damping[ball_dof + 3 : ball_dof + 6] = 0.0
 
     def jidx(name, attr):
         return int(getattr(model.joint(name), attr)[0])
@@ -212,11 +211,14 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
         player_qpos=player_qpos,
         player_dof=player_dof,
         player_ctrl=player_ctrl,
-        player_start=np.array([start_position(s, config)[:2] for s in slots]),
     )
 
 
 def scene_xml(config: GameConfig, roster: Roster) -> str:
-    """The assembled MJCF of a game, e.g. to open in MuJoCo's viewer. The ball's per-dof drag is set
-    after compiling (build_scene) and is not in the text."""
-    return _build_spec(config, roster).to_xml()
+    """The assembled MJCF of a game: every physical parameter is in it, and its initial state (also the
+    keyframe "start") is the start of the game, so that stepping it with plain `mujoco.mj_step`, five
+    substeps per 0.01 s, with the drive forces in `ctrl`, is the world."""
+    spec = _build_spec(config, roster)
+    model = spec.compile()
+    spec.add_key(name="start", qpos=model.qpos0.tolist(), time=0.0)
+    return spec.to_xml()

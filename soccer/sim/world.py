@@ -8,6 +8,7 @@ team's frame is the global one rotated by 180 degrees).
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -15,8 +16,9 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from ..protocol.constants import (BATTERY_DRAIN, DRIVE_MAX, DT, KICK_POWER_MAX, KICK_POWER_MIN, KICK_STEPS,
-                                  PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX)
+from ..protocol.actions import clip_drive
+from ..protocol.constants import (BATTERY_DRAIN, DT, KICK_POWER_MAX, KICK_POWER_MIN, KICK_STEPS, PAN_LIMIT,
+                                  PAN_STEP_MAX, STEPS_PER_SECOND, TILT_LIMIT, TILT_STEP_MAX)
 from ..protocol.side import signs
 from ..seeding import stream
 from .config import GameConfig
@@ -24,10 +26,25 @@ from .roster import Roster
 from .scene import Scene, build_scene
 
 PLAYER_GAP = 0.5  # a placed player keeps this far (centre to centre) from every other body
+PENETRATION_TOLERANCE = 1e-3  # m: a trainer's placement may not sink deeper than this into a body
 TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
 PUSH_SPEED = 2.0  # m/s a collision may add to a player's or the ball's speed, for the touch bounds
 
 Recorder = Callable[[float, np.ndarray, np.ndarray], None]
+
+
+class PhysicsError(RuntimeError):
+    """MuJoCo could not integrate the world (it warned of an unstable state): the game must stop."""
+
+
+def _log_mujoco_warning(message: str) -> None:
+    logging.getLogger("soccer.mujoco").warning(message)
+
+
+# MuJoCo's own handler writes MUJOCO_LOG.TXT into the working directory: route its warnings to
+# logging instead (World.step turns them into a PhysicsError)
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_log_mujoco_warning)
 
 
 @dataclass(frozen=True)
@@ -81,6 +98,7 @@ class World:
         self._xy_qpos = np.vstack([[s.ball_qpos, s.ball_qpos + 1], s.player_qpos])
         self._xy_dof = np.vstack([[s.ball_dof, s.ball_dof + 1], s.player_dof])
         self.body_names = ("ball",) + self.names
+        self._player_body = np.array([self.model.body(f"{name}/player").id for name in self.names])
         b = config.bodies
         self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
         self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
@@ -88,9 +106,9 @@ class World:
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
-        """Players at their start positions, the ball at the centre, everything at rest."""
+        """Players at their start positions, the ball at the centre, everything at rest: the model's
+        initial state."""
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[self.scene.player_qpos] = self.scene.player_start
         n = self.n_players
         self.step_index = 0
         self.drive_force = np.zeros((n, 2))  # global, N; persistent
@@ -121,7 +139,7 @@ class World:
     @property
     def time(self) -> float:
         """Simulated time since reset (s)."""
-        return self.step_index * DT
+        return self.step_index / STEPS_PER_SECOND
 
     @property
     def ball_pos(self) -> np.ndarray:
@@ -161,69 +179,102 @@ class World:
 
     # ------------------------------------------------------------------ trainer (ground truth tools)
     def set_ball(self, pos, vel=(0.0, 0.0, 0.0)) -> None:
-        """Place the ball (global, m and m/s), at rest by default, and cancel kicks acting on it."""
+        """Place the ball (global, m and m/s), at rest by default, and cancel kicks acting on it.
+        Refused (ValueError, nothing changed) outside the walls, below the ground or inside a body."""
         pos, vel = np.asarray(pos, float), np.asarray(vel, float)
         if pos.shape != (3,) or vel.shape != (3,) or not (np.isfinite(pos).all() and np.isfinite(vel).all()):
             raise ValueError(f"ball position and velocity must be 3 finite numbers, got {pos.tolist()}, {vel.tolist()}")
+        f, r = self.config.field, self.config.bodies.ball_radius
+        lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r, f.wall_height - r])
+        if np.any(np.abs(pos[:2]) > lim[:2]) or not r - PENETRATION_TOLERANCE <= pos[2] <= lim[2]:
+            raise ValueError(f"the ball must be placed inside the walls and on or above the ground: |x| <= {lim[0]:g}, "
+                             f"|y| <= {lim[1]:g}, {r:g} <= z <= {lim[2]:g} m, got {pos.tolist()}")
         q, v = self.scene.ball_qpos, self.scene.ball_dof
+        saved = self.data.qpos.copy(), self.data.qvel.copy()
         self.data.qpos[q : q + 3] = pos
         self.data.qpos[q + 3 : q + 7] = (1, 0, 0, 0)
         self.data.qvel[v : v + 3] = vel
         self.data.qvel[v + 3 : v + 6] = 0
-        self.kick_until[:] = 0
         mujoco.mj_forward(self.model, self.data)
+        self._refuse_overlaps([self.scene.ball_body], saved, "the ball")
+        self.kick_until[:] = 0
 
     def teleport(self, players, positions, reason: str) -> None:
-        """Move players (global x, y) and zero their velocity; reported in `teleports`."""
+        """Move players (global x, y) and zero their velocity; reported in `teleports` and `moved`.
+        Refused (ValueError, nothing changed) outside the walls or inside another body."""
         players = np.atleast_1d(np.asarray(players, dtype=int))
         positions = np.asarray(positions, dtype=float).reshape(len(players), -1)[:, :2]
         if not np.isfinite(positions).all():
             raise ValueError(f"teleport positions must be finite, got {positions.tolist()}")
+        f, r = self.config.field, self.config.bodies.agent_radius
+        lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r])
+        if np.any(np.abs(positions) > lim):
+            raise ValueError(f"players must be placed inside the walls, |x| <= {lim[0]:g} and |y| <= {lim[1]:g} m, "
+                             f"got {positions.tolist()}")
         s = self.scene
+        saved = self.data.qpos.copy(), self.data.qvel.copy()
         self.data.qpos[s.player_qpos[players]] = positions
         self.data.qvel[s.player_dof[players]] = 0.0
-        r = self.config.bodies.agent_radius
+        mujoco.mj_forward(self.model, self.data)
+        self._refuse_overlaps(self._player_body[players], saved, "a player")
         for i, p in zip(players, positions):
             self.teleports.append(Teleport(self.step_index, int(i), (float(p[0]), float(p[1]), r), reason))
         self.moved[players] = True
-        mujoco.mj_forward(self.model, self.data)
 
-    def place(self, i: int, target, reason: str, keep_from=None) -> None:
+    def _refuse_overlaps(self, bodies, saved, what: str) -> None:
+        """After a placement: if any of `bodies` penetrates another body, restore the state `saved`
+        (qpos, qvel) and raise ValueError naming what overlaps."""
+        d, m = self.data, self.model
+        n = d.ncon
+        if n == 0:
+            return
+        deep = d.contact.dist[:n] < -PENETRATION_TOLERANCE
+        body = m.geom_bodyid[d.contact.geom[:n]]  # (n, 2)
+        hit = deep & np.isin(body, bodies).any(axis=1)
+        if hit.any():
+            g = d.contact.geom[int(np.flatnonzero(hit)[0])]
+            names = " and ".join(m.geom(int(k)).name or "ground" for k in g)
+            d.qpos[:], d.qvel[:] = saved
+            mujoco.mj_forward(m, d)
+            raise ValueError(f"{what} cannot be placed inside another body ({names} would overlap)")
+
+    def place(self, i: int, target, reason: str, keep_from=()) -> None:
         """Teleport player i to the free spot nearest `target` (global x, y) inside the walls: no other
-        player within PLAYER_GAP, not on the ball, and outside `keep_from` (centre, radius) if given.
-        Every player the rules move is placed this way."""
+        player within PLAYER_GAP, not on the ball, not in a goal, and outside every (centre, radius)
+        of `keep_from`. Every player the rules move is placed this way."""
         f, b = self.config.field, self.config.bodies
         lim = np.array([f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05])
         others = np.delete(self.player_pos[:, :2], i, axis=0)
-        ball = self.ball_pos[:2]
+        keep = [(self.ball_pos[:2], PLAYER_GAP)] + [(np.asarray(c, float), rad) for c, rad in keep_from]
         target = np.asarray(target, float)
         for radius in np.arange(0.0, 20.0, 0.25):
             n = 1 if radius == 0 else max(8, int(2 * math.pi * radius / 0.25))
             a = np.linspace(0, 2 * math.pi, n, endpoint=False)
             p = np.clip(target + radius * np.stack([np.cos(a), np.sin(a)], axis=1), -lim, lim)  # (n, 2)
-            ok = np.linalg.norm(p - ball, axis=1) >= PLAYER_GAP
+            ok = np.ones(n, dtype=bool)
             if len(others):
                 ok &= np.linalg.norm(p[:, None] - others[None], axis=2).min(axis=1) >= PLAYER_GAP
-            if keep_from is not None:
-                ok &= np.linalg.norm(p - np.asarray(keep_from[0], float), axis=1) >= keep_from[1]
-            if ok.any():
-                self.teleport([i], [p[int(np.argmax(ok))]], reason)
-                return
+            for centre, rad in keep:
+                ok &= np.linalg.norm(p - centre, axis=1) >= rad
+            for k in np.flatnonzero(ok):
+                try:
+                    self.teleport([i], [p[k]], reason)
+                    return
+                except ValueError:  # in a goal's posts or nets: the next spot
+                    continue
         raise RuntimeError(f"no free spot to move {self.names[i]} to near {target.tolist()}")
 
     # ------------------------------------------------------------------ effectors
     def drive(self, mask, vector) -> None:
         """Set the persistent drive of the masked players: a team-frame vector in percent of F_dmax,
-        its length clipped to 100, each component times N(1, sigma) drawn once per command. The z
-        component is ignored (spheres cannot jump)."""
+        the length of (x, y, z) clipped to 100 (`clip_drive`), then x and y each times N(1, sigma)
+        drawn once per command. The z component then has no effect (spheres cannot jump)."""
         n = self.n_players
         mask, vector = _as_mask(mask, n), _rows(vector, n, 3, "drive vector")
         require_finite("drive", vector, mask, self.names)
         if not mask.any():
             return
-        v = vector[mask]
-        length = np.linalg.norm(v, axis=1, keepdims=True)
-        v = v * np.minimum(1.0, DRIVE_MAX / np.maximum(length, 1e-300))
+        v = clip_drive(vector[mask])
         sigma = self.config.noise.drive
         if sigma > 0:
             v[:, :2] *= 1.0 + sigma * self.rng["drive"].standard_normal((len(v), 2))
@@ -276,7 +327,8 @@ class World:
 
     def beam(self, mask, position) -> None:
         """Teleport the masked players to a team-frame position: x clamped to the own half, y to the
-        field, z forced to the agent radius, velocity zeroed. No noise."""
+        field, z forced to the agent radius, velocity zeroed. No noise. A spot another body occupies
+        gives the nearest free one (`place`)."""
         n = self.n_players
         mask, position = _as_mask(mask, n), _rows(position, n, 3, "beam position")
         require_finite("beam", position, mask, self.names)
@@ -286,7 +338,8 @@ class World:
         x = np.clip(position[mask, 0], -f.half_length, 0.0)
         y = np.clip(position[mask, 1], -f.half_width, f.half_width)
         xy = np.stack([x, y], axis=1) * self.team_sign[mask, None]
-        self.teleport(np.flatnonzero(mask), xy, "beam")
+        for i, p in zip(np.flatnonzero(mask), xy):
+            self.place(int(i), p, "beam")
 
     def pantilt(self, mask, delta) -> None:
         """Relative camera move (rad): each part clamped to 90 / 10 degrees per command, plus
@@ -332,8 +385,6 @@ class World:
         b = self.config.bodies
         keeper = self.player_pos[k]
         front = keeper[:2] + np.array([self.team_sign[k], 0.0]) * (b.agent_radius + b.ball_radius + 0.01)
-        self.set_ball((front[0], front[1], b.ball_radius))
-        self.touches.append((self.step_index, k))
         away = np.linalg.norm(self.player_pos[:, :2] - keeper[:2], axis=1)
         near = np.flatnonzero((away < 2.0) & (np.arange(self.n_players) != k))
         if len(near):
@@ -342,7 +393,15 @@ class World:
             d = np.where(norm > 1e-9, d / np.maximum(norm, 1e-300), [[self.team_sign[k], 0.0]])
             target = keeper[:2] + d * self.rng["catch"].uniform(5.0, 7.0, (len(near), 1))
             for i, p in zip(near, target):
-                self.place(int(i), p, "catch")
+                self.place(int(i), p, "catch", keep_from=[(front, PLAYER_GAP)])
+        try:
+            self.set_ball((front[0], front[1], b.ball_radius))
+        except ValueError:  # in front of the keeper is a goal post: the ball stops where it was caught
+            v = self.scene.ball_dof
+            self.data.qvel[v : v + 6] = 0.0
+            self.kick_until[:] = 0
+            mujoco.mj_forward(self.model, self.data)
+        self.touches.append((self.step_index, k))
         return done
 
     # ------------------------------------------------------------------ stepping
@@ -396,8 +455,9 @@ class World:
             force = np.linalg.norm(self.drive_force, axis=1)
             driving = (force > 0) & (self.battery > 0)
             if driving.any():
-                empty_in = np.ceil(self.battery[driving] / (force[driving] * BATTERY_DRAIN)).astype(np.int64)
-                stop = min(stop, self.step_index + max(1, int(empty_in.min())))
+                # steps until a battery runs out, capped before the cast (a tiny drive would overflow it)
+                empty_in = np.minimum(self.battery[driving] / (force[driving] * BATTERY_DRAIN), end - self.step_index)
+                stop = min(stop, self.step_index + max(1, int(np.ceil(empty_in.min()))))
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
             near = self._touch_candidates(k * DT)
@@ -411,5 +471,16 @@ class World:
                 if (self.battery[driving] <= 0).any():
                     self._apply_drive()
         d.xfrc_applied[ball, :3] = 0.0
-        if not np.isfinite(d.qpos).all():
-            raise FloatingPointError(f"the simulation diverged (NaN state) at t = {self.time:.2f} s")
+        self._check_warnings()
+
+    def _check_warnings(self) -> None:
+        """Raise PhysicsError if MuJoCo warned since the reset (it then resets the state itself, so
+        going on would be silently wrong) or the state is not finite."""
+        d = self.data
+        for i in range(len(d.warning)):
+            w = d.warning[i]
+            if w.number > 0:
+                text = mujoco.mju_warningText(mujoco.mjtWarning(i), w.lastinfo)
+                raise PhysicsError(f"MuJoCo: {text} (at t = {self.time:.2f} s; the world cannot go on)")
+        if not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
+            raise PhysicsError(f"the simulation diverged (a state that is not finite) at t = {self.time:.2f} s")

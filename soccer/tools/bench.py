@@ -16,7 +16,8 @@ from ..protocol.actions import Actions
 from ..sim.config import GameConfig
 
 
-def _machine() -> dict:
+def machine() -> dict:
+    """The machine a measurement ran on."""
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as fh:
@@ -106,5 +107,5 @@ def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
         "players": env.n_agents,
         "physics": f"Euler, {env.game.config.contact.substeps} substeps of {env.game.world.model.opt.timestep * 1000:g} ms",
         "seconds_simulated": seconds,
-        "machine": _machine(),
+        "machine": machine(),
     }

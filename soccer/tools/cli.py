@@ -1,23 +1,83 @@
-"""`soccer <command>`: matches, scenarios, benchmarks and the scene's MJCF."""
+"""`soccer <command>`: matches, scenarios, experiments, the coefficient fit, benchmarks and the scene's
+MJCF. Exit status: 0 done; 1 the simulation failed (its log is kept, marked incomplete); 2 bad input
+or a file that cannot be read or written (one line on stderr, nothing written); 130 / 143 stopped by
+Ctrl-C / SIGTERM (the log is kept, marked incomplete)."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
+import signal
 import sys
 from pathlib import Path
 
+from .. import __version__
+from ..protocol.constants import in_range
 from ..protocol.field import Field
+from ..seeding import check_seed
 from ..sim.config import GameConfig, parse_field
+from .files import output_dir, output_path
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: what was done so far is kept."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated("terminated")
+
+
+# ---------------------------------------------------------------------- option types
+def _type(convert):
+    """An argparse type from a function that raises ValueError with a message."""
+    def parse(text: str):
+        try:
+            return convert(text)
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+    parse.__name__ = convert.__name__
+    return parse
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"not a number: {text!r}") from None
+
+
+def _ranged(what: str, lo: float, hi: float, unit: str = ""):
+    return _type(lambda text: in_range(what, _number(text), lo, hi, unit))
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"seed must be a non-negative integer, got {text!r}") from None
+    return check_seed(value)
+
+
+def _file(what: str):
+    return _type(lambda text: output_path(text, what))
+
+
+def _folder(text: str) -> Path:
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--plots {path} exists and is not a directory")
+    return path
 
 
 def _game_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
-    p.add_argument("--field", type=parse_field, default=None, metavar="LxW",
-                   help="fix the field size, e.g. 105x68 (default: drawn from the seed)")
-    p.add_argument("--ball-mass", type=float, default=None, help="fix the ball mass in kg (default: drawn)")
-    p.add_argument("--goal-height", type=float, default=2.0, help="goal height in m (the paper's 2.0; the 2006 server's 1.6)")
+    p.add_argument("--seed", type=_type(_seed), default=0, help="seed of every random draw (default 0)")
+    p.add_argument("--field", type=_type(parse_field), default=None, metavar="LxW",
+                   help="fix the field size in m, e.g. 105x68: length 90-120, width 45-90 (default: drawn from "
+                        "the seed in [100, 110.9] x [64, 75.9])")
+    p.add_argument("--ball-mass", type=_type(_number), default=None, metavar="KG",
+                   help="fix the ball mass in kg, 0.2-2 (default: drawn from the seed in [0.41, 0.45])")
+    p.add_argument("--goal-height", type=_type(_number), default=2.0, metavar="M",
+                   help="goal height in m, 0.5-5 (default 2.0, the paper's; the 2006 server's was 1.6)")
 
 
 def _config(args) -> GameConfig:
@@ -25,13 +85,15 @@ def _config(args) -> GameConfig:
                            field=Field(goal_height=args.goal_height))
 
 
-def _out_path(text: str) -> Path:
-    path = Path(text)
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"--out must name a file, got the directory {text}")
-    if not path.parent.exists():
-        raise argparse.ArgumentTypeError(f"the directory of --out does not exist: {path.parent}")
-    return path
+def _human(value):
+    """A value for people: floats to 6 significant digits, recursively."""
+    if isinstance(value, float):
+        return float(f"{value:.6g}")
+    if isinstance(value, dict):
+        return {k: _human(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_human(v) for v in value]
+    return value
 
 
 def _print(result: dict, as_json: bool) -> None:
@@ -39,16 +101,19 @@ def _print(result: dict, as_json: bool) -> None:
         print(json.dumps(result, indent=2))
     else:
         for k, v in result.items():
-            print(f"{k}: {v}")
+            print(f"{k}: {_human(v)}")
 
 
+# ---------------------------------------------------------------------- commands
 def cmd_match(args) -> int:
     from .match import match_config, run_match
 
     cfg = match_config(args.seconds, _config(args))
     result = run_match(cfg, args.out, progress=not args.quiet)
     _print(result, args.json)
-    return 0 if result["complete"] else 130
+    if result["complete"]:
+        return 0
+    return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
 
 
 def cmd_scenario(args) -> int:
@@ -79,8 +144,12 @@ def cmd_fit(args) -> int:
         print(json.dumps(result, indent=2))
         return 0
     for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
-        v, se, paper = result[name], result[name + "_se"], result["paper"][name]
-        text = "not fitted" if v is None else f"{v:.6g} +- {se:.2g}   (paper {paper:g}, {100 * (v / paper - 1):+.3f} %)"
+        v, paper, ci = result[name], result["paper"][name], result.get(name + "_ci")
+        if v is None:
+            text = "not fitted"
+        else:
+            band = f"95 % interval [{ci[0]:.6g}, {ci[1]:.6g}]" if ci else "no interval"
+            text = f"{v:.6g}  {band}   (paper {paper:g}, {100 * (v / paper - 1):+.3f} %)"
         print(f"{name:7s} {text}")
     print("segments:", result["segments"])
     for note in result["notes"]:
@@ -91,10 +160,11 @@ def cmd_fit(args) -> int:
 def cmd_experiment(args) -> int:
     from .experiments import motion_experiment, write_figures
 
+    plots = output_dir(args.plots, "--plots") if args.plots is not None else None
     result = motion_experiment(seed=args.seed)
     table = dict(result.table)
-    if args.plots is not None:
-        table["figures"] = [str(p) for p in write_figures(result, args.plots)]
+    if plots is not None:
+        table["figures"] = [str(p) for p in write_figures(result, plots)]
     if args.json:
         print(json.dumps(table, indent=2))
         return 0
@@ -104,82 +174,123 @@ def cmd_experiment(args) -> int:
         row = table[key]
         paper = (f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}")
         print(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
-    print("goto:", table["goto"])
-    print("dribble:", table["dribble"])
+    print("goto:", _human(table["goto"]))
+    print("dribble:", _human(table["dribble"]))
     for f in table.get("figures", []):
         print("figure:", f)
     return 0
 
 
+def cmd_soak(args) -> int:
+    from .soak import soak
+
+    result = soak(args.minutes, seed=args.seed, progress=not args.json)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print(f"{result['minutes']:.1f} simulated minutes in {result['wall_seconds']:.0f} s ({result['games']} games): "
+              + ", ".join(f"{k} {v}" for k, v in result["counts"].items()))
+        for e in result["errors"]:
+            print("error:", e)
+    return 0 if not any(result["counts"].values()) else 1
+
+
 def cmd_scene(args) -> int:
     from ..sim.roster import Roster
     from ..sim.scene import scene_xml
+    from .files import write_text
 
-    text = scene_xml(_config(args), Roster.full(args.left, args.right))
-    tmp = args.out.with_name(f".{args.out.name}.partial")
-    tmp.write_text(text)
-    os.replace(tmp, args.out)
-    print(args.out)
+    path = write_text(args.out, scene_xml(_config(args), Roster.full(args.left, args.right)), "--out")
+    print(path)
     return 0
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="soccer", description=__doc__)
+    p = argparse.ArgumentParser(prog="soccer", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"soccer3d {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     m = sub.add_parser("match", help="play a headless match and log its trajectories")
     _game_args(m)
-    m.add_argument("--seconds", type=float, default=60.0, help="game time to play (default 60)")
-    m.add_argument("--out", type=_out_path, default=None, help="trajectory log (Parquet)")
-    m.add_argument("--quiet", action="store_true", help="no progress lines")
-    m.add_argument("--json", action="store_true")
+    m.add_argument("--seconds", type=_ranged("--seconds", 0.01, 3600.0, "s"), default=60.0,
+                   help="game time to play, one half, 0.01-3600 s (default 60)")
+    m.add_argument("--out", type=_file("--out"), default=None, metavar="FILE",
+                   help="write the trajectory log here (Parquet), with the referee's events")
+    m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
 
     s = sub.add_parser("scenario", help="run a noise-free motion scenario and log it")
-    s.add_argument("name", choices=("sprint", "kick"))
+    s.add_argument("name", choices=("sprint", "kick"), help="sprint: an agent runs along +x at full drive; "
+                   "kick: the ball at the centre is kicked along +x")
     _game_args(s)
-    s.add_argument("--power", type=float, default=100.0, help="kick power, percent (default 100)")
-    s.add_argument("--elevation", type=float, default=0.0, help="kick elevation, degrees (default 0)")
-    s.add_argument("--seconds", type=float, default=None, help="duration (sprint 5 s, kick: at most 10 s)")
-    s.add_argument("--out", type=_out_path, required=True, help="trajectory log (Parquet)")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--power", type=_ranged("--power", 1.0, 100.0, "%"), default=100.0,
+                   help="kick power, 1-100 percent (default 100)")
+    s.add_argument("--elevation", type=_ranged("--elevation", 0.0, 50.0, "degrees"), default=0.0,
+                   help="kick elevation, 0-50 degrees (default 0)")
+    s.add_argument("--seconds", type=_ranged("--seconds", 0.01, 600.0, "s"), default=None,
+                   help="duration, 0.01-600 s (default: sprint 5 s; kick until the ball rests, at most 10 s)")
+    s.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="trajectory log (Parquet)")
+    s.add_argument("--json", action="store_true", help="print the result as JSON")
     s.set_defaults(func=cmd_scenario)
 
-    b = sub.add_parser("bench", help="benchmarks")
-    b.add_argument("what", choices=("world",))
-    b.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
-    b.add_argument("--seed", type=int, default=0)
-    b.add_argument("--json", action="store_true")
+    b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
+    b.add_argument("what", choices=("world",), help="world: the environment against raw mj_step and dm_control")
+    b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
+                   help="simulated seconds per measurement, 0.2-3600 (default 20)")
+    b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
+    b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.set_defaults(func=cmd_bench)
 
     f = sub.add_parser("fit", help="refit F_dmax, xi_A, F_kmax, xi_B from trajectory logs")
-    f.add_argument("logs", nargs="+", help="trajectory logs (Parquet)")
-    f.add_argument("--json", action="store_true")
+    f.add_argument("logs", nargs="+", metavar="LOG", help="trajectory logs (Parquet): scenarios or whole matches")
+    f.add_argument("--json", action="store_true", help="print the fit as JSON")
     f.set_defaults(func=cmd_fit)
 
     e = sub.add_parser("experiment", help="the paper's experiments")
-    e.add_argument("name", choices=("motion",))
-    e.add_argument("--seed", type=int, default=0)
-    e.add_argument("--plots", type=Path, default=None, metavar="DIR", help="write Figures 3 and 4 as PNG here")
-    e.add_argument("--json", action="store_true")
+    e.add_argument("name", choices=("motion",), help="motion: E1, Table 2 and Figures 3-4")
+    e.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game (default 0)")
+    e.add_argument("--plots", type=_type(_folder), default=None, metavar="DIR",
+                   help="write Figures 3 and 4 as PNG into this directory (created if missing)")
+    e.add_argument("--json", action="store_true", help="print the tables as JSON")
     e.set_defaults(func=cmd_experiment)
 
-    x = sub.add_parser("scene", help="write the assembled MJCF of a game")
+    k = sub.add_parser("soak", help="seeded random 11 v 11 play, checked after every cycle")
+    k.add_argument("--minutes", type=_ranged("--minutes", 0.1, 100000.0, "min"), default=10.0,
+                   help="simulated minutes to play, in games of 10 (default 10)")
+    k.add_argument("--seed", type=_type(_seed), default=0, help="seed of the first game (default 0)")
+    k.add_argument("--json", action="store_true", help="print the report as JSON")
+    k.set_defaults(func=cmd_soak)
+
+    x = sub.add_parser("scene", help="write the assembled MJCF of a game (steps as the world with mj_step)")
     _game_args(x)
-    x.add_argument("--left", type=int, default=11)
-    x.add_argument("--right", type=int, default=11)
-    x.add_argument("--out", type=_out_path, required=True)
+    x.add_argument("--left", type=_type(lambda t: in_range("--left", _number(t), 0, 11, integer=True)), default=11,
+                   help="players of the left team, 0-11 (default 11)")
+    x.add_argument("--right", type=_type(lambda t: in_range("--right", _number(t), 0, 11, integer=True)), default=11,
+                   help="players of the right team, 0-11 (default 11)")
+    x.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="the MJCF file to write")
     x.set_defaults(func=cmd_scene)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
     except ValueError as e:
         print(f"soccer {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:
+        text = f"{e.filename}: {e.strerror}" if e.filename and e.strerror else str(e)
+        print(f"soccer {args.command}: error: {text}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as e:
+        print(f"soccer {args.command}: {e or 'interrupted'}", file=sys.stderr)
+        return 143 if isinstance(e, Terminated) else 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

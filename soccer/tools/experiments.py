@@ -22,7 +22,6 @@ from ..protocol.constants import PAN_STEP_MAX
 from ..protocol.percepts import Percepts
 from ..protocol.side import Side
 from ..sim.config import GameConfig
-from ..sim.game import Game
 from . import scenarios
 from .trajectory import body_track, read_log
 
@@ -83,8 +82,8 @@ def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     recorded into (time, positions, velocities; from now), the agent's belief and its percepts."""
     game = scenarios.scenario_game(config)
     first = game.reset()
-    game.world.teleport([0], [agent_xy], "experiment")
     game.world.set_ball((ball_xy[0], ball_xy[1], game.config.bodies.ball_radius))
+    game.world.teleport([0], [agent_xy], "experiment")
     percepts = game.step(Actions.none(1))
     start = game.world.time
     rows: list = [(0.0, *game.world.body_states())]

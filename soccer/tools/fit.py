@@ -9,10 +9,21 @@ Collisions, set pieces and teleports break segments; what is too short is droppe
 For a given drag coefficient every segment's model is linear in its force and initial velocity
 (the positions are fitted, as the paper did, with p0 the segment's first logged position), so the
 drag is found by minimising the profiled residual sum of squares (variable projection) and each
-segment's force and start velocity by linear least squares. Standard errors come from the profile's
-curvature and the linear fits (the force's include the drag's uncertainty). F_dmax is the mean
-force of the full-power drives (the densest 2 % window of drive forces), F_kmax that of the
-full-power ground kicks: a log without full-power drives or kicks gives less, said in `notes`.
+segment's force and start velocity by linear least squares. F_dmax is the mean force of the
+full-power drives (the densest 2 % window of drive forces), F_kmax that of the full-power ground
+kicks: a log without full-power drives or kicks gives less, said in `notes`.
+
+Uncertainty. Each coefficient comes with a 95 % interval (`*_ci`) made of two parts, both reported:
+- statistical (`*_se`): the least-squares standard error (the drag's from the profile's curvature,
+  the force's from the linear fits and the drag's), widened for the forces by the effectors' noise
+  the log's metadata states (each drive or kick command is drawn once with it), and by the spread of
+  the full-power forces when that is larger (then with Student's t for their number);
+- systematic (`*_systematic`): the world integrates the paper's models with semi-implicit Euler steps
+  of h = dt / substeps, whose decay per step 1 / (1 + h / tau) differs from the model's
+  exp(-h / tau) by a time constant of h / 2 too long; fitting the continuous model to it can be off by
+  up to h / (2 tau) relative (measured on noise-free scenario logs: 0.06 % of 0.25 % for the agent,
+  0.02 % of 0.05 % for the ball). Logs that do not say how they were integrated get none.
+The interval is the estimate +- (the quantile times the standard error + the systematic half-width).
 """
 
 from __future__ import annotations
@@ -22,8 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+from scipy.stats import t as student_t
 
-from ..protocol.constants import DT, KICK_MARGIN, KICK_STEPS, Coefficients
+from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients
 from .trajectory import body_track, read_log
 
 MIN_AGENT_STEPS = 10
@@ -69,15 +81,15 @@ def _runs(flag: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
-def _velocity_and_acceleration(track):
-    """Mean acceleration and velocity over every interval (n-1, 2), and whether the interval's
-    displacement agrees with its velocities (a teleport does not)."""
+def _velocity_and_acceleration(track, dt: float):
+    """Mean acceleration and velocity over every interval (n-1, 2) of `dt`, and whether the
+    interval's displacement agrees with its velocities (a teleport does not)."""
     v = np.stack([track["vx"], track["vy"]], axis=1)
     x = np.stack([track["x"], track["y"]], axis=1)
-    a = np.diff(v, axis=0) / DT
+    a = np.diff(v, axis=0) / dt
     v_mid = 0.5 * (v[1:] + v[:-1])
     dx = np.diff(x, axis=0)
-    moved = np.linalg.norm(dx - DT * v_mid, axis=1) <= 1e-3 + 0.05 * np.linalg.norm(dx, axis=1)
+    moved = np.linalg.norm(dx - dt * v_mid, axis=1) <= 1e-3 + 0.05 * np.linalg.norm(dx, axis=1)
     return a, v_mid, moved
 
 
@@ -91,9 +103,9 @@ def _drag_guess_agent(a, v_mid, mass) -> float:
     return float(mass * np.median(-np.sum(da[ok] * dv[ok], axis=1) / n2[ok]))
 
 
-def _agent_segments(track, mass, xi0):
+def _agent_segments(track, mass, xi0, dt):
     """Runs of intervals whose implied force m a + xi v stays constant, with the body moving."""
-    a, v_mid, moved = _velocity_and_acceleration(track)
+    a, v_mid, moved = _velocity_and_acceleration(track, dt)
     f = mass * a + xi0 * v_mid
     jump = np.linalg.norm(np.diff(f, axis=0), axis=1)
     scale = np.linalg.norm(f[1:], axis=1)
@@ -125,10 +137,10 @@ def _one_kicker(track, players: np.ndarray, row: int, force: np.ndarray, reach: 
     return bool(cos >= math.cos(KICK_DIRECTION_TOLERANCE))
 
 
-def _ball_segments(track, mass, xi0, players: np.ndarray, reach: float):
+def _ball_segments(track, mass, xi0, players: np.ndarray, reach: float, dt: float):
     """Ground kicks (10 intervals of one force, ball on the ground, one kicker) followed by free
     rolling, and free stretches that follow anything else."""
-    a, v_mid, moved = _velocity_and_acceleration(track)
+    a, v_mid, moved = _velocity_and_acceleration(track, dt)
     f = mass * a + xi0 * v_mid
     fn = np.linalg.norm(f, axis=1)
     # free rolling leaves m a + xi v at zero but for the error of the drag guess (5 % allowed)
@@ -218,10 +230,12 @@ def _profile(segs: _Segments, kick_time: float, xi0: float):
     return xi, xi_se, F, f_var, sigma2, dF, res, segs
 
 
-def _full_power(F, f_var, sigma2, dF, xi_se, usable):
-    """Mean force magnitude of the full-power segments and its standard error. Full power is taken
-    to be the densest 2 % window of force magnitudes (ties: the stronger): drives and kicks at full
-    power share one magnitude, while partial ones spread out and contacts give outliers."""
+def _full_power(F, f_var, sigma2, dF, xi_se, usable, noise: float):
+    """Mean force magnitude of the full-power segments, its standard error and the degrees of
+    freedom of its quantile, and their number. Full power is taken to be the densest 2 % window of
+    force magnitudes (ties: the stronger): drives and kicks at full power share one magnitude, while
+    partial ones spread out and contacts give outliers. `noise` is the relative standard deviation
+    of one command's force (the effector's noise)."""
     mag = np.linalg.norm(F, axis=1)
     idx = np.flatnonzero(usable)
     m = mag[idx]
@@ -231,12 +245,32 @@ def _full_power(F, f_var, sigma2, dF, xi_se, usable):
     top = idx[np.abs(m - centre) <= FULL_POWER_WINDOW * centre]
     u = F[top] / mag[top, None]
     d_mag = np.sum(u * dF[top], axis=1)  # d|F| / dxi
-    var = sigma2 * f_var[top] + (d_mag * xi_se) ** 2
+    var = sigma2 * f_var[top] + (d_mag * xi_se) ** 2 + (noise * mag[top]) ** 2
     n = len(top)
-    se = math.sqrt(var.sum()) / n
-    if n > 1:
-        se = max(se, float(mag[top].std(ddof=1)) / math.sqrt(n))
-    return float(mag[top].mean()), se, n
+    se, dof = math.sqrt(var.sum()) / n, math.inf
+    if n > 1 and float(mag[top].std(ddof=1)) / math.sqrt(n) > se:
+        se, dof = float(mag[top].std(ddof=1)) / math.sqrt(n), n - 1
+    return float(mag[top].mean()), se, dof, n
+
+
+def _interval(value: float, se: float, dof: float, systematic: float) -> list[float]:
+    """The 95 % interval: value +- (quantile * se + systematic)."""
+    q = 1.959963984540054 if math.isinf(dof) else float(student_t.ppf(0.975, dof))
+    half = q * se + systematic
+    return [value - half, value + half]
+
+
+def _log_dt(path, table, consts) -> float:
+    """The log's step from its metadata, checked against its time column."""
+    if "dt" not in consts:
+        raise ValueError(f"{path}: the metadata lacks 'dt', the time between rows")
+    dt = float(consts["dt"])
+    t = np.unique(table.column("t").to_numpy())
+    if len(t) > 1:
+        step = float(np.median(np.diff(t)))
+        if not math.isclose(step, dt, rel_tol=1e-6):
+            raise ValueError(f"{path}: the metadata's dt {dt:g} s disagrees with the time column's step {step:g} s")
+    return dt
 
 
 def fit_logs(paths) -> dict:
@@ -248,6 +282,7 @@ def fit_logs(paths) -> dict:
     agent_pieces, agent_mass = [], []
     kick_pieces, kick_mass, free_pieces, free_mass = [], [], [], []
     guesses_a, guesses_b = [], []
+    steps, substeps, drive_noise, kick_noise = set(), set(), set(), set()
     for path in paths:
         table, consts = read_log(path)
         if table.num_rows < MIN_ROWS:
@@ -255,6 +290,11 @@ def fit_logs(paths) -> dict:
         for key in ("agent_mass", "ball_mass"):
             if key not in consts:
                 raise ValueError(f"{path}: the metadata lacks {key!r}")
+        dt = _log_dt(path, table, consts)
+        steps.add(dt)
+        substeps.add(consts.get("substeps"))
+        drive_noise.add(consts.get("noise_drive", 0.0))
+        kick_noise.add(consts.get("noise_kick_power", 0.0) / 100.0)  # power units: percent of F_kmax
         names = sorted(set(table.column("object").to_pylist()))
         tracks = {name: body_track(table, name) for name in names}
         rows = len(tracks["ball"]["t"]) if "ball" in tracks else 0
@@ -266,41 +306,57 @@ def fit_logs(paths) -> dict:
                 continue
             if name == "ball":
                 m = consts["ball_mass"]
-                a, v_mid, _ = _velocity_and_acceleration(track)
+                a, v_mid, _ = _velocity_and_acceleration(track, dt)
                 speed2 = np.sum(v_mid * v_mid, axis=1)
                 ok = speed2 > 0.09
                 if ok.any():
                     guesses_b.append(m * float(np.median(-np.sum(a[ok] * v_mid[ok], axis=1) / speed2[ok])))
                 xi0 = guesses_b[-1] if guesses_b else Coefficients().xi_B
-                kicks, frees = _ball_segments(track, m, xi0, players, reach)
+                kicks, frees = _ball_segments(track, m, xi0, players, reach, dt)
                 kick_pieces += kicks
                 kick_mass += [m] * len(kicks)
                 free_pieces += frees
                 free_mass += [m] * len(frees)
             else:
                 m = consts["agent_mass"]
-                a, v_mid, _ = _velocity_and_acceleration(track)
+                a, v_mid, _ = _velocity_and_acceleration(track, dt)
                 g = _drag_guess_agent(a, v_mid, m)
                 xi0 = g if math.isfinite(g) and g > 0 else Coefficients().xi_A
                 guesses_a.append(xi0)
-                pieces = _agent_segments(track, m, xi0)
+                pieces = _agent_segments(track, m, xi0, dt)
                 agent_pieces += pieces
                 agent_mass += [m] * len(pieces)
+    if len(steps) > 1:
+        raise ValueError(f"the logs have different steps dt {sorted(steps)}: fit them separately")
+    dt = steps.pop()
     if not agent_pieces and not kick_pieces and not free_pieces:
         raise ValueError(f"no usable segment in {', '.join(map(str, paths))}: no agent under a constant drive "
                          "and no free ball after a kick")
-    result: dict = {"F_dmax": None, "F_dmax_se": None, "xi_A": None, "xi_A_se": None,
-                    "F_kmax": None, "F_kmax_se": None, "xi_B": None, "xi_B_se": None}
     notes = []
+    # the integration step of the world that wrote the logs, for the model-mismatch term
+    h = dt / substeps.pop() if len(substeps) == 1 and None not in substeps else 0.0
+    if h == 0.0:
+        notes.append("the logs do not say how they were integrated: no model-mismatch term in the intervals")
+    result: dict = {}
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        result.update({name: None, name + "_se": None, name + "_systematic": None, name + "_ci": None})
+
+    def report(name, value, se, dof, tau):
+        sys_half = abs(value) * h / (2 * tau)
+        result.update({name: value, name + "_se": se, name + "_systematic": sys_half,
+                       name + "_ci": _interval(value, se, dof, sys_half)})
+
     segments = {"agent": len(agent_pieces), "ball_kick": len(kick_pieces), "ball_free": len(free_pieces)}
     residuals = {}
     if agent_pieces:
         segs = _concat(agent_pieces, agent_mass, [True] * len(agent_pieces))
         xi0 = float(np.median([g for g in guesses_a if math.isfinite(g)])) if guesses_a else Coefficients().xi_A
         xi, xi_se, F, f_var, s2, dF, res, segs = _profile(segs, math.inf, xi0)
-        F_max, F_se, n_top = _full_power(F, f_var, s2, dF, xi_se, np.ones(segs.n, bool))
+        F_max, F_se, dof, n_top = _full_power(F, f_var, s2, dF, xi_se, np.ones(segs.n, bool), max(drive_noise))
+        tau = float(np.mean(segs.mass)) / xi
+        report("F_dmax", F_max, F_se, dof, tau)
+        report("xi_A", xi, xi_se, math.inf, tau)
         segments["agent_used"] = segs.n
-        result.update(F_dmax=F_max, F_dmax_se=F_se, xi_A=xi, xi_A_se=xi_se)
         residuals["agent"] = _residual_summary(res)
         segments["agent_full_drive"] = n_top
     else:
@@ -309,13 +365,14 @@ def fit_logs(paths) -> dict:
         segs = _concat(kick_pieces + free_pieces, kick_mass + free_mass,
                        [True] * len(kick_pieces) + [False] * len(free_pieces))
         xi0 = float(np.median(guesses_b)) if guesses_b else Coefficients().xi_B
-        xi, xi_se, F, f_var, s2, dF, res, segs = _profile(segs, KICK_STEPS * DT, xi0)
+        xi, xi_se, F, f_var, s2, dF, res, segs = _profile(segs, KICK_STEPS * dt, xi0)
+        tau = float(np.min(segs.mass)) / xi
+        report("xi_B", xi, xi_se, math.inf, tau)
         segments["ball_used"] = segs.n
-        result.update(xi_B=xi, xi_B_se=xi_se)
         residuals["ball"] = _residual_summary(res)
         if kick_pieces:
-            F_max, F_se, n_top = _full_power(F, f_var, s2, dF, xi_se, segs.kicked)
-            result.update(F_kmax=F_max, F_kmax_se=F_se)
+            F_max, F_se, dof, n_top = _full_power(F, f_var, s2, dF, xi_se, segs.kicked, max(kick_noise))
+            report("F_kmax", F_max, F_se, dof, tau)
             segments["ball_full_kick"] = n_top
         else:
             notes.append("no ground kick: F_kmax not fitted")
@@ -323,10 +380,15 @@ def fit_logs(paths) -> dict:
         notes.append("no free ball segment: F_kmax and xi_B not fitted")
     paper = Coefficients()
     result["paper"] = {"F_dmax": paper.F_dmax, "xi_A": paper.xi_A, "F_kmax": paper.F_kmax, "xi_B": paper.xi_B}
+    result["dt"] = dt
     result["segments"] = segments
     result["residuals"] = residuals
-    result["notes"] = notes + ["F_dmax and F_kmax are the mean forces of the most common drive and ground-kick "
-                               "strength (densest 2 % window): full power if the log's agents mostly used it"]
+    result["notes"] = notes + [
+        "F_dmax and F_kmax are the mean forces of the most common drive and ground-kick strength (densest 2 % "
+        "window): full power if the log's agents mostly used it",
+        "*_ci: 95 % interval = estimate +- (quantile x statistical standard error *_se, with the effectors' noise "
+        "from the log's metadata, + systematic half-width *_systematic, the Euler integration's h / 2 tau)",
+    ]
     return result
 
 

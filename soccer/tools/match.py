@@ -13,6 +13,7 @@ from ..agent.chaser import Chasers
 from ..sim.config import GameConfig
 from ..sim.game import Game
 from ..sim.roster import Roster
+from ..sim.world import PhysicsError
 from .trajectory import TrajectoryWriter
 
 
@@ -26,12 +27,18 @@ def match_config(seconds: float, base: GameConfig) -> GameConfig:
 
 def run_match(config: GameConfig, out: str | Path | None = None, progress: bool = True) -> dict:
     """Play a scripted 11 v 11 game to GameOver; log every step to `out` if given. Returns a summary."""
-    game = Game(config, Roster.full())
-    teams = Chasers()
+    return play(Game(config, Roster.full()), Chasers(), out, progress)
+
+
+def play(game: Game, teams, out: str | Path | None = None, progress: bool = True) -> dict:
+    """Play `game` to GameOver with a policy for all its agents (`teams.act(percepts) -> Actions`).
+    Ctrl-C, SIGTERM or a failure of the physics stops it with the log valid and marked incomplete
+    (`stopped` says why); any other error too, and is raised on."""
+    config = game.config
     start = time.perf_counter()
     log = TrajectoryWriter(out, game.world.body_names, config.constants()) if out is not None else None
     game.recorder = log
-    complete = False
+    complete, stopped = False, None
     try:
         percepts = game.reset()
         next_report = 10.0
@@ -41,20 +48,26 @@ def run_match(config: GameConfig, out: str | Path | None = None, progress: bool 
                 print(f"  game time {game.game_time:5.0f} s / {game.referee.duration:.0f} s", file=sys.stderr)
                 next_report += 10.0
         complete = True
-    except KeyboardInterrupt:
-        print("interrupted: the log keeps what was played", file=sys.stderr)
-    except BaseException:
+    except KeyboardInterrupt as e:
+        stopped = str(e) or "interrupted"
+    except PhysicsError as e:
+        stopped = str(e)
+    except BaseException as e:
+        # an error midway: the log keeps what was played, then the error goes on
         if log is not None:
-            log.abort()
+            log.close(complete=False, events=[ev.as_dict() for ev in game.referee.events], error=repr(e))
         raise
     finally:
         game.recorder = None
     if log is not None:
-        log.close(complete=complete, events=[e.as_dict() for e in game.referee.events])
+        log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)
+    if stopped is not None and progress:
+        print(f"stopped: {stopped}; the log keeps what was played", file=sys.stderr)
     wall = time.perf_counter() - start
     w = game.world
     return {
         "complete": complete,
+        "stopped": stopped,
         "game_time": game.game_time,
         "sim_time": w.time,
         "wall_seconds": wall,

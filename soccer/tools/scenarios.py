@@ -70,8 +70,8 @@ def _record(game: Game, out: Path, agent: tuple[float, float], ball: tuple[float
     with TrajectoryWriter(out, game.world.body_names, game.config.constants()) as log:
         game.reset()
         w = game.world
-        w.teleport([0], [agent], "scenario")
         w.set_ball((ball[0], ball[1], game.config.bodies.ball_radius))
+        w.teleport([0], [agent], "scenario")
         log(w.time, *w.body_states())
         game.recorder = log
         try:

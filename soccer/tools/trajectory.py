@@ -2,9 +2,10 @@
 
 Columns `t, object, x, y, z, vx, vy, vz` (`t` in seconds of simulated time, `object` is `ball`,
 `left_1` ... `right_11`, global frame, SI units). The game's constants are JSON in the file's
-metadata under the key `soccer3d`. A log is written to a temporary file beside its target and
-renamed when closed, so a failed run leaves nothing half-written; an interrupted run closes the
-file with what it has, marked `"complete": false`.
+metadata under the key `soccer3d`, and whether the run completed under `complete` ("true"/"false";
+with `error` when it stopped on one). A log is written to a temporary file beside its target and
+renamed when closed (`soccer.tools.files`), so a run that fails before it starts leaves nothing, and
+one interrupted or failing midway leaves a valid log of what it did, marked incomplete.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
+
+from .files import output_path, partial_path
 
 METADATA_KEY = b"soccer3d"
 EVENTS_KEY = b"soccer3d_events"
@@ -33,16 +36,15 @@ class TrajectoryWriter:
 
     def __init__(self, path: str | os.PathLike, bodies: tuple[str, ...], constants: dict,
                  flush_steps: int = 2000) -> None:
-        self.path = Path(path)
-        if self.path.is_dir():
-            raise ValueError(f"log path must be a file, got the directory {self.path}")
-        if not self.path.parent.exists():
-            raise ValueError(f"directory of the log does not exist: {self.path.parent}")
+        self.path = output_path(path, "log")
         self.bodies = tuple(bodies)
         self.constants = dict(constants)
-        self._tmp = self.path.with_name(f".{self.path.name}.partial")
+        self._tmp = partial_path(self.path)
         meta = {METADATA_KEY: json.dumps(self.constants).encode()}
-        self._writer = pq.ParquetWriter(self._tmp, _SCHEMA.with_metadata(meta))
+        try:
+            self._writer = pq.ParquetWriter(self._tmp, _SCHEMA.with_metadata(meta))
+        except OSError as e:
+            raise OSError(f"cannot write the log {self.path}: {e}") from None
         self._flush_steps = flush_steps
         self._t: list[float] = []
         self._states: list[np.ndarray] = []
@@ -68,12 +70,14 @@ class TrajectoryWriter:
         self.rows += len(t)
         self._t, self._states = [], []
 
-    def close(self, complete: bool = True, events: list[dict] | None = None) -> Path:
+    def close(self, complete: bool = True, events: list[dict] | None = None, error: str | None = None) -> Path:
         """Write what is buffered, finish the file and move it into place. `events` (the referee's,
-        as dicts) go into the file's metadata under `soccer3d_events`."""
+        as dicts) go into the file's metadata under `soccer3d_events`; `error` says why a run stopped."""
         self.flush()
-        if not complete:
-            self._writer.add_key_value_metadata({"complete": "false"})
+        meta = {"complete": "true" if complete else "false"}
+        if error is not None:
+            meta["error"] = error
+        self._writer.add_key_value_metadata(meta)
         if events is not None:
             self._writer.add_key_value_metadata({EVENTS_KEY.decode(): json.dumps(events)})
         self._writer.close()
@@ -92,7 +96,7 @@ class TrajectoryWriter:
         if exc_type is None:
             self.close()
         elif issubclass(exc_type, KeyboardInterrupt):
-            self.close(complete=False)
+            self.close(complete=False, error="interrupted")
         else:
             self.abort()
 
@@ -114,8 +118,9 @@ def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
     if METADATA_KEY not in meta:
         raise ValueError(f"{path} has no '{METADATA_KEY.decode()}' metadata with the game's constants")
     constants = json.loads(meta[METADATA_KEY])
-    if b"complete" in meta:
-        constants["complete"] = meta[b"complete"] == b"true"
+    constants["complete"] = meta.get(b"complete", b"true") == b"true"  # logs before this key were complete
+    if b"error" in meta:
+        constants["error"] = meta[b"error"].decode()
     return table, constants
 
 

@@ -84,3 +84,48 @@ def test_action_round_trip_and_unknown_heads():
         parse_action("(drive nan 0 0)")
     with pytest.raises(ValueError, match="unbalanced"):
         parse_sexp("(drive 1 2 3")
+
+
+def test_illegal_messages_cannot_be_said_nor_smuggle_commands():
+    for text in ("", "x" * 21, "two words", "hi)(beam 0 0 0", "(x", "caf\u00e9", "nul\0", "x" * 1_000_000, 7, b"hi"):
+        with pytest.raises(ValueError, match="say message must be|say must be"):
+            Action(say=text)
+    # what can be constructed serializes to exactly one command per field, which reads back the same
+    a = Action(drive=(1e155, -0.0, 3.5), say="Pass_7", catch=True)
+    text = serialize_action(a)
+    assert [e[0] for e in parse_sexp(text)] == ["drive", "say", "catch"]
+    assert parse_action(text) == Action(drive=(1e155, -0.0, 3.5), say="Pass_7", catch=True)
+
+
+@pytest.mark.parametrize("text, where", [
+    ("()", "empty expression \\(\\) at position 0"),
+    ("(drive 1 2 3)()", "empty expression \\(\\) at position 13"),
+    ("drive 1 2 3", "text outside an expression at position 0"),
+    ("(drive 1 2", "unbalanced '\\(' at position 0"),
+    ("(drive 1 2 3))", "unbalanced '\\)' at position 13"),
+    ("((drive) 1)", "must start with a name, at position 0"),
+    ("(kick 30)", "bad \\(kick ...\\) at position 0: takes 2 plain values, got 1"),
+    ("(init (unum 1))(drive 1 (2) 3)", "bad \\(drive ...\\) at position 15"),
+    ("(drive 1 two 3)", "the values must be numbers"),
+    ("(say a b)", "takes 1 plain values, got 2"),
+    ("(say caf\u00e9)", "not printable ASCII"),
+    ("(drive nan 0 0)", "drive must be finite"),
+])
+def test_malformed_commands_give_a_value_error_with_the_position(text, where):
+    with pytest.raises(ValueError, match=where):
+        parse_action(text)
+
+
+def test_malformed_percepts_give_a_value_error():
+    objects = ("F1L", "ball")
+    for text in ("(Vision (Ball (pol 1 2)))", "(GameState (time x) (playmode PlayOn))", "(hear 0.2)",
+                 "(AgentState (battery 100))", "(Vision (Flag (id 1) (pol 1 2 3)))", "(" * 70_000):
+        with pytest.raises(ValueError):
+            parse_percept(text, objects, TEAMS)
+
+
+@pytest.mark.parametrize("value", ["123", b"abc", {1.0, 2.0, 3.0}, {"x": 1, "y": 2, "z": 3}, (1.0, True, 0.0),
+                                   ("1", 2, 3), 5.0, iter([1.0, 2.0, 3.0])])
+def test_vectors_must_be_sequences_of_numbers(value):
+    with pytest.raises(ValueError, match="drive must be a sequence of 3 numbers"):
+        Action(drive=value)

@@ -52,6 +52,7 @@ def test_ball_bounces_back_from_post_and_wall(world):
 
 def test_ball_bounces_off_a_player():
     w = make_world(noise=Noise.off())
+    w.set_ball((-5.0, 0.0, 0.22))
     w.teleport([0], [[0.0, 0.0]], "test")
     w.begin_cycle()
     track = fly(w, (-5.0, 0.0, 0.22), (30, 0, 0))
@@ -104,7 +105,7 @@ def test_players_collide_and_never_overlap():
 def test_a_driving_player_pushes_the_ball():
     w = make_world(noise=Noise.off())
     w.teleport([0], [[-1.0, 0.0]], "test")
-    w.set_ball((0.0, 0.0, R))
+    w.set_ball((0.0, 0.0, R))  # where it starts
     w.drive(np.array([True]), np.array([[100.0, 0, 0]]))
     w.step(300)
     assert w.ball_pos[0] > 1.0

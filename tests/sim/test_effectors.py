@@ -21,6 +21,8 @@ def at_distance(d):
 
 
 def put(world, agent_xy, ball_xyz):
+    """The agent and the ball placed (the ball out of the way first, so that neither lands on the other)."""
+    world.set_ball((0.0, -30.0, R_B))
     world.teleport([0], [agent_xy], "test")
     world.set_ball(ball_xyz)
 
@@ -33,6 +35,18 @@ def test_drive_length_is_clipped_to_100_and_z_ignored(quiet_world):
     assert np.linalg.norm(w.drive_force[0]) == pytest.approx(F * 500 / np.linalg.norm([300, 400, 50]))
     w.drive(ONE, [[30.0, 40.0, 0.0]])
     assert w.drive_force[0] == pytest.approx([0.3 * F, 0.4 * F])
+
+
+def test_huge_drives_clip_without_overflow_and_z_counts_as_the_server_counted_it(quiet_world):
+    w = quiet_world
+    F = w.config.coefficients.F_dmax
+    w.drive(ONE, [[1e155, 0.0, 0.0]])
+    assert w.drive_force[0] == pytest.approx([F, 0.0])  # full drive, not none
+    w.drive(ONE, [[-1e300, 1e300, 0.0]])
+    assert w.drive_force[0] == pytest.approx([-F / math.sqrt(2), F / math.sqrt(2)])
+    # the 2006 server clipped the length of the whole (x, y, z) vector: (100, 0, 100) drives at 70.7 %
+    w.drive(ONE, [[100.0, 0.0, 100.0]])
+    assert w.drive_force[0] == pytest.approx([F / math.sqrt(2), 0.0]) and w.drive_force[0, 0] == pytest.approx(217.85, abs=0.01)
 
 
 def test_drive_persists_until_changed(quiet_world):
@@ -209,7 +223,7 @@ def test_only_the_keeper_catches_in_its_own_penalty_area():
     both = np.array([True, True, False])
     ball = (-50.0, 0.5, R_B)
     # unum 2 next to the ball: no catch
-    w.teleport([0, 1, 2], [[-40.0, 0.0], [-50.0, 0.0], [0.0, 0.0]], "test")
+    w.teleport([0, 1, 2], [[-40.0, 0.0], [-50.0, 0.0], [0.0, 5.0]], "test")
     w.set_ball(ball)
     assert not w.catch(np.array([False, True, False])).any()
     # keeper (unum 1) 1 m away: caught, ball in front at rest, unum 2 within 2 m moved 5-7 m away

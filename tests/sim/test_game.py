@@ -68,9 +68,10 @@ def draws(noise: Noise, cycles=20):
     out = {"drive": [], "kick": [], "pantilt": [], "vision": [], "coin": game.referee.first_kicker}
     sigma = Noise().vision_distance
     for k in range(cycles):
+        w.set_ball((0.0, 30.0, 0.111))  # out of the way
         w.teleport(np.arange(6), layout, "test")
         w.pan_tilt[:] = 0.0
-        w.set_ball((*layout[k % 6] + [0.3, 0.0], 0.111))
+        w.set_ball((*layout[k % 6] + [0.34, 0.0], 0.111))
         p = game.step(random_actions(rng, game.n_agents))
         out["drive"].append(w.drive_force.copy())
         out["kick"].append(w.kick_force.copy())
@@ -137,8 +138,8 @@ def test_sense_latency_delivers_the_percept_of_0_1_s_before():
     game = Game(cfg, Roster.full(1, 0))
     game.reset()
     w = game.world
-    w.teleport([0], [[0.0, 0.0]], "test")
     w.set_ball((20.0, 0.0, 0.111))
+    w.teleport([0], [[0.0, 0.0]], "test")
     step(game, [Action(drive=(100.0, 0.0, 0.0))])
     xs = []
     game.recorder = lambda t, p, v: xs.append(p[1, 0])
@@ -194,7 +195,7 @@ def test_config_draws_and_bad_config():
     assert GameConfig.draw(3) == GameConfig.draw(3) and GameConfig.draw(3) != GameConfig.draw(4)
     c = GameConfig.draw(3, field_size=(105, 68), ball_mass=0.42)
     assert (c.field.length, c.field.width, c.ball_mass) == (105.0, 68.0, 0.42)
-    with pytest.raises(ValueError, match="ball mass must be finite"):
+    with pytest.raises(ValueError, match="ball_mass must be finite"):
         GameConfig.draw(0, ball_mass=float("nan"))
     with pytest.raises(ValueError, match="LENGTHxWIDTH"):
         parse_field("105-68")

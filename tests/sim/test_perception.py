@@ -67,11 +67,12 @@ def test_field_of_view_is_180_by_90_degrees_around_pan_and_tilt():
 def test_objects_under_0_1_m_and_the_agent_itself_are_not_seen():
     env = env_at()
     w = env.world
+    w.set_ball((0.0, -10.0, R_B))
     w.teleport([0], [[0.0, 0.0]], "test")
-    w.set_ball((0.05, 0.0, R_A))  # inside the agent, 5 cm away
-    p = sense(env)[0]
-    assert p.polar("ball") is None
-    assert p.polar("left_1") is None
+    # vision is geometry: an object 5 cm from the agent's centre (the world refuses to put it there)
+    vision, seen = env.perception.vision(w.player_pos, np.array([0.05, 0.0, R_A]), w.pan_tilt)
+    assert not seen[0, env.objects.index("ball")] and np.isnan(vision[0, env.objects.index("ball")]).all()
+    assert sense(env)[0].polar("left_1") is None
 
 
 def test_right_team_sees_in_its_rotated_frame():
@@ -126,6 +127,7 @@ def test_game_state_agent_state_and_rounding():
 def test_hear_range_rate_and_self():
     env = env_at(left=3, right=1)
     w = env.world
+    w.set_ball((0.0, 20.0, R_B))
     w.teleport([0, 1, 2, 3], [[0.0, 0.0], [30.0, 0.0], [-49.0, -15.0], [10.0, 10.0]], "test")
     obs = step(env, [Action(say="Pass_7"), Action(say="second"), None, Action(say="right_says")])
     hear = [p.hear for p in obs]

@@ -227,7 +227,6 @@ def test_kick_off_clears_the_circle_and_halves_and_game_over():
     run_until(env, {"BeforeKickOff"}, cycles=40)
     assert env.game_time == pytest.approx(4.0) and env.referee.half == 2
     run_until(env, {"KickOff_Left"}, cycles=20)  # the other team kicks off the second half
-    ts = None
     for _ in range(40):
         env.step(idle(4))
         if env.game_over:

@@ -8,6 +8,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from scipy.stats import binom
 
 from soccer.tools import scenarios
 from soccer.tools.cli import main
@@ -20,12 +21,12 @@ from soccer.tools.trajectory import COLUMNS, TrajectoryWriter
 TRUE = Coefficients(F_dmax=250.0, xi_A=150.0, F_kmax=40.0, xi_B=0.3)
 
 
-def synthetic_log(path, rng):
+def synthetic_log(path, rng, dt=0.01, meta_dt=None):
     """An agent under piecewise-constant drives (most at full power, some at 60 %, a teleport in
     between) and a ball kicked twice (full and half power) by a kicker standing behind it, from the
     analytic models."""
-    model = MotionModel(ball_mass=0.42, coefficients=TRUE, agent_mass=80.0)
-    dt, n = 0.01, 1200
+    model = MotionModel(ball_mass=0.42, coefficients=TRUE, agent_mass=80.0, step=dt, cycle=20 * dt)
+    n = 1200
     t = np.arange(n) * dt
     agent = np.zeros((n, 2, 2))  # position, velocity
     p, v = np.zeros(2), np.zeros(2)
@@ -36,7 +37,7 @@ def synthetic_log(path, rng):
         s = np.arange(20) * dt
         agent[c * 20:(c + 1) * 20, 0] = model.agent_position(s, p, v, F)
         agent[c * 20:(c + 1) * 20, 1] = model.agent_velocity(s, v, F)
-        p, v = model.agent_position(0.2, p, v, F), model.agent_velocity(0.2, v, F)
+        p, v = model.agent_position(20 * dt, p, v, F), model.agent_velocity(20 * dt, v, F)
         if c == 30:
             p, v = p + np.array([5.0, -3.0]), np.zeros(2)  # teleported by the referee
     ball = np.zeros((n, 2, 2))
@@ -53,7 +54,7 @@ def synthetic_log(path, rng):
     kicker = np.tile([0.0, -30.0], (n, 1))  # far away, but for the kicks
     for k, (_, ang) in kicks.items():
         kicker[k] = ball[k, 0] - math.sqrt(0.35**2 - 0.109**2) * np.array([np.cos(ang), np.sin(ang)])
-    consts = {"agent_mass": 80.0, "ball_mass": 0.42, "seed": -1}
+    consts = {"agent_mass": 80.0, "ball_mass": 0.42, "seed": -1, "dt": dt if meta_dt is None else meta_dt}
     with TrajectoryWriter(path, ("ball", "left_1", "left_2"), consts) as log:
         for k in range(n):
             pos = np.array([[*ball[k, 0], 0.111], [*agent[k, 0], 0.22], [*kicker[k], 0.22]])
@@ -85,11 +86,18 @@ def test_fit_of_the_noise_free_scenarios_is_within_1_percent_of_the_paper(tmp_pa
 
 def test_fit_refuses_bad_logs(tmp_path):
     # everything at rest: no segment to fit
-    with TrajectoryWriter(tmp_path / "rest.parquet", ("ball", "left_1"), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
+    consts = {"agent_mass": 75.0, "ball_mass": 0.43, "dt": 0.01}
+    with TrajectoryWriter(tmp_path / "rest.parquet", ("ball", "left_1"), consts) as log:
         for k in range(200):
             log(k * 0.01, np.array([[0, 0, 0.111], [-1, 0, 0.22]]), np.zeros((2, 3)))
     with pytest.raises(ValueError, match="no usable segment"):
         fit_logs([tmp_path / "rest.parquet"])
+    # no step in the metadata
+    with TrajectoryWriter(tmp_path / "nodt.parquet", ("ball",), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
+        for k in range(200):
+            log(k * 0.01, np.zeros((1, 3)), np.zeros((1, 3)))
+    with pytest.raises(ValueError, match="lacks 'dt'"):
+        fit_logs([tmp_path / "nodt.parquet"])
     # too few rows
     with TrajectoryWriter(tmp_path / "short.parquet", ("ball",), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
         for k in range(5):
@@ -119,3 +127,44 @@ def test_fit_works_on_a_whole_noisy_match(tmp_path):
     assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
     for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
         assert r[name] == pytest.approx(getattr(paper, name), rel=0.01), name
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.02])
+def test_the_logs_dt_is_read_and_used(tmp_path, dt):
+    r = fit_logs([synthetic_log(tmp_path / "s.parquet", np.random.default_rng(2), dt=dt)])
+    assert r["dt"] == dt
+    for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
+        assert r[name] == pytest.approx(getattr(TRUE, name), rel=1e-6), name
+    with pytest.raises(ValueError, match="dt 0.01 s disagrees with the time column's step 0.02 s"):
+        fit_logs([synthetic_log(tmp_path / "bad.parquet", np.random.default_rng(2), dt=0.02, meta_dt=0.01)])
+
+
+def covered(r, coefficients):
+    """Whether each reported interval covers the coefficient (coefficients not fitted are left out)."""
+    return {name: r[name + "_ci"][0] <= getattr(coefficients, name) <= r[name + "_ci"][1]
+            for name in ("F_dmax", "xi_A", "F_kmax", "xi_B") if r[name] is not None}
+
+
+@pytest.mark.parametrize("seed", [0, 9])
+def test_intervals_cover_the_coefficients_on_noise_free_scenario_logs(tmp_path, seed):
+    """The least-squares errors alone are 11-22 standard errors off here: the Euler-stepped world is
+    not the analytic model, which the systematic half-width accounts for."""
+    cfg = GameConfig.draw(seed)
+    r = fit_logs([scenarios.sprint(tmp_path / "s.parquet", cfg), scenarios.kick(tmp_path / "k.parquet", cfg)])
+    assert all(covered(r, Coefficients()).values()), r
+    # the standard errors alone would not: the estimate is many of them off
+    assert abs(r["F_dmax"] - Coefficients().F_dmax) > 5 * r["F_dmax_se"]
+    assert r["F_dmax_systematic"] > 0 and r["xi_B_systematic"] > 0
+
+
+def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
+    """The intervals of 4 noisy matches (up to 16; F_kmax needs a clean kick): if each covered with
+    exactly 0.95, fewer than the binomial's 5 % quantile would cover with probability under 5 %; the
+    systematic half-widths make them wider."""
+    hits = []
+    for seed in range(1, 5):
+        out = tmp_path / f"m{seed}.parquet"
+        assert main(["match", "--seconds", "60", "--seed", str(seed), "--out", str(out), "--quiet"]) == 0
+        hits += covered(fit_logs([out]), Coefficients()).values()
+    assert len(hits) >= 12
+    assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits

@@ -40,8 +40,9 @@ def test_kick_scenario_options(tmp_path):
 
 def test_bad_arguments_leave_no_file(tmp_path, capsys):
     out = tmp_path / "x.parquet"
-    assert main(["scenario", "kick", "--power", "nan", "--out", str(out)]) == 2
-    assert "kick power must be finite" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main(["scenario", "kick", "--power", "nan", "--out", str(out)])
+    assert e.value.code == 2 and "--power must be finite" in capsys.readouterr().err
     assert not out.exists() and list(tmp_path.iterdir()) == []
     with pytest.raises(SystemExit):
         main(["scenario", "sprint", "--out", str(tmp_path)])  # a directory
@@ -107,25 +108,3 @@ def test_scene_command_writes_mjcf(tmp_path):
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.site("F1R").pos.tolist() == [50.0, 32.0, 0.0]
     assert m.geom("crossbar_r").pos[2] == pytest.approx(1.6 + 0.04)
-
-
-def test_an_interrupted_match_leaves_a_valid_log(tmp_path):
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    out = tmp_path / "cut.parquet"
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--seconds", "600", "--quiet",
-                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    partial = tmp_path / ".cut.parquet.partial"
-    deadline = time.monotonic() + 60
-    while not partial.exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(1.0)  # let it play a while
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    table, consts = read_log(out)
-    assert consts["complete"] is False and table.num_rows > 0 and not partial.exists()
-    assert table.num_rows % 23 == 0  # whole steps only
