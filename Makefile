@@ -13,13 +13,14 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 match: $(STAMP)
-	$(BIN)/soccer match --seconds 60 --seed 1 --out match.parquet
+	$(BIN)/soccer match --seconds 60 --seed 1 --out match.parquet --rrd match.rrd
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/soccer bench world --json
+	$(BIN)/soccer bench localization --json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -20,10 +20,12 @@ def team_to_polar(rel, pan=0.0, tilt=0.0) -> np.ndarray:
     """(..., 3) polar (d, theta, phi) of team-frame vectors `rel` (..., 3) from the agent's centre to
     objects, seen by a camera at `pan`, `tilt` (broadcast against rel[..., 0])."""
     rel = np.asarray(rel, float)
-    horiz = np.hypot(rel[..., 0], rel[..., 1])
-    d = np.hypot(horiz, rel[..., 2])
-    theta = wrap(np.arctan2(rel[..., 1], rel[..., 0]) - pan)
-    phi = np.arctan2(rel[..., 2], horiz) - tilt
+    x, y, z = rel[..., 0], rel[..., 1], rel[..., 2]
+    h2 = x * x + y * y  # np.hypot is several times slower, and field distances cannot overflow
+    horiz = np.sqrt(h2)
+    d = np.sqrt(h2 + z * z)
+    theta = wrap(np.arctan2(y, x) - pan)
+    phi = np.arctan2(z, horiz) - tilt
     return np.stack([d, theta, phi], axis=-1)
 
 

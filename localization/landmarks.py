@@ -31,3 +31,29 @@ def average_position(polar, seen, landmarks, pan, tilt=0.0) -> np.ndarray:
     if not seen.any(axis=-1).all():
         raise ValueError("no landmark seen: the position cannot be computed from this observation")
     return np.nanmean(positions_from_landmarks(polar, seen, landmarks, pan, tilt), axis=-2)
+
+
+def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):
+    """The position each seen landmark implies and its covariance, linearised from the vision noise:
+    positions (..., K, 2), covariances (..., K, 2, 2), NaN for unseen landmarks.
+
+    sigma: (relative distance, theta, phi) standard deviations of vision (Table 1); angle_sigma:
+    those of the agent's own pan and tilt, which rotate and tilt every implied position alike.
+    """
+    polar = np.asarray(polar, float)
+    pan = np.asarray(pan, float)[..., None]
+    tilt = np.asarray(tilt, float)[..., None]
+    pos = positions_from_landmarks(polar, seen, landmarks, pan[..., 0], tilt[..., 0])
+    d = polar[..., 0]
+    azimuth = polar[..., 1] + pan
+    elevation = polar[..., 2] + tilt
+    s_d, s_theta, s_phi = sigma
+    s_pan, s_tilt = (np.asarray(s, float)[..., None] for s in angle_sigma)  # per agent, or one for all
+    # horizontal distance h = d cos(elevation): along the line of sight from d and the elevation,
+    # across it from the bearing
+    radial = (s_d * d * np.cos(elevation)) ** 2 + (d * np.sin(elevation)) ** 2 * (s_phi**2 + s_tilt**2)
+    across = (d * np.cos(elevation)) ** 2 * (s_theta**2 + s_pan**2)
+    u = np.stack([np.cos(azimuth), np.sin(azimuth)], axis=-1)
+    v = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+    cov = radial[..., None, None] * u[..., :, None] * u[..., None, :] + across[..., None, None] * v[..., :, None] * v[..., None, :]
+    return pos, np.where(np.asarray(seen, bool)[..., None, None], cov, np.nan)

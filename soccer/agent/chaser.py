@@ -12,13 +12,13 @@ import dataclasses
 import numpy as np
 
 from localization.geometry import polar_to_team
+from localization.mcl import PAN, TILT, VX, VY, X, Y
 
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from ..protocol.percepts import Percepts
-from .motion import MotionModel
+from .localizer import Localizer
 from .skills import kick_to
-from .tracking import SelfTracker
 
 # team-frame formation places by unum (x as a fraction of the half length, y of the half width)
 FORMATION = np.array(
@@ -38,18 +38,21 @@ def formation_places(percepts: Percepts) -> np.ndarray:
 
 
 class Chasers:
-    """Percept-driven scripted players. `act` takes the first percepts (with GameInfo) first."""
+    """Percept-driven scripted players; `rng` is their localization's random stream. `act` takes the
+    first percepts (with GameInfo) first."""
 
-    def __init__(self, chasers: int = CHASERS) -> None:
+    def __init__(self, rng: np.random.Generator, chasers: int = CHASERS) -> None:
+        self.rng = rng
         self.chasers = chasers  # players of a team that go for the ball
-        self.tracker: SelfTracker | None = None
+        self.localizer: Localizer | None = None
 
     def _start(self, percepts: Percepts) -> None:
         info = percepts.info
         if info is None:
             raise ValueError("the first percepts must carry GameInfo (the percept right after init)")
-        self.model = MotionModel.from_info(info[0])
-        self.tracker = SelfTracker(len(percepts), self.model)
+        self.localizer = Localizer(percepts, self.rng)
+        self.model = self.localizer.model
+        self.goal = np.array([[g.field_length / 2, 0.0] for g in info])  # the opponent goal's centre
         self.places = formation_places(percepts)
         objects = percepts.objects
         self.ball = objects.index("ball")
@@ -62,18 +65,20 @@ class Chasers:
 
     def act(self, percepts: Percepts) -> Actions:
         """The commands of every agent of `percepts` for this cycle."""
-        if self.tracker is None or percepts.info is not None:
+        if self.localizer is None or percepts.info is not None:
             self._start(percepts)
-        tr = self.tracker
-        tr.observe(percepts)
+        else:
+            self.localizer.observe(percepts)
+        loc = self.localizer
         n = len(percepts)
         if percepts.playmode == "BeforeKickOff":
             beam = np.zeros((n, 3))
             beam[:, :2] = self.places
             acts = dataclasses.replace(Actions.none(n), beam=beam, beam_mask=np.ones(n, bool))
-            tr.commanded(acts)
+            loc.commanded(acts)
             return acts
-        pan, tilt = tr.pan_tilt[:, 0], tr.pan_tilt[:, 1]
+        est = loc.estimate().mean
+        pan, tilt = est[:, PAN], est[:, TILT]
         ball_polar = percepts.vision[:, self.ball]  # (A, 3), NaN if unseen
         seen = percepts.seen[:, self.ball]
         ball = polar_to_team(ball_polar, pan, tilt)[:, :2]
@@ -92,13 +97,14 @@ class Chasers:
         rows = np.arange(n)[:, None]
         posts = polar_to_team(percepts.vision[rows, self.posts], pan[:, None], tilt[:, None])[..., :2]
         both = percepts.seen[rows, self.posts].all(axis=1)
-        goal = np.where(both[:, None], posts.mean(axis=1), ball + [20.0, 0.0])
+        goal = np.where(both[:, None], posts.mean(axis=1), self.goal - est[:, X:Y + 1])
         here = np.zeros((n, 2))
-        acts = kick_to(self.model, here, tr.vel, np.nan_to_num(ball), np.nan_to_num(goal), 100.0, KICK_ALIGNMENT)
+        acts = kick_to(self.model, here, est[:, VX:VY + 1], np.nan_to_num(ball), np.nan_to_num(goal), 100.0,
+                       KICK_ALIGNMENT)
         rush = np.zeros((n, 3))
         rush[:, :2] = 100.0 * np.nan_to_num(ball) / np.maximum(my_dist, 1e-9)[:, None]
         drive = np.where(nearest[:, None], acts.drive, np.where(chase[:, None], rush, 0.0))
         acts = dataclasses.replace(acts, drive=drive, kick_mask=acts.kick_mask & chase,
                                    pantilt=np.stack([turn, np.zeros(n)], axis=1), pantilt_mask=np.ones(n, bool))
-        tr.commanded(acts)
+        loc.commanded(acts)
         return acts

@@ -214,6 +214,11 @@ class Actions:
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f: getattr(self, f) for f in FIELDS}
 
+    def take(self, agents) -> "Actions":
+        """The commands of some of the agents (an index array or mask)."""
+        idx = np.arange(len(self))[agents]
+        return Actions(**{f: getattr(self, f)[idx] for f in FIELDS})
+
     @classmethod
     def drives(cls, drive) -> "Actions":
         """Everybody drives with these commands (A, 3)."""

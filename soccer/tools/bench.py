@@ -109,3 +109,55 @@ def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
         "seconds_simulated": seconds,
         "machine": machine(),
     }
+
+
+def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0) -> dict:
+    """Microseconds per filter update (predict and correct) for the 22 agents of a scripted match,
+    batched, and the same filter run one agent at a time, on the same recorded percepts."""
+    from ..agent.chaser import Chasers
+    from ..agent.localizer import Localizer, filter_params
+    from ..agent.teams import TwoTeams
+    from ..seeding import stream
+    from ..sim.game import Game
+
+    game = Game(GameConfig.draw(seed))
+    teams = TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1)))
+    first = percepts = game.reset()
+    sequence = []
+    while len(sequence) < cycles + 10:  # the first 10 s of play, after kick-off
+        actions = teams.act(percepts)
+        percepts = game.step(actions)
+        if game.playmode not in ("BeforeKickOff",):
+            sequence.append((percepts, actions))
+    sequence = sequence[-cycles:]
+
+    def time_one(make, groups):
+        """Microseconds per cycle of localizers for `groups` of agents, on the recorded sequence."""
+        loc = [make(idx) for idx in groups]
+        inputs = [[(a.take(idx), p.take(idx)) for idx in groups] for p, a in sequence]  # split before timing
+        start = time.perf_counter()
+        for cycle in inputs:
+            for lo, (actions, percepts) in zip(loc, cycle):
+                lo.commanded(actions)
+                lo.observe(percepts)
+        return (time.perf_counter() - start) / len(sequence) * 1e6
+
+    out: dict = {"agents": game.n_agents, "cycles": cycles, "per_update_us": {}, "one_agent_loop_us": {},
+                 "batched_over_loop": {}}
+    everyone = [np.arange(game.n_agents)]
+    singles = [np.array([i]) for i in range(game.n_agents)]
+    for n in particles:
+        print(f"  localization, {n} particles per agent ...", file=sys.stderr)
+        params = filter_params(first, particles=n)
+
+        def make(idx, params=params):
+            return Localizer(first.take(idx), stream(seed, "bench"), params)
+
+        batched = time_one(make, everyone)
+        loop = time_one(make, singles)
+        out["per_update_us"][n] = batched
+        out["one_agent_loop_us"][n] = loop
+        out["batched_over_loop"][n] = loop / batched
+    out["target"] = "22 x 100 at most 1000 us per update; batched at least 10 x faster than the loop"
+    out["machine"] = machine()
+    return out

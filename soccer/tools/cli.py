@@ -109,7 +109,7 @@ def cmd_match(args) -> int:
     from .match import match_config, run_match
 
     cfg = match_config(args.seconds, _config(args))
-    result = run_match(cfg, args.out, progress=not args.quiet)
+    result = run_match(cfg, args.out, progress=not args.quiet, rrd=args.rrd)
     _print(result, args.json)
     if result["complete"]:
         return 0
@@ -130,9 +130,12 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_world
+    from .bench import bench_localization, bench_world
 
-    _print(bench_world(seconds=args.seconds, seed=args.seed), args.json)
+    if args.what == "world":
+        _print(bench_world(seconds=args.seconds, seed=args.seed), args.json)
+    else:
+        _print(bench_localization(seed=args.seed), args.json)
     return 0
 
 
@@ -158,6 +161,53 @@ def cmd_fit(args) -> int:
 
 
 def cmd_experiment(args) -> int:
+    return {"motion": _motion, "localization": _localization}[args.name](args)
+
+
+def _localization(args) -> int:
+    from ..sim.config import GameConfig
+    from .localization_experiment import VARIANTS, localization_experiment
+    from .recording import Recording
+
+    recording = None
+    if args.rrd is not None:
+        field = GameConfig.draw(0).field  # the recording shows seed 0
+        recording = Recording(args.rrd, field, *field.landmarks())
+    progress = None if args.json else (lambda k, n: print(f"  seed {k} of {n}", file=sys.stderr))
+    try:
+        result = localization_experiment(args.seeds, recording, progress)
+    finally:
+        if recording is not None:
+            recording.close()
+    if recording is not None:
+        result["recording"] = str(recording.path)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    paper3, paper4 = result["paper"]["table_3_mcl"]["x"], result["paper"]["table_4"]
+    mcl = result["mcl"]["x"]
+    print(f"Table 3: plain MCL, error in x (m), {result['percepts']} percepts of seeds {result['seeds']}")
+    print(f"{'':10s} {'ours':>10s} {'paper':>10s}")
+    for k in ("min", "max", "mean"):
+        print(f"{k:10s} {mcl[k]:10.6f} {paper3[k]:10.6f}")
+    print("\nTable 4: AMCL, absolute error (m)")
+    print(f"{'':10s} {'max':>8s} {'mean':>8s} {'std':>8s}   {'paper max':>9s} {'mean':>7s} {'std':>7s}   "
+          f"{'x mean':>7s} {'y mean':>7s}")
+    for v in VARIANTS:
+        r, p = result[v]["abs"], paper4.get(v)
+        paper = f"{p['max']:9.3f} {p['mean']:7.3f} {p['std']:7.3f}" if p else f"{'-':>9s} {'-':>7s} {'-':>7s}"
+        print(f"{v:10s} {r['max']:8.4f} {r['mean']:8.4f} {r['std']:8.4f}   {paper}   "
+              f"{result[v]['x']['mean']:7.4f} {result[v]['y']['mean']:7.4f}")
+    print("\nkidnap recovery (percepts until the error is under 0.1 m after a 15 m teleport, not flagged):")
+    for v in VARIANTS:
+        r = result["kidnap_recovery_percepts"][v]
+        print(f"{v:10s} median {r['median']}, max {r['max']}" if r["median"] is not None else f"{v:10s} not recovered")
+    if recording is not None:
+        print("recording:", recording.path)
+    return 0
+
+
+def _motion(args) -> int:
     from .experiments import motion_experiment, write_figures
 
     plots = output_dir(args.plots, "--plots") if args.plots is not None else None
@@ -217,6 +267,8 @@ def parser() -> argparse.ArgumentParser:
                    help="game time to play, one half, 0.01-3600 s (default 60)")
     m.add_argument("--out", type=_file("--out"), default=None, metavar="FILE",
                    help="write the trajectory log here (Parquet), with the referee's events")
+    m.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
+                   help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)")
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
@@ -236,9 +288,11 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenario)
 
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
-    b.add_argument("what", choices=("world",), help="world: the environment against raw mj_step and dm_control")
+    b.add_argument("what", choices=("world", "localization"),
+                   help="world: the environment against raw mj_step and dm_control; localization: one filter "
+                        "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents")
     b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
-                   help="simulated seconds per measurement, 0.2-3600 (default 20)")
+                   help="world: simulated seconds per measurement, 0.2-3600 (default 20)")
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.set_defaults(func=cmd_bench)
@@ -249,10 +303,15 @@ def parser() -> argparse.ArgumentParser:
     f.set_defaults(func=cmd_fit)
 
     e = sub.add_parser("experiment", help="the paper's experiments")
-    e.add_argument("name", choices=("motion",), help="motion: E1, Table 2 and Figures 3-4")
-    e.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game (default 0)")
+    e.add_argument("name", choices=("motion", "localization"),
+                   help="motion: E1, Table 2 and Figures 3-4; localization: E2, Tables 3-4 and kidnap recovery")
+    e.add_argument("--seed", type=_type(_seed), default=0, help="motion: seed of the game (default 0)")
     e.add_argument("--plots", type=_type(_folder), default=None, metavar="DIR",
-                   help="write Figures 3 and 4 as PNG into this directory (created if missing)")
+                   help="motion: write Figures 3 and 4 as PNG into this directory (created if missing)")
+    e.add_argument("--seeds", type=_type(lambda t: in_range("--seeds", _number(t), 1, 1000, integer=True)),
+                   default=5, help="localization: run seeds 0 .. K-1, 1-1000 (default 5)")
+    e.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
+                   help="localization: record seed 0's particle clouds to this rerun file")
     e.add_argument("--json", action="store_true", help="print the tables as JSON")
     e.set_defaults(func=cmd_experiment)
 

@@ -16,8 +16,10 @@ import time
 import numpy as np
 
 from ..agent.chaser import Chasers
+from ..agent.teams import TwoTeams
 from ..protocol.actions import Action, Actions
 from ..protocol.constants import STEPS_PER_SECOND
+from ..seeding import stream
 from ..sim.config import GameConfig, Timing
 from ..sim.game import Game
 from ..sim.roster import Roster
@@ -48,7 +50,8 @@ def soak(minutes: float, seed: int = 0, progress: bool = False) -> dict:
     start = time.perf_counter()
     while steps < minutes * 60 * STEPS_PER_SECOND:
         cfg = GameConfig.draw(seed + games, timing=Timing(half_time_s=300.0, halves=2))
-        game, chasers = Game(cfg, Roster.full(11, 11)), Chasers()
+        game = Game(cfg, Roster.full(11, 11))
+        chasers = TwoTeams(Chasers(stream(cfg.seed, "team", 0)), Chasers(stream(cfg.seed, "team", 1)))
         rng = np.random.default_rng([seed, games])
         f, r = cfg.field, cfg.bodies.agent_radius
         box = np.array([f.half_length + f.border, f.half_width + f.border])

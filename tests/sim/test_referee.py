@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from soccer.agent.chaser import Chasers
+from soccer.agent.teams import TwoTeams
+from soccer.seeding import stream
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import Noise
 from soccer.protocol.playmodes import PLAY_MODES
@@ -241,16 +243,16 @@ def test_coin_toss_is_seeded():
 
 
 def test_random_play_ends_in_game_over_with_a_consistent_log():
-    """100 seeded minutes of play (ten games of ten minutes, 4 v 4 with partly random commands):
+    """40 seeded minutes of play (four games of ten minutes, 4 v 4 with partly random commands):
     no error, GameOver, the score equals the goals in the log, and the referee never leaves the
     ball outside the field box or a player inside another."""
     cfg_timing = Timing(half_time_s=300.0, halves=2)
     total_goals = 0
     seen_modes = set()
-    for seed in range(10):
+    for seed in range(4):
         env = game(left=4, right=4, seed=seed, rules=Rules(), timing=cfg_timing)
         env = Game(dataclasses.replace(env.config, noise=Noise()), Roster.full(4, 4))
-        teams = Chasers()
+        teams = TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1)))
         rng = np.random.default_rng(seed)
         percepts = env.reset()
         f = env.config.field

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from soccer.agent.chaser import Chasers
+from soccer.agent.teams import TwoTeams
 from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
@@ -15,7 +16,7 @@ class Breaks(Chasers):
     """Chasers, until cycle 20, when the ball is given an absurd speed: MuJoCo gives up."""
 
     def __init__(self, game: Game) -> None:
-        super().__init__()
+        super().__init__(np.random.default_rng(0))
         self.game, self.cycle = game, 0
 
     def act(self, percepts):
@@ -29,7 +30,7 @@ def test_a_physics_failure_stops_the_match_with_a_valid_incomplete_log(tmp_path,
     monkeypatch.chdir(tmp_path)
     game = Game(match_config(60, GameConfig.draw(2)), Roster.full(3, 3))
     out = tmp_path / "broken.parquet"
-    result = play(game, Breaks(game), out, progress=False)
+    result = play(game, TwoTeams(Breaks(game), Chasers(np.random.default_rng(1))), out, progress=False)
     assert result["complete"] is False and "MuJoCo: Nan, Inf or huge value" in result["stopped"]
     assert "at t = " in result["stopped"]
     table, consts = read_log(out)
@@ -46,7 +47,7 @@ def test_the_scripted_teams_take_their_restarts(mode, spot):
     """With a player of its team 12 m from the spot (agents run at 1.6 m/s), the team of a set piece
     plays it before the 30 s drop ball."""
     game = Game(GameConfig.draw(1, field_size=(105.0, 68.0)), Roster.full(11, 11))
-    teams = Chasers()
+    teams = TwoTeams(Chasers(np.random.default_rng(0)), Chasers(np.random.default_rng(1)))
     percepts = game.reset()
     while game.playmode != "PlayOn":
         percepts = game.step(teams.act(percepts))

@@ -1,0 +1,428 @@
+"""Monte Carlo localization (paper Algorithm 2) and Augmented MCL (Algorithm 3) from landmark vision,
+for a batch of agents at once (Probabilistic Robotics, Tables 8.2 and 8.3).
+
+Particles are arrays (A, N, 6): agents x particles x state, the state being x, y (m) and vx, vy (m/s)
+in the agent's team frame, and the camera's pan and tilt (rad): the paper's pose [x, y, pan, tilt]
+plus the velocity its motion model needs. Log-weights are (A, N). Numpy only: the agent's motion
+model (eqs. 7-11) is handed in by the caller, as an object with `agent_position(t, p0, v0, force)`,
+`agent_velocity(t, v0, force)` and `cycle` (soccer.agent.motion.MotionModel is one).
+
+SampleLandmarkModel, the source of AMCL's injected particles (section 4.4), is one of: "random" (the
+position one randomly chosen seen landmark implies), "closest" (the closest seen landmark's),
+"average" (the mean of all the seen landmarks'), "kfsf" (all seen landmarks fused by the Kalman
+measurement update, eq. 45). Injected particles are drawn from the strategy's Gaussian ("random"
+chooses its landmark once per agent and update).
+
+Edges: an agent that sees no landmark is only predicted (its cloud spreads); non-finite or all-zero
+weights are recovered from by injecting every particle from the landmarks; a teleport flagged in the
+percept re-initialises the cloud around the landmark estimate (or over the whole field if no
+landmark is in sight), at rest.
+
+Deliberate difference from Algorithm 3, by default: w_avg averages the likelihood per seen landmark
+(its geometric mean), so that a change in how many landmarks are in view is not taken for a kidnap
+(`w_avg="raw"` is Algorithm 3 as written). Measured on E2 (5 seeds): KFSF's mean error 0.030 m against
+0.042 m as written, and 0.052 m against 0.069 m median in a 60 s scripted match; both recover from a
+kidnap in 1-2 percepts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kalman import fuse
+from .landmarks import landmark_fixes
+from .resampling import RESAMPLERS, effective_sample_size
+
+X, Y, VX, VY, PAN, TILT = range(6)
+TWO_PI = 2 * math.pi
+STATE = 6
+STRATEGIES = ("random", "closest", "average", "kfsf")
+_LOG_2PI = math.log(2 * math.pi)
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """Settings of the filter (plain numbers, the server's values by default; angles in radians)."""
+
+    particles: int = 100
+    resampler: str = "systematic"  # "systematic" (Table 4.4), "stratified", "multinomial", "residual"
+    ess_threshold: float | None = None  # None: resample every update; else only when ESS < threshold N
+    strategy: str | None = "kfsf"  # None: plain MCL (Algorithm 2); else AMCL with this SampleLandmarkModel
+    alpha_slow: float = 0.1
+    alpha_fast: float = 0.99
+    w_avg: str = "per_landmark"  # "raw": Algorithm 3 as written; "per_landmark": see the module's docstring
+    vision_sigma: tuple[float, float, float] = (0.000965, math.radians(0.1225), math.radians(0.1480))
+    drive_noise: float = 0.005  # relative, per component, of the commanded drive force
+    pantilt_noise: float = math.radians(0.25)  # added to every pantilt command
+    pantilt_step: tuple[float, float] = (math.radians(90.0), math.radians(10.0))  # per-command clamp
+    pantilt_limit: tuple[float, float] = (math.pi, math.radians(10.0))  # |pan|, |tilt| at most
+    rounding: float = math.radians(0.5)  # AgentState's pan/tilt are within this of the truth (0: exact)
+    impulse_noise: float = 0.04  # m/s of unmodelled change of velocity (contacts) at the start of each cycle
+    height: float = 0.22  # of the agent's centre (its camera) above the landmarks' plane, m
+
+    def __post_init__(self) -> None:
+        if isinstance(self.particles, bool) or not isinstance(self.particles, (int, np.integer)) or self.particles < 1:
+            raise ValueError(f"particles must be a positive integer, got {self.particles!r}")
+        if self.resampler not in RESAMPLERS:
+            raise ValueError(f"unknown resampler {self.resampler!r}; the resamplers are {', '.join(RESAMPLERS)}")
+        if self.strategy is not None and self.strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy {self.strategy!r}; the strategies are {', '.join(STRATEGIES)} "
+                             "(or None for plain MCL)")
+        if self.ess_threshold is not None and not 0 < self.ess_threshold <= 1:
+            raise ValueError(f"ess_threshold must be in (0, 1] or None, got {self.ess_threshold}")
+        if self.w_avg not in ("raw", "per_landmark"):
+            raise ValueError(f"w_avg must be 'raw' or 'per_landmark', got {self.w_avg!r}")
+        for name in ("alpha_slow", "alpha_fast"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)}")
+        numbers = (*self.vision_sigma, *self.pantilt_step, *self.pantilt_limit, self.drive_noise, self.pantilt_noise,
+                   self.rounding, self.impulse_noise, self.height)
+        if not all(math.isfinite(v) and v >= 0 for v in numbers):
+            raise ValueError(f"noise levels, limits and the height must be finite and non-negative, got {numbers}")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The filter's estimate for every agent: the weighted mean state (A, 6) (pan: circular mean),
+    the covariance of x, y (A, 2, 2), the circular standard deviation of pan and that of tilt (A,)."""
+
+    mean: np.ndarray
+    cov: np.ndarray
+    pan_std: np.ndarray
+    tilt_std: np.ndarray
+
+
+# ---------------------------------------------------------------------- the models
+def sample_motion_model(particles, force, pantilt, pantilt_mask, motion, params: FilterParams, rng):
+    """Particles (A, N, 6) one cycle later: positions and velocities by the agent's motion model (eqs.
+    10-11) under the commanded drive force (A, 2) N with its multiplicative noise drawn per particle,
+    from a velocity given an unmodelled impulse; pan and tilt by the commanded (A, 2) rad, clamped as
+    the effector clamps them, plus its noise, for the agents of `pantilt_mask` (A,)."""
+    a, n, _ = particles.shape
+    z = rng.standard_normal((a, n, 6), dtype=np.float32)  # noise needs no more precision
+    f = np.asarray(force, float)[:, None, :] * (1.0 + params.drive_noise * z[..., 0:2])
+    t = motion.cycle
+    pos = particles[..., X:Y + 1]
+    vel = particles[..., VX:VY + 1] + params.impulse_noise * z[..., 2:4]
+    p = np.empty_like(particles)
+    p[..., X:Y + 1] = motion.agent_position(t, pos, vel, f)
+    p[..., VX:VY + 1] = motion.agent_velocity(t, vel, f)
+    on = np.asarray(pantilt_mask, float)[:, None, None]  # agents that sent no pantilt keep their angles
+    step = np.clip(np.asarray(pantilt, float), -np.array(params.pantilt_step), params.pantilt_step)[:, None, :]
+    lim = np.array(params.pantilt_limit)
+    moved = particles[..., PAN:TILT + 1] + on * (step + params.pantilt_noise * z[..., 4:6])
+    p[..., PAN:TILT + 1] = np.minimum(np.maximum(moved, -lim), lim)
+    return p
+
+
+def measurement_model(polar, seen, particles, landmarks, params: FilterParams):
+    """Log-likelihood (A, N) of the vision of the seen landmarks (polar (A, K, 3), seen (A, K)) at every
+    particle: the sum over seen landmarks of the Table 1 Gaussian log-densities of the distance (sigma
+    0.000965 d), theta and phi (theta's error wrapped to [-pi, pi]); and the number seen (A,)."""
+    s_d, s_t, s_p = params.vision_sigma
+    count = seen.sum(axis=-1)
+    # the seen landmarks of every agent first (stable), then only as many columns as the most seen
+    order = np.argsort(~seen, axis=1, kind="stable")[:, : max(int(count.max()), 1)]
+    rows = np.arange(len(seen))[:, None]
+    mask = seen[rows, order][:, None, :]  # (A, 1, M)
+    # float32 inside: micrometres at field scale and 1e-7 rad are far below the noise, and it is
+    # two to three times faster; the sums are float64
+    f32 = np.float32
+    lm = landmarks[rows, order].astype(f32)  # (A, M, 3)
+    obs = np.where(mask[:, 0, :, None], polar[rows, order], 0.0).astype(f32)[:, None]  # (A, 1, M, 3)
+    q = particles.astype(f32)
+    # the landmarks as the particles would see them (the geometry of localization.geometry)
+    dx = lm[:, None, :, 0] - q[..., X, None]
+    dy = lm[:, None, :, 1] - q[..., Y, None]
+    dz = lm[:, None, :, 2] - f32(params.height)
+    h2 = dx * dx + dy * dy
+    d = np.sqrt(h2 + dz * dz)
+    sd = f32(s_d) * d
+    r_d = (obs[..., 0] - d) / sd
+    e_t = obs[..., 1] + q[..., PAN, None] - np.arctan2(dy, dx)
+    r_t = (e_t - f32(TWO_PI) * np.rint(e_t / f32(TWO_PI))) / f32(s_t)  # wrapped to [-pi, pi]
+    r_p = (obs[..., 2] + q[..., TILT, None] - np.arctan2(dz, np.sqrt(h2))) / f32(s_p)
+    log_p = f32(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p) - np.log(sd)
+    constant = -(math.log(s_t * s_p) + 1.5 * _LOG_2PI) * count
+    seen_col = mask.astype(f32).transpose(0, 2, 1)  # (A, M, 1): the sum over seen landmarks as a product
+    return np.matmul(log_p, seen_col)[..., 0].astype(np.float64) + constant[:, None], count
+
+
+def agent_state_model(pan_tilt, particles, params: FilterParams):
+    """Log-likelihood (A, N) of AgentState's pan and tilt (A, 2), rounded to integer degrees (NaN where
+    not reported): each uniform within `rounding` of the particle's angle. Particles outside get a
+    steep, finite penalty (a Gaussian edge of 0.05 degrees), so that no agent is left without weight."""
+    reported = np.isfinite(pan_tilt).any(axis=1)
+    if params.rounding == 0 or not reported.any():
+        return np.zeros(particles.shape[:2])
+    rep = pan_tilt[:, None, :]
+    e = particles[..., PAN:TILT + 1] - rep
+    err = np.abs(e - TWO_PI * np.rint(e / TWO_PI))
+    edge = math.radians(0.05)
+    out = np.maximum(err - params.rounding, 0.0) / edge
+    return np.where(np.isfinite(rep), -0.5 * out * out, 0.0).sum(axis=-1)
+
+
+def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sigma, size, params, rng):
+    """Positions (A, size, 2) drawn from the landmarks seen by each agent with the given strategy, the
+    camera at pan, tilt (A,) known to angle_sigma (A, 2); NaN for agents that see none. Also returns
+    the strategy's mean (A, 2) and covariance (A, 2, 2)."""
+    pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
+    a, k = seen.shape
+    rows = np.arange(a)
+    if strategy == "kfsf":
+        mean, P = fuse(pos, cov, seen)
+    elif strategy == "average":
+        count = seen.sum(axis=1)
+        mean = np.nansum(np.where(seen[..., None], pos, 0.0), axis=1) / np.maximum(count, 1)[:, None]
+        P = np.nansum(np.where(seen[..., None, None], cov, 0.0), axis=1) / np.maximum(count, 1)[:, None, None] ** 2
+    elif strategy == "closest":
+        j = np.argmin(np.where(seen, polar[..., 0], np.inf), axis=1)
+        mean, P = pos[rows, j], cov[rows, j]
+    elif strategy == "random":
+        # one randomly chosen seen landmark per agent and update
+        u = rng.random(a)
+        j = np.argmax(np.cumsum(seen, axis=1) > (u * seen.sum(axis=1))[:, None], axis=1)
+        mean, P = pos[rows, j], cov[rows, j]
+    else:
+        raise ValueError(f"unknown strategy {strategy!r}; the strategies are {', '.join(STRATEGIES)}")
+    ok = seen.any(axis=1)
+    chol = _cholesky2(np.where(ok[:, None, None], P, np.eye(2)))
+    z = rng.standard_normal((a, size, 2))
+    out = mean[:, None, :] + chol[:, None, :, 0] * z[..., 0:1] + chol[:, None, :, 1] * z[..., 1:2]
+    out[~ok] = np.nan
+    return out, mean, P
+
+
+# ---------------------------------------------------------------------- the filter
+class ParticleFilter:
+    """MCL / AMCL for A agents. `landmarks` (A, K, 3) are the landmarks' positions in each agent's team
+    frame; `motion` the agent's motion model; `rng` the filter's own random stream."""
+
+    def __init__(self, landmarks, params: FilterParams, motion, rng: np.random.Generator) -> None:
+        self.landmarks = np.asarray(landmarks, float)
+        if self.landmarks.ndim != 3 or self.landmarks.shape[-1] != 3:
+            raise ValueError(f"landmarks must have shape (A, K, 3), got {self.landmarks.shape}")
+        self.params, self.motion, self.rng = params, motion, rng
+        a = self.landmarks.shape[0]
+        self.particles = np.zeros((a, params.particles, STATE))
+        self.log_w = np.zeros((a, params.particles))
+        self.log_w_slow = np.full(a, np.nan)  # Algorithm 3's long- and short-term likelihood averages
+        self.log_w_fast = np.full(a, np.nan)
+        lo = self.landmarks[..., :2].min(axis=1)
+        hi = self.landmarks[..., :2].max(axis=1)
+        self._box = (lo, hi)  # where an agent may be when nothing else is known: the landmarks' rectangle
+        self.injected = np.zeros(a, dtype=np.int64)  # particles injected by the last update, per agent
+        self._estimate: Estimate | None = None  # of the current particles and weights
+
+    @property
+    def n_agents(self) -> int:
+        return self.landmarks.shape[0]
+
+    # ------------------------------------------------------------------ set-up
+    def initialise(self, agents, position, spread, velocity=None, pan_tilt=None) -> None:
+        """Put the clouds of `agents` (mask or indices) around positions (M, 2), Gaussian with
+        standard deviation `spread` (m), at the given velocities (M, 2) and camera angles (M, 2)."""
+        idx = np.arange(self.n_agents)[agents]
+        m, n = len(idx), self.params.particles
+        p = np.zeros((m, n, STATE))
+        p[..., X:Y + 1] = np.asarray(position, float)[:, None, :] + spread * self.rng.standard_normal((m, n, 2))
+        if velocity is not None:
+            p[..., VX:VY + 1] = np.asarray(velocity, float)[:, None, :]
+        if pan_tilt is not None:
+            p[..., PAN:TILT + 1] = np.asarray(pan_tilt, float)[:, None, :]
+        self.particles[idx] = p
+        self.log_w[idx] = 0.0
+        self.log_w_slow[idx] = self.log_w_fast[idx] = np.nan
+        self._estimate = None
+
+    def initialise_uniform(self, agents, pan_tilt=None) -> None:
+        """Spread the clouds of `agents` uniformly over the landmarks' rectangle (global localization)."""
+        idx = np.arange(self.n_agents)[agents]
+        lo, hi = self._box[0][idx], self._box[1][idx]
+        n = self.params.particles
+        xy = lo[:, None, :] + (hi - lo)[:, None, :] * self.rng.random((len(idx), n, 2))
+        self.initialise(idx, np.zeros((len(idx), 2)), 0.0, pan_tilt=pan_tilt)
+        self.particles[idx, :, X:Y + 1] = xy
+        self._estimate = None
+
+    # ------------------------------------------------------------------ one cycle
+    def predict(self, force, pantilt=None, pantilt_mask=None) -> None:
+        """Algorithm 3, line 5: move every particle by the commands of the cycle (force (A, 2) N,
+        pantilt (A, 2) rad for the agents of pantilt_mask (A,))."""
+        a = self.n_agents
+        force = _checked("force", force, (a, 2))
+        pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
+        mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
+        self.particles = sample_motion_model(self.particles, force, pantilt, mask, self.motion, self.params, self.rng)
+        self._estimate = None
+
+    def correct(self, polar, seen, pan_tilt=None, teleported=None) -> None:
+        """Algorithm 3, lines 6-24 (Algorithm 2 for plain MCL): weight the particles by the vision of
+        the landmarks (polar (A, K, 3), seen (A, K)) and AgentState's angles (pan_tilt (A, 2), NaN when
+        not reported), update w_slow and w_fast, and resample with injection. Teleported agents (A,)
+        are re-initialised around their landmark estimate."""
+        a, k = self.landmarks.shape[:2]
+        seen = _checked_mask("seen", seen, (a, k))
+        polar = np.asarray(polar, float)
+        if polar.shape != (a, k, 3):
+            raise ValueError(f"polar must have shape ({a}, {k}, 3), got {polar.shape}")
+        if not np.isfinite(polar[seen]).all():
+            raise ValueError("the vision of every seen landmark must be finite")
+        pan_tilt = np.full((a, 2), np.nan) if pan_tilt is None else _checked("pan_tilt", pan_tilt, (a, 2), nan=True)
+        teleported = np.zeros(a, bool) if teleported is None else _checked_mask("teleported", teleported, a)
+        p = self.params
+
+        # lines 6-9: the importance weights (in log space), and w_avg
+        log_lik, count = measurement_model(polar, seen, self.particles, self.landmarks, p)
+        log_lik = log_lik + agent_state_model(pan_tilt, self.particles, p)
+        looks = count > 0
+        log_w = self.log_w + log_lik
+        degenerate = looks & ~np.isfinite(log_w).any(axis=1)
+        log_w = np.where(np.isfinite(log_w), log_w, -np.inf)
+        per_landmark = log_lik / np.maximum(count, 1)[:, None] if p.w_avg == "per_landmark" else log_lik
+        log_w_avg = logsumexp(np.where(np.isfinite(per_landmark), per_landmark, -np.inf), axis=1) - math.log(p.particles)
+        # lines 11-12: the short- and long-term averages (started at the first measurement)
+        fresh = looks & ~np.isfinite(self.log_w_slow) & np.isfinite(log_w_avg)
+        self.log_w_slow[fresh] = self.log_w_fast[fresh] = log_w_avg[fresh]
+        upd = looks & ~fresh & np.isfinite(log_w_avg)
+        self.log_w_slow[upd] = _average(self.log_w_slow[upd], log_w_avg[upd], p.alpha_slow)
+        self.log_w_fast[upd] = _average(self.log_w_fast[upd], log_w_avg[upd], p.alpha_fast)
+        # lines 13-15: normalise
+        normalised = log_w - logsumexp(np.where(degenerate[:, None], 0.0, log_w), axis=1, keepdims=True)
+        weights = np.where(degenerate[:, None], 1.0 / p.particles, np.exp(normalised))
+
+        # lines 16-24: resample, injecting with probability max(0, 1 - w_fast / w_slow)
+        if p.strategy is None:
+            inject_p = np.zeros(a)
+        else:
+            inject_p = np.where(upd, np.maximum(0.0, 1.0 - np.exp(self.log_w_fast - self.log_w_slow)), 0.0)
+        inject_p = np.where(degenerate, 1.0, inject_p)
+        if p.ess_threshold is None:
+            resample = looks
+        else:
+            resample = looks & ((effective_sample_size(weights) < p.ess_threshold * p.particles) | (inject_p > 0))
+        new = self.particles.copy()
+        if resample.any():
+            idx = RESAMPLERS[p.resampler](weights[resample], self.rng)
+            new[resample] = self.particles[resample][np.arange(idx.shape[0])[:, None], idx]
+        inject = resample[:, None] & (self.rng.random((a, p.particles)) < inject_p[:, None])
+        self.injected = inject.sum(axis=1)
+        if inject.any() or teleported.any():
+            est = _estimate(self.particles, weights)  # the posterior, for what new particles inherit
+        if inject.any():
+            strategy = p.strategy or "kfsf"  # plain MCL injects only to recover from degenerate weights
+            self._inject(new, inject, strategy, polar, seen, est)
+        self.log_w = np.where(resample[:, None] | degenerate[:, None], 0.0, normalised)
+        self.particles = new
+        self._estimate = None
+        if teleported.any():
+            self._kidnapped(teleported, polar, seen, est)
+
+    def update(self, force, polar, seen, pantilt=None, pantilt_mask=None, pan_tilt=None, teleported=None) -> None:
+        """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept."""
+        self.predict(force, pantilt, pantilt_mask)
+        self.correct(polar, seen, pan_tilt, teleported)
+
+    def _angle_sigma(self, est: Estimate) -> np.ndarray:
+        """How well each agent knows its pan and tilt (A, 2): the cloud's spread (its pantilt commands'
+        noise and AgentState's rounding spread it)."""
+        return np.stack([est.pan_std, est.tilt_std], axis=1)
+
+    def _inject(self, new, inject, strategy, polar, seen, est: Estimate) -> None:
+        angle = est.mean[:, PAN:TILT + 1]
+        xy, _, _ = sample_landmark_model(strategy, polar, seen, self.landmarks, angle[:, 0], angle[:, 1],
+                                         self._angle_sigma(est), self.params.particles, self.params, self.rng)
+        inject &= np.isfinite(xy).all(axis=-1)
+        fill = np.empty_like(new)
+        fill[..., X:Y + 1] = xy
+        fill[..., VX:TILT + 1] = est.mean[:, None, VX:TILT + 1]
+        new[inject] = fill[inject]
+
+    def _kidnapped(self, agents, polar, seen, est: Estimate) -> None:
+        """Teleported agents: at rest, around where the landmarks say they are (or anywhere)."""
+        angle = est.mean[:, PAN:TILT + 1]
+        xy, mean, P = sample_landmark_model("kfsf", polar, seen, self.landmarks, angle[:, 0], angle[:, 1],
+                                            self._angle_sigma(est), self.params.particles, self.params, self.rng)
+        found = agents & np.isfinite(mean).all(axis=1)
+        if found.any():
+            self.particles[found, :, X:Y + 1] = xy[found]
+            self.particles[found, :, VX:VY + 1] = 0.0
+            self.log_w[found] = 0.0
+            self._estimate = None
+        lost = agents & ~found
+        if lost.any():
+            self.initialise_uniform(lost, pan_tilt=angle[lost])
+
+    # ------------------------------------------------------------------ output
+    @property
+    def weights(self) -> np.ndarray:
+        """Normalised weights (A, N)."""
+        return np.exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
+
+    def estimate(self) -> Estimate:
+        """The estimate of the current particles (computed once per update). Do not modify it."""
+        if self._estimate is None:
+            self._estimate = _estimate(self.particles, self.weights)
+        return self._estimate
+
+
+def logsumexp(x: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
+    """log(sum(exp(x))) along an axis without overflow; -inf where every entry is -inf."""
+    m = np.max(x, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    with np.errstate(divide="ignore"):  # all -inf: log(0) = -inf, as it should be
+        out = m + np.log(np.sum(np.exp(x - m), axis=axis, keepdims=True))
+    return out if keepdims else np.squeeze(out, axis=axis)
+
+
+def _average(log_a, log_b, alpha):
+    """log((1 - alpha) a + alpha b) from log a and log b: Algorithm 3's running averages."""
+    if alpha >= 1:
+        return log_b
+    return np.logaddexp(math.log1p(-alpha) + log_a, math.log(alpha) + log_b)
+
+
+def _cholesky2(m: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factors of symmetric positive 2 x 2 matrices (..., 2, 2)."""
+    l11 = np.sqrt(m[..., 0, 0])
+    l21 = m[..., 1, 0] / l11
+    out = np.zeros_like(m)
+    out[..., 0, 0], out[..., 1, 0], out[..., 1, 1] = l11, l21, np.sqrt(np.maximum(m[..., 1, 1] - l21 * l21, 0.0))
+    return out
+
+
+def _estimate(p, w) -> Estimate:
+    """Weighted mean (pan: circular), covariance of x, y and the angles' spread of clouds p with weights w."""
+    wr = w[:, None, :]  # (A, 1, N): weighted sums as batched matrix products
+    mean = (wr @ p)[:, 0]
+    pan = p[..., PAN]
+    c, s = (wr @ np.stack([np.cos(pan), np.sin(pan)], axis=-1))[:, 0].T
+    mean[:, PAN] = np.arctan2(s, c)
+    pan_std = np.sqrt(-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)))
+    dev = p[..., X:TILT + 1] - mean[:, None, X:TILT + 1]
+    dev[..., PAN] = 0.0
+    second = (np.swapaxes(dev * w[..., None], 1, 2) @ dev)  # (A, 6, 6) weighted second moments
+    cov = second[:, X:Y + 1, X:Y + 1]
+    tilt_std = np.sqrt(second[:, TILT, TILT])
+    return Estimate(mean, cov, pan_std, tilt_std)
+
+
+def _checked(name, value, shape, nan=False):
+    v = np.asarray(value, float)
+    if v.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {v.shape}")
+    if not (np.isfinite(v) | (np.isnan(v) if nan else False)).all():
+        raise ValueError(f"{name} must be finite{' (or NaN where not reported)' if nan else ''}, got {v.tolist()}")
+    return v
+
+
+def _checked_mask(name, value, shape):
+    shape = (shape,) if isinstance(shape, int) else shape
+    v = np.asarray(value)
+    if v.shape != shape or v.dtype != np.bool_:
+        raise ValueError(f"{name} must be a boolean array of shape {shape}, got {v.dtype} {v.shape}")
+    return v

@@ -1,0 +1,126 @@
+"""E2: localization (paper section 4.5, Tables 3 and 4; shared EXPERIMENTS.md).
+
+An agent runs at full drive along x across the field (from 5 m inside its own goal line to 5 m before
+the opponent's), looking ahead (vision restricted to 180 x 90 degrees), with every Table 1 noise on.
+The world is run once per seed and its percepts recorded; then plain MCL and AMCL with each of the four
+SampleLandmarkModel strategies (100 particles, systematic resampling, alpha_slow 0.1, alpha_fast 0.99)
+localize on the same percepts with the same random numbers (common random numbers). Errors are
+against the true position at each percept, over all percepts of all seeds.
+
+Kidnap recovery: a second run per seed in which the agent is teleported 15 m mid-run (12 m back, 9 m
+sideways) without the percept's flag, so that only the filter itself can notice: the number of
+percepts until its error is under 0.1 m again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..agent.localizer import Localizer, filter_params, variant
+from ..protocol.actions import Action, Actions
+from ..protocol.percepts import Percepts
+from ..seeding import stream
+from ..sim.config import GameConfig
+from ..sim.game import Game
+from ..sim.roster import Roster
+
+VARIANTS = {"mcl": None, "random": "random", "closest": "closest", "average": "average", "kfsf": "kfsf"}
+PAPER_TABLE_3 = {"x": {"min": 0.000174046, "max": 3.43221, "mean": 1.18437}}
+PAPER_TABLE_4 = {"random": {"max": 0.277, "mean": 0.142, "std": 0.064}, "closest": {"max": 0.155, "mean": 0.079, "std": 0.050},
+                 "average": {"max": 0.090, "mean": 0.045, "std": 0.022}, "kfsf": {"max": 0.084, "mean": 0.033, "std": 0.022}}
+RECOVERED = 0.1  # m
+KIDNAP_AFTER = 100  # percepts into the kidnap run
+KIDNAP_JUMP = (-12.0, 9.0)  # m, team frame: 15 m
+
+
+@dataclass
+class Run:
+    """What one scenario run recorded: the first percepts (GameInfo), the start, then per cycle the
+    percepts, the commands and the true position (team frame)."""
+
+    first: Percepts
+    start: np.ndarray
+    percepts: list
+    commands: Actions
+    truth: np.ndarray  # (T, 2)
+    kidnap: int | None  # index of the first percept after the teleport
+
+
+def record(seed: int, kidnap: bool = False) -> Run:
+    """Run the scenario in the world and record it."""
+    config = GameConfig.draw(seed, rules=False)
+    game = Game(config, Roster.full(1, 0))
+    first = game.reset()
+    w = game.world
+    hl = config.field.half_length
+    start = np.array([-hl + 5.0, 0.0])
+    w.set_ball((0.0, -20.0, config.bodies.ball_radius))  # off the agent's path
+    w.teleport([0], [start], "experiment")
+    game.step(Actions.none(1))  # the idle cycle in which the agent is placed
+    w.take_moved()
+    run = Actions.of([Action(drive=(100.0, 0.0, 0.0))])
+    percepts, truth, at = [], [], None
+    while w.player_pos[0, 0] < hl - 5.0:
+        if kidnap and len(percepts) == KIDNAP_AFTER:
+            w.teleport([0], [w.player_pos[0, :2] + KIDNAP_JUMP], "kidnap")
+            w.take_moved()  # the percept does not say so: the filter must notice itself
+            at = len(percepts)
+        percepts.append(game.step(run))
+        truth.append(w.player_pos[0, :2].copy())
+    return Run(first, start, percepts, run, np.array(truth), at)
+
+
+def localize(run: Run, strategy: str | None, seed: int, recorder=None, name: str = "") -> np.ndarray:
+    """The estimated positions (T, 2) of one filter variant on a recorded run."""
+    params = variant(filter_params(run.first), strategy)
+    loc = Localizer(run.first, stream(seed, "agent", 0), params, start=run.start[None])
+    out = np.empty((len(run.percepts), 2))
+    loc.commanded(run.commands)
+    for k, p in enumerate(run.percepts):
+        loc.observe(p)
+        loc.commanded(run.commands)
+        out[k] = loc.position[0]
+        if recorder is not None:
+            f, e = loc.filter, loc.estimate()
+            recorder.localization(p.time, name, f.particles, f.weights, e.mean[:, :2], e.cov, run.truth[k][None])
+    return out
+
+
+def _stats(e: np.ndarray) -> dict:
+    return {"min": float(e.min()), "max": float(e.max()), "mean": float(e.mean()), "std": float(e.std())}
+
+
+def localization_experiment(seeds: int = 5, recorder=None, progress=None) -> dict:
+    """Tables 3-4 and the kidnap recovery over `seeds` seeds (0 .. seeds-1)."""
+    errors = {v: [] for v in VARIANTS}
+    recovery = {v: [] for v in VARIANTS}
+    for seed in range(seeds):
+        plain, kid = record(seed), record(seed, kidnap=True)
+        for v, strategy in VARIANTS.items():
+            est = localize(plain, strategy, seed, recorder if seed == 0 else None, v)
+            errors[v].append(est - plain.truth)
+            e = np.linalg.norm(localize(kid, strategy, seed) - kid.truth, axis=1)[kid.kidnap:]
+            ok = np.flatnonzero(e < RECOVERED)
+            recovery[v].append(int(ok[0]) + 1 if len(ok) else None)  # percepts after the teleport
+        if progress:
+            progress(seed + 1, seeds)
+    out: dict = {}
+    for v in VARIANTS:
+        e = np.concatenate(errors[v])
+        out[v] = {"x": _stats(np.abs(e[:, 0])), "y": _stats(np.abs(e[:, 1])), "abs": _stats(np.linalg.norm(e, axis=1))}
+        r = recovery[v]
+        finite = [x for x in r if x is not None]
+        out[v]["kidnap_recovery_percepts"] = {
+            "median": float(np.median(finite)) if len(finite) == len(r) else None, "max": max(finite) if len(finite) == len(r) else None,
+            "runs": r}
+    out["kidnap_recovery_percepts"] = {v: {k: out[v]["kidnap_recovery_percepts"][k] for k in ("median", "max")}
+                                       for v in VARIANTS}
+    out["paper"] = {"table_3_mcl": PAPER_TABLE_3, "table_4": PAPER_TABLE_4}
+    out["seeds"] = list(range(seeds))
+    out["percepts"] = int(sum(len(e) for e in errors["kfsf"]))
+    out["scenario"] = ("one agent at full drive along x from 5 m inside its goal line to 5 m before the other, "
+                       "pan 0, all Table 1 noise; 100 particles, systematic resampling, alpha_slow 0.1, "
+                       "alpha_fast 0.99; kidnap: a 15 m teleport after 100 percepts, not flagged")
+    return out

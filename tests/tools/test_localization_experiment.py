@@ -1,0 +1,91 @@
+"""E2 from the command line, a match's localization and its rerun recording."""
+
+import collections
+import contextlib
+import io
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from rerun.chunk import RrdReader
+
+from soccer.tools.cli import main
+
+VARIANTS = ("mcl", "random", "closest", "average", "kfsf")
+
+
+@pytest.fixture(scope="module")
+def e2(tmp_path_factory):
+    rrd = tmp_path_factory.mktemp("e2") / "e2.rrd"
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["experiment", "localization", "--json", "--seeds", "5", "--rrd", str(rrd)]) == 0
+    return json.loads(out.getvalue()), rrd
+
+
+def test_e2_reproduces_table_4_and_its_ordering(e2):
+    r, _ = e2
+    assert r["seeds"] == [0, 1, 2, 3, 4]
+    for v in VARIANTS:
+        for axis in ("x", "y", "abs"):
+            assert set(r[v][axis]) == {"min", "max", "mean", "std"}
+    mean = {v: r[v]["abs"]["mean"] for v in VARIANTS}
+    assert mean["kfsf"] <= 0.05  # the paper: 0.033
+    assert mean["kfsf"] <= mean["average"] <= mean["closest"] <= mean["random"], mean
+    assert r["paper"]["table_4"]["kfsf"]["mean"] == 0.033
+
+
+def test_e2_kidnap_recovery(e2):
+    r, _ = e2
+    rec = r["kidnap_recovery_percepts"]
+    assert set(rec) == set(VARIANTS)
+    assert rec["kfsf"]["median"] <= 5
+    assert rec["mcl"]["median"] is None  # plain MCL cannot recover from an unflagged kidnap
+
+
+def particle_frames(path, entity):
+    """Per frame of an entity's Points3D: the number of points of each class id (agent)."""
+    frames = []
+    for chunk in RrdReader(str(path)).stream().to_chunks():
+        if chunk.entity_path != entity:
+            continue
+        batch = chunk.to_record_batch()
+        for ids in batch.column("Points3D:class_ids").to_pylist():
+            frames.append(collections.Counter(ids))
+    return frames
+
+
+def test_e2_recording_holds_one_cloud_per_variant_and_percept(e2):
+    r, rrd = e2
+    frames = particle_frames(rrd, "/kfsf/particles")
+    assert len(frames) > 250 and all(f == {0: 100} for f in frames)
+
+
+def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_path, capsys):
+    rrd = tmp_path / "m.rrd"
+    assert main(["match", "--seconds", "60", "--seed", "1", "--quiet", "--json", "--rrd", str(rrd)]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["localization_error_median"] <= 0.1  # over all 22 agents and percepts, all noise on
+    frames = particle_frames(rrd, "/agents/particles")
+    cycles = round(r["sim_time"] / 0.2)
+    assert len(frames) == cycles
+    assert all(f == {a: 100 for a in range(22)} for f in frames)
+
+
+def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
+    rrd, log = tmp_path / "cut.rrd", tmp_path / "cut.parquet"
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--seconds", "600", "--quiet", "--out", str(log),
+                             "--rrd", str(rrd)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / ".cut.rrd.partial").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    frames = particle_frames(rrd, "/agents/particles")
+    assert len(frames) > 0 and all(f == {a: 100 for a in range(22)} for f in frames)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.parquet", "cut.rrd"]
