@@ -21,6 +21,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/soccer bench world --json
 	$(BIN)/soccer bench localization --json
+	$(BIN)/soccer bench decision --json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

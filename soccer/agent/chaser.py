@@ -15,10 +15,9 @@ from localization.geometry import polar_to_team
 from localization.mcl import PAN, TILT, VX, VY, X, Y
 
 from ..protocol.actions import Actions
-from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from ..protocol.percepts import Percepts
 from .localizer import Localizer
-from .skills import kick_to
+from .skills import kick_to, look_at_ball
 
 # team-frame formation places by unum (x as a fraction of the half length, y of the half width)
 FORMATION = np.array(
@@ -89,10 +88,7 @@ class Chasers:
         closer = (same & percepts.seen[:, self.players] & (mate_to_ball < my_dist[:, None])).sum(axis=1)
         chase = seen & (closer < self.chasers)
         nearest = seen & (closer == 0)
-        # look at the ball, or turn 90 degrees to find it, sweeping back at the pan limits
-        self.sweep = np.where(np.abs(pan + self.sweep * PAN_STEP_MAX) > PAN_LIMIT + 1e-9, -self.sweep, self.sweep)
-        turn = np.where(seen, np.clip(np.nan_to_num(ball_polar[:, 1]), -PAN_STEP_MAX, PAN_STEP_MAX),
-                        self.sweep * PAN_STEP_MAX)
+        turn, self.sweep = look_at_ball(seen, ball_polar[:, 1], pan, sweep=self.sweep)
         # aim between the opponent posts when both are in sight, else straight ahead
         rows = np.arange(n)[:, None]
         posts = polar_to_team(percepts.vision[rows, self.posts], pan[:, None], tilt[:, None])[..., :2]

@@ -37,10 +37,12 @@ def filter_params(percepts: Percepts, noise: Noise | None = None, **overrides) -
 class Localizer:
     """Self-localization of the agents of `first` (the percepts that carry GameInfo). `start` (A, 2):
     where they are known to start (team frame, e.g. where they beamed), else the first percept's
-    landmarks say it (or the whole field, for an agent that sees none)."""
+    landmarks say it (or the whole field, for an agent that sees none); `start_pan_tilt` (A, 2): their
+    camera angles if known, else AgentState's (or 0)."""
 
     def __init__(self, first: Percepts, rng: np.random.Generator, params: FilterParams | None = None,
-                 coefficients: Coefficients | None = None, start=None, spread: float = 0.1) -> None:
+                 coefficients: Coefficients | None = None, start=None, spread: float = 0.1,
+                 start_pan_tilt=None) -> None:
         if first.info is None:
             raise ValueError("a Localizer starts from the percepts that carry GameInfo (the first after init)")
         self.model = MotionModel.from_info(first.info[0], coefficients)
@@ -52,7 +54,10 @@ class Localizer:
         self.drive = np.zeros((n, 2))  # the persistent drive command, percent
         self.pantilt = np.zeros((n, 2))
         self.pantilt_mask = np.zeros(n, dtype=bool)
-        pan_tilt = np.nan_to_num(first.pan_tilt) if first.agent_state else np.zeros((n, 2))
+        if start_pan_tilt is not None:
+            pan_tilt = np.asarray(start_pan_tilt, float)
+        else:
+            pan_tilt = np.nan_to_num(first.pan_tilt) if first.agent_state else np.zeros((n, 2))
         if start is not None:
             self.filter.initialise(np.arange(n), np.asarray(start, float), spread, pan_tilt=pan_tilt)
         else:

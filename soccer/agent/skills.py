@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from ..protocol.actions import Actions
+from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from .motion import MotionModel
 
 
@@ -121,3 +122,21 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     point = np.where(found[..., None], path[first, idx], model.rest_point(ball, ball_vel))
     when = np.where(found, times[first], model.time_to_reach(pos, vel, model.rest_point(ball, ball_vel)))
     return point, when
+
+
+def look_at_ball(seen, bearing, pan, believed=None, sweep=None):
+    """Pan commands (A,) that keep the ball in view, and the sweep directions (A,) for the next call:
+    turn by the ball's bearing when it is seen (theta, relative to the pan), else towards where the
+    agent believes it is (`believed`: azimuth in the team frame, NaN if unknown), else turn 90
+    degrees, sweeping back at the pan limits. The camera cannot cross +-180 degrees, so a turn to a
+    direction goes the way that stays inside them."""
+    seen = np.asarray(seen, bool)
+    pan = np.asarray(pan, float)
+    sweep = np.ones_like(pan) if sweep is None else np.asarray(sweep, float)
+    sweep = np.where(np.abs(pan + sweep * PAN_STEP_MAX) > PAN_LIMIT + 1e-9, -sweep, sweep)
+    turn = sweep * PAN_STEP_MAX
+    if believed is not None:
+        believed = np.asarray(believed, float)
+        turn = np.where(np.isfinite(believed), np.nan_to_num(believed) - pan, turn)  # both in [-pi, pi]
+    turn = np.where(seen, np.nan_to_num(bearing), turn)
+    return np.clip(turn, -PAN_STEP_MAX, PAN_STEP_MAX), sweep

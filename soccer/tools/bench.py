@@ -1,8 +1,9 @@
-"""`soccer bench world`: the environment's speed against raw MuJoCo and dm_control's own soccer,
-measured in the same run on this machine."""
+"""`soccer bench world|localization|decision`: the environment against raw MuJoCo and dm_control's soccer,
+the filters batched against a loop, the classifiers against scikit-learn; measured in the same run on this machine."""
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import sys
@@ -159,5 +160,56 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
         out["one_agent_loop_us"][n] = loop
         out["batched_over_loop"][n] = loop / batched
     out["target"] = "22 x 100 at most 1000 us per update; batched at least 10 x faster than the loop"
+    out["machine"] = machine()
+    return out
+
+
+def _best_us(fn, repeat: int) -> float:
+    """The best of 5 rounds of `repeat` calls, microseconds per call."""
+    best = math.inf
+    for _ in range(5):
+        start = time.perf_counter()
+        for _ in range(repeat):
+            fn()
+        best = min(best, (time.perf_counter() - start) / repeat * 1e6)
+    return best
+
+
+def bench_decision(examples: int = 100_000, seed: int = 0) -> dict:
+    """One receiver choice (3 team-mates x 4 opponents: the attributes, the classifier, eq. 56) and
+    training throughput, for the fuzzy and Gaussian naive Bayes and scikit-learn's GaussianNB on the
+    same data in the same run."""
+    from sklearn.naive_bayes import GaussianNB
+
+    from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes
+
+    from ..agent.passing import FEATURES, HAND_PARTITIONS, choose_receiver, pass_features
+
+    rng = np.random.default_rng(seed)
+    # training data in the ranges of E3's training scenario, labelled by a noisy rule
+    X = np.column_stack([rng.uniform(0.4, 2.0, examples), rng.uniform(2, 20, examples), rng.uniform(2, 20, examples),
+                         rng.uniform(0, np.pi, examples), rng.uniform(0, np.pi / 6, examples)])
+    y = np.where(X[:, 2] - X[:, 1] + 10 * X[:, 4] + rng.normal(0, 3, examples) > 0, "SUCCESS", "MISS")
+    models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS), "gnb": GaussianNaiveBayes(len(FEATURES)),
+              "sklearn_gaussian_nb": GaussianNB()}
+    out: dict = {"examples": examples, "train_examples_per_s": {}, "choice_us": {}}
+    print(f"  training on {examples} examples ...", file=sys.stderr)
+    for name, m in models.items():
+        out["train_examples_per_s"][name] = examples / (_best_us(lambda m=m: m.fit(X, y), 1) * 1e-6)
+    ball = rng.uniform(-1, 1, (1, 2))
+    mates, opponents = rng.uniform(-20, 20, (1, 3, 2)), rng.uniform(-20, 20, (1, 4, 2))
+    print("  one receiver choice, 3 x 4 ...", file=sys.stderr)
+    for name, m in models.items():
+        k = list(m.classes_).index("SUCCESS")
+
+        def choose(m=m, k=k):
+            f = pass_features(ball, mates, opponents)  # (1, 3, 4, 5)
+            p = m.predict_proba(f.reshape(12, 5))[:, k].reshape(1, 3, 4)
+            return choose_receiver(p)
+
+        out["choice_us"][name] = _best_us(choose, 2000)
+    sk = "sklearn_gaussian_nb"
+    out["gnb_over_sklearn"] = {"train": out["train_examples_per_s"]["gnb"] / out["train_examples_per_s"][sk],
+                               "choice": out["choice_us"][sk] / out["choice_us"]["gnb"]}
     out["machine"] = machine()
     return out

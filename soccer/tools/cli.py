@@ -65,7 +65,7 @@ def _file(what: str):
 def _folder(text: str) -> Path:
     path = Path(text)
     if path.exists() and not path.is_dir():
-        raise ValueError(f"--plots {path} exists and is not a directory")
+        raise ValueError(f"{path} exists and is not a directory")
     return path
 
 
@@ -130,12 +130,14 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_localization, bench_world
+    from .bench import bench_decision, bench_localization, bench_world
 
     if args.what == "world":
         _print(bench_world(seconds=args.seconds, seed=args.seed), args.json)
-    else:
+    elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
+    else:
+        _print(bench_decision(seed=args.seed), args.json)
     return 0
 
 
@@ -161,7 +163,38 @@ def cmd_fit(args) -> int:
 
 
 def cmd_experiment(args) -> int:
-    return {"motion": _motion, "localization": _localization}[args.name](args)
+    return {"motion": _motion, "localization": _localization, "passing": _passing}[args.name](args)
+
+
+def _passing(args) -> int:
+    from .files import output_dir, write_text
+    from .passing_experiment import STRATEGIES, load_episodes, passing_experiment, save_episodes
+
+    models_dir = output_dir(args.models, "--models") if args.models is not None else None
+    training = load_episodes(args.episodes) if args.episodes is not None else None
+    progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
+    result = passing_experiment(args.train, args.test, seed=args.seed, workers=args.workers, training=training,
+                                progress=progress)
+    X, y = result.pop("training")
+    if args.save_episodes is not None:
+        save_episodes(args.save_episodes, X, y, args.seed)
+        result["episodes"] = str(args.save_episodes)
+    models = result.pop("models")
+    if models_dir is not None:
+        result["model_files"] = [str(write_text(models_dir / f"{k}.json", v)) for k, v in models.items()]
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
+          f"(seed {result['seed']})")
+    print(f"{'strategy':12s} {'SUCCESS':>8s} {'95 % interval':>16s} {'MISS':>6s} {'paper':>6s}")
+    for s in STRATEGIES:
+        r = result[s]
+        paper = f"{r['paper']:6.1f}" if "paper" in r else f"{'-':>6s}"
+        print(f"{s:12s} {r['success']:8.1f} {r['ci'][0]:7.1f} - {r['ci'][1]:5.1f} {100 - r['success']:6.1f} {paper}")
+    for f in result.get("model_files", []):
+        print("model:", f)
+    return 0
 
 
 def _localization(args) -> int:
@@ -288,9 +321,10 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenario)
 
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
-    b.add_argument("what", choices=("world", "localization"),
+    b.add_argument("what", choices=("world", "localization", "decision"),
                    help="world: the environment against raw mj_step and dm_control; localization: one filter "
-                        "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents")
+                        "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
+                        "decision: one receiver choice and training throughput against scikit-learn's GaussianNB")
     b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
                    help="world: simulated seconds per measurement, 0.2-3600 (default 20)")
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
@@ -303,15 +337,28 @@ def parser() -> argparse.ArgumentParser:
     f.set_defaults(func=cmd_fit)
 
     e = sub.add_parser("experiment", help="the paper's experiments")
-    e.add_argument("name", choices=("motion", "localization"),
-                   help="motion: E1, Table 2 and Figures 3-4; localization: E2, Tables 3-4 and kidnap recovery")
-    e.add_argument("--seed", type=_type(_seed), default=0, help="motion: seed of the game (default 0)")
+    e.add_argument("name", choices=("motion", "localization", "passing"),
+                   help="motion: E1, Table 2 and Figures 3-4; localization: E2, Tables 3-4 and kidnap recovery; "
+                        "passing: E3, Table 5")
+    e.add_argument("--seed", type=_type(_seed), default=0, help="motion, passing: seed of the game (default 0)")
     e.add_argument("--plots", type=_type(_folder), default=None, metavar="DIR",
                    help="motion: write Figures 3 and 4 as PNG into this directory (created if missing)")
     e.add_argument("--seeds", type=_type(lambda t: in_range("--seeds", _number(t), 1, 1000, integer=True)),
                    default=5, help="localization: run seeds 0 .. K-1, 1-1000 (default 5)")
     e.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
                    help="localization: record seed 0's particle clouds to this rerun file")
+    e.add_argument("--train", type=_type(lambda t: in_range("--train", _number(t), 10, 1_000_000, integer=True)),
+                   default=1000, help="passing: training episodes, 10-1000000 (default 1000)")
+    e.add_argument("--test", type=_type(lambda t: in_range("--test", _number(t), 1, 1_000_000, integer=True)),
+                   default=500, help="passing: test episodes per strategy, 1-1000000 (default 500)")
+    e.add_argument("--workers", type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
+                   default=None, help="passing: processes to run episodes in (default: one per core)")
+    e.add_argument("--episodes", type=Path, default=None, metavar="FILE",
+                   help="passing: train on these saved episodes (Parquet) instead of playing new ones")
+    e.add_argument("--save-episodes", type=_file("--save-episodes"), default=None, metavar="FILE",
+                   help="passing: save the training episodes here (Parquet)")
+    e.add_argument("--models", type=_type(_folder), default=None, metavar="DIR",
+                   help="passing: save the trained models as JSON into this directory")
     e.add_argument("--json", action="store_true", help="print the tables as JSON")
     e.set_defaults(func=cmd_experiment)
 

@@ -56,7 +56,7 @@ def test_unwritable_targets_and_a_file_for_a_folder_are_one_line_errors(tmp_path
     with pytest.raises(SystemExit) as e:
         main(["experiment", "motion", "--plots", str(tmp_path / "file")])
     assert e.value.code == 2
-    one_line_error(capsys.readouterr().err, "--plots .*file exists and is not a directory")
+    one_line_error(capsys.readouterr().err, "--plots: .*file exists and is not a directory")
     with pytest.raises(SystemExit):
         main(["scene", "--out", str(tmp_path / "missing" / "scene.xml")])
     one_line_error(capsys.readouterr().err, "the directory .*missing does not exist")

@@ -1,4 +1,4 @@
-"""E1 from the command line, and the notebook that reproduces it."""
+"""E1 from the command line, and the notebooks that reproduce the experiments."""
 
 import json
 from pathlib import Path
@@ -24,26 +24,33 @@ def test_experiment_motion_meets_table_2_and_beats_it(tmp_path, capsys):
         assert Path(f).stat().st_size > 10_000
 
 
-def test_motion_notebook_runs(tmp_path):
+def run_notebook(name: str, tmp_path) -> tuple[str, list]:
+    """Execute a notebook (stored without outputs) in tmp_path; its printed text and its images."""
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
-    path = ROOT / "notebooks" / "motion_models.ipynb"
-    nb = nbformat.read(path, as_version=4)
+    nb = nbformat.read(ROOT / "notebooks" / name, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    return "".join(o.get("text", "") for o in outputs), [o for o in outputs if "image/png" in o.get("data", {})]
+
+
+def test_motion_notebook_runs(tmp_path):
+    text, images = run_notebook("motion_models.ipynb", tmp_path)
     assert "Table 2" in text and "F_dmax" in text
-    images = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if "image/png" in o.get("data", {})]
     assert len(images) >= 2
 
 
 def test_localization_notebook_runs(tmp_path):
-    nbformat = pytest.importorskip("nbformat")
-    nbclient = pytest.importorskip("nbclient")
-    nb = nbformat.read(ROOT / "notebooks" / "localization.ipynb", as_version=4)
-    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
-    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    text, images = run_notebook("localization.ipynb", tmp_path)
     assert "Table 3" in text and "kfsf" in text
-    images = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if "image/png" in o.get("data", {})]
     assert len(images) == 1
+
+
+def test_pass_evaluation_notebook_runs(tmp_path, monkeypatch):
+    monkeypatch.setenv("E3_TRAIN", "60")  # a small setting; the defaults are the paper's
+    monkeypatch.setenv("E3_TEST", "20")
+    text, images = run_notebook("pass_evaluation.ipynb", tmp_path)
+    assert "60 training episodes" in text and "Table 5" in text and "of 20 test episodes" in text
+    assert "Fuzzy Naive Bayes {10: " in text and "Gaussian Naive Bayes {10: " in text
+    assert len(images) == 2

@@ -1,0 +1,94 @@
+"""Where each agent believes the ball is and how it moves: a Kalman filter per agent, batched, on the
+ball motion model of eqs. (26)-(29) (a free ball under drag), fed with the ball's position from vision
+(the agent's own estimated position plus the seen relative vector). Team frame, ground plane.
+
+A kick or a bump is not in the model: when a sighting is far outside what the filter expects (a
+chi-square test of 3 sigma in 2 dimensions), the velocity is taken as unknown again and the filter
+restarts from the sighting. Between sightings the prediction runs on (the ball is remembered).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from localization.geometry import polar_to_team
+from localization.kalman import inv2
+
+from ..protocol.constants import Noise
+from .motion import MotionModel
+
+MANOEUVRE_CHI2 = 11.8  # chi-square of 2 degrees of freedom at 3 sigma (p = 0.0027)
+VELOCITY_PRIOR = 5.0  # m/s: how fast an unknown ball may be moving
+PROCESS_ACCELERATION = 0.5  # m/s^2 of unmodelled acceleration (bumps, the ground)
+
+
+class BallTracker:
+    """Position and velocity of the ball (A, 2) each, with covariance (A, 4, 4), for A agents."""
+
+    def __init__(self, n: int, model: MotionModel, noise: Noise | None = None) -> None:
+        self.model = model
+        self.sigma = (noise or Noise()).vision_sigma
+        self.x = np.full((n, 4), np.nan)  # x, y, vx, vy
+        self.P = np.tile(np.eye(4), (n, 1, 1))
+        self.age = np.full(n, np.inf)  # seconds since the last sighting
+
+    @property
+    def known(self) -> np.ndarray:
+        """(A,) agents that have seen the ball at least once."""
+        return np.isfinite(self.x[:, 0])
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.x[:, :2]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[:, 2:]
+
+    def predict(self, dt: float) -> None:
+        """The free ball's motion over dt (eqs. 26, 29), for every agent."""
+        tau = self.model.tau_B
+        e = math.exp(-dt / tau)
+        s = tau * (1 - e)
+        F = np.array([[1, 0, s, 0], [0, 1, 0, s], [0, 0, e, 0], [0, 0, 0, e]])
+        q = PROCESS_ACCELERATION**2
+        Q = q * np.array([[dt**4 / 4, 0, dt**3 / 2, 0], [0, dt**4 / 4, 0, dt**3 / 2],
+                          [dt**3 / 2, 0, dt**2, 0], [0, dt**3 / 2, 0, dt**2]])
+        self.x = self.x @ F.T
+        self.P = F @ self.P @ F.T + Q
+        self.age = self.age + dt
+
+    def observe(self, polar, seen, own_position, pan, tilt, own_cov=None) -> None:
+        """Sightings of the ball (polar (A, 3), seen (A,)) by agents at own_position (A, 2) with their
+        camera at pan, tilt (A,); own_cov (A, 2, 2) is the uncertainty of own_position."""
+        if not np.any(seen):
+            return
+        rel = polar_to_team(np.where(seen[:, None], polar, 0.0), pan, tilt)[:, :2]
+        z = np.asarray(own_position, float) + rel
+        d = np.linalg.norm(rel, axis=1)
+        s_d, s_t, _ = self.sigma
+        # the sighting's covariance: range and bearing noise, plus where the agent itself is
+        u = rel / np.maximum(d, 1e-9)[:, None]
+        v = np.stack([-u[:, 1], u[:, 0]], axis=1)
+        R = (s_d * d)[:, None, None] ** 2 * u[:, :, None] * u[:, None, :] + (s_t * d)[:, None, None] ** 2 * v[:, :, None] * v[:, None, :]
+        R = R + (np.zeros((len(d), 2, 2)) if own_cov is None else own_cov) + 1e-6 * np.eye(2)
+        fresh = seen & ~self.known
+        innov = z - self.x[:, :2]
+        S = self.P[:, :2, :2] + R
+        Sinv = inv2(np.where(seen[:, None, None], S, np.eye(2)))
+        chi2 = np.einsum("ai,aij,aj->a", np.nan_to_num(innov), Sinv, np.nan_to_num(innov))
+        restart = fresh | (seen & (chi2 > MANOEUVRE_CHI2))
+        update = seen & ~restart
+        if update.any():
+            K = self.P[update][:, :, :2] @ Sinv[update]  # (M, 4, 2)
+            self.x[update] += (K @ innov[update][..., None])[..., 0]
+            self.P[update] = self.P[update] - K @ self.P[update][:, :2, :]
+        if restart.any():
+            self.x[restart] = np.column_stack([z[restart], np.zeros((int(restart.sum()), 2))])
+            P = np.zeros((int(restart.sum()), 4, 4))
+            P[:, :2, :2] = R[restart]
+            P[:, 2:, 2:] = VELOCITY_PRIOR**2 * np.eye(2)
+            self.P[restart] = P
+        self.age[seen] = 0.0
