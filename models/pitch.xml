@@ -1,7 +1,8 @@
 <!-- The pitch: options, materials, collision classes, the ground and lights.
-     soccer/scene.py sizes the field for a game and fills the named bodies below: field lines
-     (visual only), the two goals (posts, crossbar, side, back and roof nets), the walls 5 m beyond
-     every line, and the landmark sites (4 corner flags, 4 goal posts).
+     soccer/sim/scene.py sizes the field for a game and fills the named bodies below: field lines
+     (in the exported scene only: they never collide), the two goals (posts, crossbar, side, back and
+     roof nets) and the landmark sites (4 corner flags, 4 goal posts); it adds the walls 5 m beyond
+     every line, each its own static body.
      Collision bits: 1 ground, 2 player, 4 ball, 8 static (goals, walls). Players never touch the
      ground: they slide on it (two slide joints), so their drive and drag act exactly. -->
 <mujoco model="soccer3d pitch">
@@ -50,7 +51,6 @@
     <body name="lines"/>
     <body name="goal_left"/>
     <body name="goal_right"/>
-    <body name="walls"/>
     <body name="landmarks"/>
   </worldbody>
 </mujoco>

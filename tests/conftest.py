@@ -43,3 +43,9 @@ def std_within(samples, sigma, k=3.0) -> tuple[bool, float, float]:
 @pytest.fixture
 def quiet_world():
     return make_world(noise=Noise.off())
+
+
+@pytest.fixture(scope="module", params=("event", "mujoco"))
+def physics(request) -> str:
+    """Both ways of stepping the world: event-driven (the default) and MuJoCo's steps throughout."""
+    return request.param

@@ -27,6 +27,7 @@ MAX_BALL_SPEED = 30.0  # m/s: the contacts are tested not to let a ball this fas
 FIELD_LENGTH_RANGE = (100.0, 110.9)
 FIELD_WIDTH_RANGE = (64.0, 75.9)
 BALL_MASS_RANGE = (0.41, 0.45)
+PHYSICS = ("event", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,9 @@ class GameConfig:
     seed: int = 0
     rules: bool = True  # False: the rule-free mode for experiments (beam any time, time runs)
     referee: Rules = _default(default_factory=Rules)
+    # "event": contact-free stretches in closed form (the paper's motion models, exactly), MuJoCo's
+    # steps where a contact could begin; "mujoco": MuJoCo's steps throughout (the reference)
+    physics: str = "event"
 
     def __post_init__(self) -> None:
         for name, kind in (("field", Field), ("bodies", Bodies), ("coefficients", Coefficients), ("noise", Noise),
@@ -180,6 +184,8 @@ class GameConfig:
         object.__setattr__(self, "seed", check_seed(self.seed))
         if not isinstance(self.rules, (bool, np.bool_)):
             raise ValueError(f"rules must be True or False, got {self.rules!r}")
+        if self.physics not in PHYSICS:
+            raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, got {self.physics!r}")
         c, b = self.coefficients, self.bodies
         top = c.F_dmax / c.xi_A
         if top > b.agent_max_speed:
@@ -250,6 +256,7 @@ class GameConfig:
             "xi_B": c.xi_B,
             "dt": DT,
             "substeps": self.contact.substeps,
+            "physics": self.physics,
             "percept_interval": self.timing.cycle,
             "noise_drive": self.noise.drive,
             "noise_kick_power": self.noise.kick_power,

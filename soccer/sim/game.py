@@ -89,7 +89,7 @@ class Game:
         self._n_percepts = 0
         self.percepts = self._capture()
         if self.recorder is not None:
-            self.recorder(self.world.time, *self.world.body_states())
+            self.world.record(self.recorder)
         return self.percepts
 
     def step(self, actions: Actions) -> Percepts:

@@ -1,5 +1,13 @@
-"""Assemble models/ into one MjModel for a game: the field at its size, the goals, walls, lines,
-landmark sites, the ball and every player of the roster."""
+"""Assemble models/ into one MjModel for a game: the field at its size, the goals, walls, landmark
+sites, the ball and every player of the roster; and the exported scene, which adds the field lines
+and drives the players through motors.
+
+The physics model is what the world steps, made cheap without changing a trajectory: each wall is its
+own static body (in one body, their bounding box would cover the field and pair with every moving
+body in the broadphase), the line geoms (which never collide) are left out, and actuation is
+disabled: the world writes the drive forces to `qfrc_applied`, clamped as the motors' ctrlrange
+clamps `ctrl`. The exported scene has the lines and the motors, and steps the same.
+"""
 
 from __future__ import annotations
 
@@ -38,7 +46,6 @@ class Scene:
     ball_dof: int  # qvel[ball_dof : +6]
     player_qpos: np.ndarray  # (A, 2) qpos indices of x and y
     player_dof: np.ndarray  # (A, 2) qvel indices
-    player_ctrl: np.ndarray  # (A, 2) actuator indices (drive x, y)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -120,17 +127,21 @@ def _add_goal(spec: mujoco.MjSpec, config: GameConfig, side: Side) -> None:
 
 
 def _add_walls(spec: mujoco.MjSpec, config: GameConfig) -> None:
+    """Four walls, each its own static body."""
     f = config.field
-    body, cls = spec.body("walls"), spec.find_default("wall")
+    cls = spec.find_default("wall")
     bx, by, hh = f.half_length + f.border, f.half_width + f.border, f.wall_height / 2
     t = _THICK / 2
-    _box(body, cls, "wall_x_pos", (bx + t, 0, hh), (t, by + 2 * t, hh))
-    _box(body, cls, "wall_x_neg", (-bx - t, 0, hh), (t, by + 2 * t, hh))
-    _box(body, cls, "wall_y_pos", (0, by + t, hh), (bx + 2 * t, t, hh))
-    _box(body, cls, "wall_y_neg", (0, -by - t, hh), (bx + 2 * t, t, hh))
+    for name, centre, half in (("wall_x_pos", (bx + t, 0, hh), (t, by + 2 * t, hh)),
+                               ("wall_x_neg", (-bx - t, 0, hh), (t, by + 2 * t, hh)),
+                               ("wall_y_pos", (0, by + t, hh), (bx + 2 * t, t, hh)),
+                               ("wall_y_neg", (0, -by - t, hh), (bx + 2 * t, t, hh))):
+        _box(spec.worldbody.add_body(name=name), cls, name, centre, half)
 
 
-def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
+def _build_spec(config: GameConfig, roster: Roster, visual: bool = False, goals: bool = True) -> mujoco.MjSpec:
+    """The game's model; `visual` adds the field lines (the exported scene); without `goals`, no
+    goals and walls (for bodies proven not to reach them, `soccer.sim.freeflight`)."""
     slots = roster.slots()
     if not slots:
         raise ValueError("the roster is empty: at least one agent must init before the game starts")
@@ -141,10 +152,12 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     ground.size = [f.half_length + f.border + _THICK, f.half_width + f.border + _THICK, 0.1]
     for key, value in config.contact.ground().items():
         setattr(ground, key, value)
-    _add_lines(spec, config)
-    _add_goal(spec, config, Side.LEFT)
-    _add_goal(spec, config, Side.RIGHT)
-    _add_walls(spec, config)
+    if visual:
+        _add_lines(spec, config)
+    if goals:
+        _add_goal(spec, config, Side.LEFT)
+        _add_goal(spec, config, Side.RIGHT)
+        _add_walls(spec, config)
     names, landmarks = f.landmarks()
     marks = spec.body("landmarks")
     for n, p in zip(names, landmarks):
@@ -186,10 +199,12 @@ def _build_spec(config: GameConfig, roster: Roster) -> mujoco.MjSpec:
     return spec
 
 
-def build_scene(config: GameConfig, roster: Roster) -> Scene:
-    """Compile the game's model. Raises ValueError for an empty roster."""
+def build_scene(config: GameConfig, roster: Roster, goals: bool = True) -> Scene:
+    """Compile the game's physics model (no lines, actuation disabled; `goals`: with the goals and
+    walls). Raises ValueError for an empty roster."""
     slots = roster.slots()
-    model = _build_spec(config, roster).compile()
+    model = _build_spec(config, roster, goals=goals).compile()
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION  # the drive goes to qfrc_applied
     names, landmarks = config.field.landmarks()
     ball_joint = model.joint("ball/x")  # then y, z and the ball joint: qpos x y z qw qx qy qz
     ball_dof = int(ball_joint.dofadr[0])
@@ -199,7 +214,6 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
 
     player_qpos = np.array([[jidx(f"{s.name}/{a}", "qposadr") for a in "xy"] for s in slots])
     player_dof = np.array([[jidx(f"{s.name}/{a}", "dofadr") for a in "xy"] for s in slots])
-    player_ctrl = np.array([[model.actuator(f"{s.name}/drive_{a}").id for a in "xy"] for s in slots])
     return Scene(
         model=model,
         slots=slots,
@@ -210,7 +224,6 @@ def build_scene(config: GameConfig, roster: Roster) -> Scene:
         ball_dof=ball_dof,
         player_qpos=player_qpos,
         player_dof=player_dof,
-        player_ctrl=player_ctrl,
     )
 
 
@@ -218,7 +231,7 @@ def scene_xml(config: GameConfig, roster: Roster) -> str:
     """The assembled MJCF of a game: every physical parameter is in it, and its initial state (also the
     keyframe "start") is the start of the game, so that stepping it with plain `mujoco.mj_step`, five
     substeps per 0.01 s, with the drive forces in `ctrl`, is the world."""
-    spec = _build_spec(config, roster)
+    spec = _build_spec(config, roster, visual=True)
     model = spec.compile()
     spec.add_key(name="start", qpos=model.qpos0.tolist(), time=0.0)
     return spec.to_xml()

@@ -1,8 +1,9 @@
 """The world of one game: effectors applied to all players as arrays, stepping, ground truth.
 
-Effectors follow PROTOCOL.md section 4 with the paper's Table 1 noise. Forces are set on MjData and
-MuJoCo runs the steps in C; the stepping is split only where something changes (a kick's force ends,
-a battery runs out). Angles are radians; vectors given in a team frame are converted here (the right
+Effectors follow PROTOCOL.md section 4 with the paper's Table 1 noise. Forces are set on MjData; the
+stepping is split only where something changes (a kick's force ends, a battery runs out), and each
+stretch is stepped by MuJoCo in C or, where no contact can begin (`physics="event"`, the default),
+advanced in closed form (`soccer.sim.freeflight`). Angles are radians; vectors given in a team frame are converted here (the right
 team's frame is the global one rotated by 180 degrees).
 """
 
@@ -22,6 +23,7 @@ from ..protocol.constants import (BATTERY_DRAIN, DT, KICK_POWER_MAX, KICK_POWER_
 from ..protocol.side import signs
 from ..seeding import stream
 from .config import GameConfig
+from .freeflight import FreeFlight
 from .roster import Roster
 from .scene import Scene, build_scene
 
@@ -30,7 +32,8 @@ PENETRATION_TOLERANCE = 1e-3  # m: a trainer's placement may not sink deeper tha
 TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
 PUSH_SPEED = 2.0  # m/s a collision may add to a player's or the ball's speed, for the touch bounds
 
-Recorder = Callable[[float, np.ndarray, np.ndarray], None]
+# called with the times (k,) of k server steps and the positions and velocities (k, B, 3) after each
+Recorder = Callable[[np.ndarray, np.ndarray, np.ndarray], None]
 
 
 class PhysicsError(RuntimeError):
@@ -102,6 +105,7 @@ class World:
         b = config.bodies
         self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
         self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
+        self.free_flight = FreeFlight(self) if config.physics == "event" else None
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -283,8 +287,11 @@ class World:
         self._apply_drive()
 
     def _apply_drive(self) -> None:
-        ctrl = np.where((self.battery > 0)[:, None], self.drive_force, 0.0)
-        self.data.ctrl[self.scene.player_ctrl] = ctrl
+        """The drive as generalized forces on the slides, clamped per axis as the motors' ctrlrange
+        would clamp it (noise can take a component past F_dmax); none with an empty battery."""
+        f = self.config.coefficients.F_dmax
+        force = np.where((self.battery > 0)[:, None], np.clip(self.drive_force, -f, f), 0.0)
+        self.data.qfrc_applied[self.scene.player_dof] = force
 
     def in_kick_reach(self) -> np.ndarray:
         """(A,) players whose centre is within kick reach (0.401 m) of the ball's centre."""
@@ -297,6 +304,8 @@ class World:
         Returns the (A,) mask of kicks that took effect."""
         n = self.n_players
         mask = _as_mask(mask, n)
+        if not mask.any():
+            return np.zeros(n, dtype=bool)
         elevation = np.broadcast_to(np.asarray(elevation, float), (n,))
         power = np.broadcast_to(np.asarray(power, float), (n,))
         require_finite("kick elevation", elevation, mask, self.names)
@@ -374,6 +383,8 @@ class World:
         it is placed at rest in front of the keeper, and other players within 2 m are moved 5 to 7 m
         away. Returns the (A,) mask of the catch that took effect (at most one)."""
         mask = _as_mask(mask, self.n_players)
+        if not mask.any():
+            return np.zeros(self.n_players, dtype=bool)
         ball = self.ball_pos
         dist = np.linalg.norm(self.player_pos - ball, axis=1)
         ok = mask & (self.unum == 1) & self.in_own_penalty_area(ball) & (dist <= self.config.bodies.catch_reach)
@@ -423,30 +434,88 @@ class World:
         gap = np.hypot(*(d.qpos[self.scene.player_qpos] - d.qpos[self.scene.ball_qpos : self.scene.ball_qpos + 2]).T)
         return np.flatnonzero(gap <= reach)
 
-    def _track(self, near: np.ndarray, near_q: np.ndarray, recorder: Recorder | None) -> None:
-        """After every server step: the ball's position, which of the `near` players (their
-        qpos indices `near_q`, (C, 2)) touch it, and the recorder."""
-        q = self.data.qpos
-        ball = q[self._ball_slice].copy()
-        self.ball_path.append(ball)
-        if len(near):
-            rel = q[near_q] - ball[:2]
-            d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
-            if d2.min() <= self._touch_reach2:
-                self.touches.extend((self.step_index, int(i)) for i in near[d2 <= self._touch_reach2])
+    def _mujoco_steps(self, k: int, recorder: Recorder | None) -> None:
+        """k server steps of MuJoCo's (each `substeps` steps, in C). After every one the ball's
+        position and which nearby players touch it are noted, and the recorder's rows."""
+        m, d, sub = self.model, self.data, self.config.contact.substeps
+        near = self._touch_candidates(k * DT)
+        near_q = self.scene.player_qpos[near]
+        q = d.qpos
+        rows = [] if recorder is not None else None
+        for _ in range(k):
+            mujoco.mj_step(m, d, nstep=sub)
+            self.step_index += 1
+            ball = q[self._ball_slice].copy()
+            self.ball_path.append(ball)
+            if len(near):
+                rel = q[near_q] - ball[:2]
+                d2 = np.einsum("ij,ij->i", rel, rel) + (ball[2] - self.config.bodies.agent_radius) ** 2
+                if d2.min() <= self._touch_reach2:
+                    self.touches.extend((self.step_index, int(i)) for i in near[d2 <= self._touch_reach2])
+            if rows is not None:
+                rows.append(self.body_states())
+        if rows:
+            pos, vel = (np.stack(x) for x in zip(*rows))
+            recorder(self._times(k), pos, vel)
+
+    def _event_steps(self, k: int, recorder: Recorder | None) -> None:
+        """k server steps of constant forces, event-driven: stretches proven free in closed form,
+        the bodies that might touch something in a cluster model; a stretch whose proof fails
+        afterwards is retried at one step, and a step that still fails is MuJoCo's for everyone."""
+        ff = self.free_flight
+        done, limit = 0, k
+        while done < k:
+            h = min(limit, k - done)
+            safe, involved, goals = ff.prove(h)
+            if safe == h or safe >= max(1, h // 4):  # no contact can begin in `safe` steps
+                h = safe
+                involved[:] = False
+            states = ff.step(h, involved, goals)
+            if states is not None:
+                self._stepped(*states, recorder)
+                limit = k  # the next stretch may be long again
+            elif h > 1:
+                limit = max(1, h // 4)  # a body in the cluster was pushed beyond its bound: shorter
+                continue
+            else:
+                self._mujoco_steps(1, recorder)
+                h = 1
+            done += h
+
+    def _stepped(self, pos: np.ndarray, vel: np.ndarray, recorder: Recorder | None) -> None:
+        """The per-step outputs of k steps taken outside `mj_step`: positions, velocities (k, B, 3)."""
+        k = len(pos)
+        first = self.step_index + 1
+        self.step_index += k
+        ball = pos[:, 0]
+        self.ball_path.extend(ball)
+        rel = pos[:, 1:, :2] - ball[:, None, :2]
+        d2 = np.einsum("kij,kij->ki", rel, rel) + ((ball[:, 2] - self.config.bodies.agent_radius) ** 2)[:, None]
+        for j, i in zip(*np.nonzero(d2 <= self._touch_reach2)):
+            self.touches.append((first + int(j), int(i)))
         if recorder is not None:
-            recorder(self.time, *self.body_states())
+            recorder(self._times(k), pos, vel)
+
+    def record(self, recorder: Recorder) -> None:
+        """Hand the recorder the current state, as one row."""
+        pos, vel = self.body_states()
+        recorder(np.array([self.time]), pos[None], vel[None])
+
+    def _times(self, k: int) -> np.ndarray:
+        """The times (k,) of the last k server steps."""
+        return np.arange(self.step_index - k + 1, self.step_index + 1) / STEPS_PER_SECOND
 
     def step(self, nsteps: int, recorder: Recorder | None = None) -> None:
-        """Advance `nsteps` physics steps (each `substeps` MuJoCo steps, run in C). After every step
-        the ball's position and the players touching it are added to `ball_path` and `touches`
-        (collected since `begin_cycle`), and a recorder, if given, is called with (time,
-        positions (B, 3), velocities (B, 3)) of `body_names`."""
+        """Advance `nsteps` server steps. After every step the ball's position and the players
+        touching it are added to `ball_path` and `touches` (collected since `begin_cycle`); a
+        recorder, if given, is called with the times (k,), positions and velocities (k, B, 3) of
+        `body_names` of every stretch of k steps. The stepping is split where a force changes (a
+        kick's ends, a battery runs out); with event-driven physics, every stretch that `FreeFlight`
+        proves free of contacts is done in closed form, the rest by MuJoCo."""
         if nsteps < 0:
             raise ValueError(f"number of steps must be non-negative, got {nsteps}")
         end = self.step_index + nsteps
-        m, d, ball = self.model, self.data, self.scene.ball_body
-        sub = self.config.contact.substeps
+        d, ball = self.data, self.scene.ball_body
         while self.step_index < end:
             acting = self.kick_until > self.step_index
             stop = end
@@ -460,27 +529,27 @@ class World:
                 stop = min(stop, self.step_index + max(1, int(np.ceil(empty_in.min()))))
             d.xfrc_applied[ball, :3] = self.kick_force[acting].sum(axis=0) if acting.any() else 0.0
             k = stop - self.step_index
-            near = self._touch_candidates(k * DT)
-            near_q = self.scene.player_qpos[near]
-            for _ in range(k):
-                mujoco.mj_step(m, d, nstep=sub)
-                self.step_index += 1
-                self._track(near, near_q, recorder)
+            if self.free_flight is None:
+                self._mujoco_steps(k, recorder)
+            else:
+                self._event_steps(k, recorder)
             if driving.any():
                 self.battery[driving] = np.maximum(0.0, self.battery[driving] - force[driving] * BATTERY_DRAIN * k)
                 if (self.battery[driving] <= 0).any():
                     self._apply_drive()
         d.xfrc_applied[ball, :3] = 0.0
-        self._check_warnings()
+        self.check_warnings()
 
-    def _check_warnings(self) -> None:
+    def check_warnings(self) -> None:
         """Raise PhysicsError if MuJoCo warned since the reset (it then resets the state itself, so
-        going on would be silently wrong) or the state is not finite."""
+        going on would be silently wrong), in the world's data or a cluster model's, or the state is
+        not finite."""
         d = self.data
-        for i in range(len(d.warning)):
-            w = d.warning[i]
-            if w.number > 0:
-                text = mujoco.mju_warningText(mujoco.mjtWarning(i), w.lastinfo)
+        for data in (d, *self.free_flight.cluster_data()) if self.free_flight else (d,):
+            number = data.warning.number
+            if number.any():
+                i = int(np.flatnonzero(number)[0])
+                text = mujoco.mju_warningText(mujoco.mjtWarning(i), data.warning[i].lastinfo)
                 raise PhysicsError(f"MuJoCo: {text} (at t = {self.time:.2f} s; the world cannot go on)")
-        if not np.isfinite(d.qpos).all() or not np.isfinite(d.qvel).all():
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise PhysicsError(f"the simulation diverged (a state that is not finite) at t = {self.time:.2f} s")

@@ -13,8 +13,9 @@ import mujoco
 import numpy as np
 
 from ..env import SoccerEnv
-from ..protocol.actions import Actions
+from ..protocol.constants import DT
 from ..sim.config import GameConfig
+from .parallel import random_actions
 
 
 def machine() -> dict:
@@ -28,18 +29,11 @@ def machine() -> dict:
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "mujoco": mujoco.__version__}
 
 
-def _random_actions(rng: np.random.Generator, n: int) -> Actions:
-    on = np.ones(n, dtype=bool)
-    return Actions(drive=rng.uniform(-100, 100, (n, 3)), drive_mask=on, kick=np.tile([0.2, 100.0], (n, 1)),
-                   kick_mask=on, beam=np.zeros((n, 3)), beam_mask=~on, pantilt=rng.uniform(-0.5, 0.5, (n, 2)),
-                   pantilt_mask=on, catch=~on, say=np.full(n, "", dtype=object))
-
-
-def bench_env(seconds: float, seed: int = 0) -> tuple[float, SoccerEnv, dict]:
-    """Sim seconds per wall second of 11 v 11 with random commands and every agent's percepts.
-    Also returns the environment and what the raw replay needs: the starting state and the drive
-    forces of every cycle."""
-    env = SoccerEnv(GameConfig.draw(seed))
+def bench_env(seconds: float, seed: int = 0, physics: str = "event") -> tuple[float, SoccerEnv, dict]:
+    """Sim seconds per wall second of the dm_env environment, 11 v 11 with random commands and
+    every agent's percepts. Also returns the environment and what the raw replay needs: the starting
+    state and the drive forces of every cycle."""
+    env = SoccerEnv(GameConfig.draw(seed, physics=physics))
     rng = np.random.default_rng(seed)
     env.reset()
     env.game.kick_off()
@@ -48,19 +42,19 @@ def bench_env(seconds: float, seed: int = 0) -> tuple[float, SoccerEnv, dict]:
     start_state = (d.qpos.copy(), d.qvel.copy())
     cycle = env.game.config.timing.cycle
     cycles = int(round(seconds / cycle))
-    actions = [_random_actions(rng, env.n_agents) for _ in range(cycles)]
-    ctrl = np.empty((cycles, world.model.nu))
+    actions = [random_actions(rng, env.n_agents) for _ in range(cycles)]
+    drive = np.empty((cycles, world.model.nv))
     start = time.perf_counter()
     for k, a in enumerate(actions):
         env.step(a)
-        ctrl[k] = d.ctrl  # cheap, and the same in both runs
+        drive[k] = d.qfrc_applied  # cheap, and the same in both runs
     wall = time.perf_counter() - start
-    return cycles * cycle / wall, env, {"state": start_state, "ctrl": ctrl}
+    return cycles * cycle / wall, env, {"state": start_state, "drive": drive}
 
 
 def bench_raw(env: SoccerEnv, replay: dict) -> float:
     """Sim seconds per wall second of bare mj_step on the same model, from the same state, with the
-    drive forces the environment applied: the limit the environment can approach."""
+    drive forces the environment applied: what MuJoCo alone costs."""
     config = env.game.config
     m = env.game.world.model
     d = mujoco.MjData(m)
@@ -68,10 +62,10 @@ def bench_raw(env: SoccerEnv, replay: dict) -> float:
     mujoco.mj_forward(m, d)
     nstep = config.timing.steps_per_percept * config.contact.substeps
     start = time.perf_counter()
-    for c in replay["ctrl"]:
-        d.ctrl[:] = c
+    for f in replay["drive"]:
+        d.qfrc_applied[:] = f
         mujoco.mj_step(m, d, nstep=nstep)
-    return len(replay["ctrl"]) * config.timing.cycle / (time.perf_counter() - start)
+    return len(replay["drive"]) * config.timing.cycle / (time.perf_counter() - start)
 
 
 def bench_dm_control(seconds: float, seed: int = 0) -> float:
@@ -92,24 +86,74 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
     return steps * dt / (time.perf_counter() - start)
 
 
-def bench_world(seconds: float = 20.0, seed: int = 0) -> dict:
-    print(f"  soccer3d 11 v 11, {seconds:g} simulated s ...", file=sys.stderr)
-    x, env, replay = bench_env(seconds, seed)
-    print("  raw mj_step, same model and states ...", file=sys.stderr)
-    y = bench_raw(env, replay)
+def _share(env: SoccerEnv) -> float:
+    w = env.game.world
+    return w.free_flight.steps / w.step_index
+
+
+MATCH_SECONDS = 60.0
+
+
+def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: int = 3) -> dict:
+    """The event-driven and the pure-MuJoCo environment, in random play (`seconds`) and in a 60 s
+    scripted 11 v 11 match from its start, interleaved over `rounds` (medians), beside raw mj_step
+    of the same model and dm_control's soccer; with `workers` > 1, also the aggregate of 2 W games
+    on W processes against W games on one."""
+    from .parallel import play_game, run_games
+
+    random = {"event": [], "mujoco": []}
+    match = {"event": [], "mujoco": []}
+    raw, shares = [], {"random": [], "match": [], "match_cluster": [], "random_cluster": []}
+    for r in range(rounds):
+        for physics in ("event", "mujoco"):
+            print(f"  round {r + 1}/{rounds}: {physics}, {seconds:g} s of random commands and a {MATCH_SECONDS:g} s "
+                  "scripted match ...", file=sys.stderr)
+            x, env, replay = bench_env(seconds, seed, physics)
+            random[physics].append(x)
+            g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
+            match[physics].append(g["sim_seconds"] / g["wall_seconds"])
+            if physics == "event":
+                shares["random"].append(_share(env))
+                shares["random_cluster"].append(env.game.world.free_flight.cluster_steps / env.game.world.step_index)
+                shares["match"].append(g["closed_form_share"])
+                shares["match_cluster"].append(g["cluster_share"])
+            else:
+                raw.append(bench_raw(env, replay))
     print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
     z = bench_dm_control(min(seconds, 10.0), seed)
-    return {
-        "sim_seconds_per_wall_second": x,
+    med = {k: {p: float(np.median(v)) for p, v in d.items()} for k, d in (("random", random), ("match", match))}
+    y = float(np.median(raw))
+    out = {
+        "sim_seconds_per_wall_second": med["random"]["event"],
+        "mujoco_sim_seconds_per_wall_second": med["random"]["mujoco"],
+        "match_sim_seconds_per_wall_second": med["match"]["event"],
+        "match_mujoco_sim_seconds_per_wall_second": med["match"]["mujoco"],
         "raw_mj_step_sim_seconds_per_wall_second": y,
         "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
-        "env_over_raw": x / y,
-        "env_over_dm_control_2v2": x / z,
-        "players": env.n_agents,
-        "physics": f"Euler, {env.game.config.contact.substeps} substeps of {env.game.world.model.opt.timestep * 1000:g} ms",
+        "event_over_mujoco": {"random": float(np.median(np.array(random["event"]) / np.array(random["mujoco"]))),
+                              "match": float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))},
+        "closed_form_share": {"random": float(np.median(shares["random"])), "match": float(np.median(shares["match"]))},
+        "cluster_share": {"random": float(np.median(shares["random_cluster"])),
+                          "match": float(np.median(shares["match_cluster"]))},
+        "env_over_raw": med["random"]["event"] / y,
+        "env_over_dm_control_2v2": med["random"]["event"] / z,
+        "targets": "event_over_mujoco at least 2.0 (random) and 1.5 (match)",
+        "players": 22,
+        "physics": f"Euler, {GameConfig().contact.substeps} substeps of {DT / GameConfig().contact.substeps * 1000:g} ms "
+                   "(mujoco); closed form between contacts (event)",
         "seconds_simulated": seconds,
+        "rounds": rounds,
         "machine": machine(),
     }
+    if workers > 1:
+        print(f"  {2 * workers} random games on 1 and on {workers} processes ...", file=sys.stderr)
+        one = run_games(range(seed, seed + workers), seconds, workers=1)
+        many = run_games(range(seed, seed + 2 * workers), seconds, workers=workers)
+        out["parallel"] = {"workers": workers, "games": 2 * workers,
+                           "sim_seconds_per_wall_second": many["sim_seconds_per_wall_second"],
+                           "one_process_sim_seconds_per_wall_second": one["sim_seconds_per_wall_second"],
+                           "speedup": many["sim_seconds_per_wall_second"] / one["sim_seconds_per_wall_second"]}
+    return out
 
 
 def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0) -> dict:

@@ -15,7 +15,7 @@ from .. import __version__
 from ..protocol.constants import in_range
 from ..protocol.field import Field
 from ..seeding import check_seed
-from ..sim.config import GameConfig, parse_field
+from ..sim.config import PHYSICS, GameConfig, parse_field
 from .files import output_dir, output_path
 
 
@@ -78,11 +78,14 @@ def _game_args(p: argparse.ArgumentParser) -> None:
                    help="fix the ball mass in kg, 0.2-2 (default: drawn from the seed in [0.41, 0.45])")
     p.add_argument("--goal-height", type=_type(_number), default=2.0, metavar="M",
                    help="goal height in m, 0.5-5 (default 2.0, the paper's; the 2006 server's was 1.6)")
+    p.add_argument("--physics", choices=PHYSICS, default="event",
+                   help="event: contact-free stretches in closed form, MuJoCo where a contact could begin (default); "
+                        "mujoco: MuJoCo's steps throughout (the reference)")
 
 
 def _config(args) -> GameConfig:
     return GameConfig.draw(args.seed, field_size=args.field, ball_mass=args.ball_mass,
-                           field=Field(goal_height=args.goal_height))
+                           field=Field(goal_height=args.goal_height), physics=args.physics)
 
 
 def _human(value):
@@ -133,7 +136,7 @@ def cmd_bench(args) -> int:
     from .bench import bench_decision, bench_localization, bench_world
 
     if args.what == "world":
-        _print(bench_world(seconds=args.seconds, seed=args.seed), args.json)
+        _print(bench_world(seconds=args.seconds, seed=args.seed, workers=args.workers), args.json)
     elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
     else:
@@ -251,12 +254,16 @@ def _motion(args) -> int:
     if args.json:
         print(json.dumps(table, indent=2))
         return 0
-    print(f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free world, m")
+    print(f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free pure-MuJoCo "
+          "world, m")
     print(f"{'model':16s} {'mean':>10s} {'std':>10s} {'paper mean':>11s} {'paper std':>10s}")
     for key in ("agent", "ball_xy", "ball_z", "ball_z_bounce"):
         row = table[key]
         paper = (f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}")
         print(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
+    ev = table["event_driven"]
+    print(f"event-driven world (mean, m): agent {ev['agent']:.2g}, ball_xy {ev['ball_xy']:.2g}, ball_z_bounce "
+          f"{ev['ball_z_bounce']:.4f}: {ev['note']}")
     print("goto:", _human(table["goto"]))
     print("dribble:", _human(table["dribble"]))
     for f in table.get("figures", []):
@@ -322,12 +329,15 @@ def parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
     b.add_argument("what", choices=("world", "localization", "decision"),
-                   help="world: the environment against raw mj_step and dm_control; localization: one filter "
+                   help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
+                        "raw mj_step and dm_control; localization: one filter "
                         "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
                         "decision: one receiver choice and training throughput against scikit-learn's GaussianNB")
     b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
                    help="world: simulated seconds per measurement, 0.2-3600 (default 20)")
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
+    b.add_argument("--workers", type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
+                   default=1, help="world: also play 2 W random games on W processes against 1 (default 1: not)")
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.set_defaults(func=cmd_bench)
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tempfile
 from dataclasses import dataclass
@@ -87,7 +88,7 @@ def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     percepts = game.step(Actions.none(1))
     start = game.world.time
     rows: list = [(0.0, *game.world.body_states())]
-    game.recorder = lambda t, p, v: rows.append((t - start, p.copy(), v.copy()))
+    game.recorder = lambda t, p, v: rows.extend(zip(t - start, p, v))
     return game, rows, NoiseFreeBelief(first), percepts
 
 
@@ -202,10 +203,9 @@ class MotionResult:
     dribble: DribbleRun
 
 
-def motion_experiment(seed: int = 0) -> MotionResult:
-    """E1: Table 2 (noise-free world against eqs. 11, 18/29 and 22/34), plus the bounce-aware
-    height model, Goto (Figure 3) and Dribble (Figure 4)."""
-    config = GameConfig.draw(seed)
+def _table_2(config: GameConfig) -> dict:
+    """The models' errors against the noise-free world of `config`: sprint (eq. 11), flat kick
+    (eqs. 18, 29), 45 degree kick (eqs. 22, 34, and the bounce-aware height)."""
     model = model_of(config)
     with tempfile.TemporaryDirectory() as tmp:
         sprint = body_track(read_log(scenarios.sprint(Path(tmp) / "sprint.parquet", config))[0], "left_1")
@@ -229,12 +229,25 @@ def motion_experiment(seed: int = 0) -> MotionResult:
     if len(landed):
         z_paper[landed[0]:] = model.ball_radius
     z_bounce = model.ball_height_bounce(loft["t"], kick_fz=F * math.sin(phi))
-    table = {
+    return {
         "agent": _stats(e_agent, PAPER_TABLE_2["agent"]),
         "ball_xy": _stats(e_xy, PAPER_TABLE_2["ball_xy"]),
         "ball_z": _stats(np.abs(z_paper - loft["z"]), PAPER_TABLE_2["ball_z"]),
         "ball_z_bounce": _stats(np.abs(z_bounce - loft["z"])),
     }
+
+
+def motion_experiment(seed: int = 0) -> MotionResult:
+    """E1: Table 2 (noise-free world against eqs. 11, 18/29 and 22/34), plus the bounce-aware
+    height model, Goto (Figure 3) and Dribble (Figure 4), on the pure-MuJoCo world (what MuJoCo
+    itself does); and Table 2 of the event-driven world, which in free flight is the model."""
+    config = GameConfig.draw(seed, physics="mujoco")
+    table = _table_2(config)
+    event = _table_2(dataclasses.replace(config, physics="event"))
+    table["event_driven"] = {k: event[k]["mean"] for k in ("agent", "ball_xy", "ball_z_bounce")}
+    table["event_driven"]["note"] = ("the event-driven world advances contact-free stretches by the model's own "
+                                     "closed form: in free flight it follows the model exactly (rounding only); "
+                                     "MuJoCo steps the contacts (a lofted kick's take-off, the bounces)")
     g = goto_run(config)
     d = dribble_run(config)
     table["goto"] = {"distance": 10.0, "final_error": g.final_error, "max_overshoot": g.max_overshoot,

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +45,7 @@ from ..seeding import stream
 from ..sim.config import GameConfig
 from ..sim.game import Game
 from ..sim.roster import Roster
+from .parallel import parallel_map
 
 SUCCESS, MISS = "SUCCESS", "MISS"
 CLASSES = (MISS, SUCCESS)
@@ -316,13 +316,9 @@ def _test_chunk(args):
 
 
 def _map(fn, seed, n, workers, extra=()):
+    """fn over n episodes in chunks (4 per worker), on `workers` processes; results in episode order."""
     chunks = [list(range(k, n, workers * 4)) for k in range(min(n, workers * 4))]
-    jobs = [(seed, c, *extra) for c in chunks]
-    if workers <= 1:
-        results = [fn(j) for j in jobs]
-    else:
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(fn, jobs))
+    results = parallel_map(fn, [(seed, c, *extra) for c in chunks], workers)
     out = [None] * n
     for c, r in zip(chunks, results):
         for i, v in zip(c, r):

@@ -72,7 +72,7 @@ def _record(game: Game, out: Path, agent: tuple[float, float], ball: tuple[float
         w = game.world
         w.set_ball((ball[0], ball[1], game.config.bodies.ball_radius))
         w.teleport([0], [agent], "scenario")
-        log(w.time, *w.body_states())
+        w.record(log)
         game.recorder = log
         try:
             game.step(Actions.of([first]))

@@ -46,29 +46,33 @@ class TrajectoryWriter:
         except OSError as e:
             raise OSError(f"cannot write the log {self.path}: {e}") from None
         self._flush_steps = flush_steps
-        self._t: list[float] = []
+        self._t: list[np.ndarray] = []
         self._states: list[np.ndarray] = []
+        self._pending = 0
         self._names = pa.array(self.bodies, pa.string())
         self.rows = 0
 
-    def __call__(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
-        self._t.append(t)
-        self._states.append(np.concatenate([pos, vel], axis=1))
-        if len(self._t) >= self._flush_steps:
+    def __call__(self, t: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> None:
+        """Rows of k steps: times (k,), positions and velocities (k, B, 3)."""
+        self._t.append(np.asarray(t, float))
+        self._states.append(np.concatenate([pos, vel], axis=2))
+        self._pending += len(self._t[-1])
+        if self._pending >= self._flush_steps:
             self.flush()
 
     def flush(self) -> None:
         if not self._t:
             return
         b = len(self.bodies)
-        states = np.stack(self._states).reshape(-1, 6)
-        t = np.repeat(np.asarray(self._t), b)
-        idx = np.tile(np.arange(b, dtype=np.int16), len(self._t))
+        steps = np.concatenate(self._t)
+        states = np.concatenate(self._states).reshape(-1, 6)
+        t = np.repeat(steps, b)
+        idx = np.tile(np.arange(b, dtype=np.int16), len(steps))
         cols = [pa.array(t), pa.DictionaryArray.from_arrays(pa.array(idx), self._names)]
         cols += [pa.array(states[:, k]) for k in range(6)]
         self._writer.write_table(pa.Table.from_arrays(cols, schema=self._writer.schema))
         self.rows += len(t)
-        self._t, self._states = [], []
+        self._t, self._states, self._pending = [], [], 0
 
     def close(self, complete: bool = True, events: list[dict] | None = None, error: str | None = None) -> Path:
         """Write what is buffered, finish the file and move it into place. `events` (the referee's,

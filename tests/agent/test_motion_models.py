@@ -84,14 +84,14 @@ def test_time_to_reach_inverts_eq_11():
     assert M.agent_position(t[1], np.zeros(2), np.zeros(2), np.array([0.0, -C.F_dmax]))[1] == pytest.approx(-3.0)
 
 
-def test_bounce_aware_height_against_the_world():
+def test_bounce_aware_height_against_the_world(physics):
     """A 45-degree full-power kick, followed 5 s: the issue's bound is 0.05 m mean."""
-    w = make_world(noise=Noise.off(), seed=2)
+    w = make_world(noise=Noise.off(), seed=2, physics=physics)
     w.teleport([0], [[-math.sqrt(0.37**2 - 0.109**2), 0.0]], "test")
     w.set_ball((0.0, 0.0, 0.111))
     assert w.kick(np.array([True]), math.radians(45), 100.0)[0]
     z = [w.ball_pos[2]]
-    w.step(500, recorder=lambda t, p, v: z.append(p[0, 2]))
+    w.step(500, recorder=lambda t, p, v: z.extend(p[:, 0, 2]))
     t = np.arange(501) * 0.01
     model = model_of(w.config)
     fz = C.F_kmax * math.sin(math.radians(45))

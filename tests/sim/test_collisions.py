@@ -1,4 +1,5 @@
-"""Bounces and collisions: ground, posts, crossbar, nets, walls and players; no tunnelling at 30 m/s."""
+"""Bounces and collisions: ground, posts, crossbar, nets, walls and players; no tunnelling at 30 m/s.
+Every test runs on both physics modes."""
 
 import numpy as np
 import pytest
@@ -13,16 +14,16 @@ R = 0.111
 def fly(world, pos, vel, steps=100):
     world.set_ball(pos, vel)
     track = []
-    world.step(steps, recorder=lambda t, p, v: track.append(p[0].copy()))
+    world.step(steps, recorder=lambda t, p, v: track.extend(p[:, 0]))
     track = np.array(track)
     assert np.isfinite(track).all()
     return track
 
 
 @pytest.fixture(scope="module")
-def world():
+def world(physics):
     # one player, parked far from the goals; 105 x 68 field, goals 7.32 x 2 x 2
-    w = make_world(noise=Noise.off())
+    w = make_world(noise=Noise.off(), physics=physics)
     w.teleport([0], [[0.0, -30.0]], "test")
     return w
 
@@ -50,8 +51,8 @@ def test_ball_bounces_back_from_post_and_wall(world):
     assert track[-1, 0] < track[:, 0].max() - 1.0
 
 
-def test_ball_bounces_off_a_player():
-    w = make_world(noise=Noise.off())
+def test_ball_bounces_off_a_player(physics):
+    w = make_world(noise=Noise.off(), physics=physics)
     w.set_ball((-5.0, 0.0, 0.22))
     w.teleport([0], [[0.0, 0.0]], "test")
     w.begin_cycle()
@@ -71,7 +72,7 @@ def test_ground_restitution_about_0_8(world, impact):
     for phase in np.linspace(0.0, 1.0, 8, endpoint=False):
         world.set_ball((0.0, 10.0, R + impact**2 / (2 * 9.81) + phase * 0.01 * impact))
         vz, z = [], []
-        world.step(int(2 * impact / 9.81 / 0.01) + 60, recorder=lambda t, p, v: (vz.append(v[0, 2]), z.append(p[0, 2])))
+        world.step(int(2 * impact / 9.81 / 0.01) + 60, recorder=lambda t, p, v: (vz.extend(v[:, 0, 2]), z.extend(p[:, 0, 2])))
         vz, z = np.array(vz), np.array(z)
         first = np.flatnonzero(z < R)[0]
         after = first + np.flatnonzero((vz[first:] > 0) & (z[first:] > R))[0]
@@ -91,19 +92,19 @@ def test_ball_comes_to_rest_on_the_ground(world):
     assert abs(world.ball_pos[2] - R) < 1e-3 and abs(world.ball_vel[2]) < 0.01
 
 
-def test_players_collide_and_never_overlap():
-    w = make_world(left=1, right=1, noise=Noise.off())
+def test_players_collide_and_never_overlap(physics):
+    w = make_world(left=1, right=1, noise=Noise.off(), physics=physics)
     w.teleport([0, 1], [[-3.0, 0.0], [3.0, 0.0]], "test")
     w.set_ball((0.0, 20.0, R))
     w.drive(np.array([True, True]), np.array([[100.0, 0, 0], [100.0, 0, 0]]))  # both towards the centre
     gaps = []
-    w.step(600, recorder=lambda t, p, v: gaps.append(np.linalg.norm(p[1] - p[2])))
+    w.step(600, recorder=lambda t, p, v: gaps.extend(np.linalg.norm(p[:, 1] - p[:, 2], axis=1)))
     assert min(gaps) > 0.44 - 0.01
     assert abs(w.player_pos[0, 0] + w.player_pos[1, 0]) < 0.05  # they push each other to a standstill
 
 
-def test_a_driving_player_pushes_the_ball():
-    w = make_world(noise=Noise.off())
+def test_a_driving_player_pushes_the_ball(physics):
+    w = make_world(noise=Noise.off(), physics=physics)
     w.teleport([0], [[-1.0, 0.0]], "test")
     w.set_ball((0.0, 0.0, R))  # where it starts
     w.drive(np.array([True]), np.array([[100.0, 0, 0]]))

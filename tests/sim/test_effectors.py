@@ -98,7 +98,7 @@ def test_an_empty_battery_stops_driving(quiet_world):
     w.drive(ONE, [[100.0, 0.0, 0.0]])
     w.step(30)
     assert w.battery[0] == pytest.approx(0.0, abs=1e-12)
-    assert w.data.ctrl[w.scene.player_ctrl[0, 0]] == 0.0
+    assert w.data.qfrc_applied[w.scene.player_dof[0, 0]] == 0.0
     v = w.player_vel[0, 0]
     w.step(50)
     assert w.player_vel[0, 0] < v

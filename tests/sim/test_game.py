@@ -142,7 +142,7 @@ def test_sense_latency_delivers_the_percept_of_0_1_s_before():
     w.teleport([0], [[0.0, 0.0]], "test")
     step(game, [Action(drive=(100.0, 0.0, 0.0))])
     xs = []
-    game.recorder = lambda t, p, v: xs.append(p[1, 0])
+    game.recorder = lambda t, p, v: xs.extend(p[:, 1, 0])
     p = game.step(Actions.none(1))  # steps 21-40; delivers the percept taken at step 30
     assert p[0].polar("ball")[0] == pytest.approx(math.hypot(20.0 - xs[9], 0.22 - 0.111))
 
@@ -153,7 +153,7 @@ def test_action_latency_delays_the_drive_by_0_1_s():
     game = Game(cfg, Roster.full(1, 0))
     game.reset()
     xs = []
-    game.recorder = lambda t, p, v: xs.append(p[1, 0])
+    game.recorder = lambda t, p, v: xs.extend(p[:, 1, 0])
     start = game.world.player_pos[0, 0]
     step(game, [Action(drive=(100.0, 0.0, 0.0))])
     assert xs[9] == start and xs[10] > start  # the force acts from step 10

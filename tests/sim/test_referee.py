@@ -1,4 +1,5 @@
-"""The referee on the real world: every situation of PROTOCOL.md sections 6-7."""
+"""The referee on the real world: every situation of PROTOCOL.md sections 6-7 (kick-ins, goal kicks,
+corners and goals on both physics modes)."""
 
 import dataclasses
 import math
@@ -23,9 +24,9 @@ R_A, R_B = 0.22, 0.111
 REACH = math.sqrt(0.37**2 - (R_A - R_B) ** 2)  # horizontal offset of a ball 0.37 m from a kicker
 
 
-def game(left=2, right=2, seed=0, rules=None, timing=None):
+def game(left=2, right=2, seed=0, rules=None, timing=None, physics="event"):
     cfg = GameConfig.draw(seed, field_size=(L, W), ball_mass=0.43, noise=Noise.off(),
-                          referee=rules or Rules(first_kickoff="left"), timing=timing or Timing())
+                          referee=rules or Rules(first_kickoff="left"), timing=timing or Timing(), physics=physics)
     env = Game(cfg, Roster.full(left, right))
     env.reset()
     return env
@@ -62,28 +63,28 @@ def run_until(env, modes, cycles=100):
     raise AssertionError(f"never reached {modes}; play mode {env.playmode}")
 
 
-def test_ball_over_each_touch_line_gives_a_kick_in_to_the_other_team():
-    env = game()
+def test_ball_over_each_touch_line_gives_a_kick_in_to_the_other_team(physics):
+    env = game(physics=physics)
     play_on(env, [[10.0, 33.0], [-30, 0], [40, 0], [30, -20]])
     kick_along(env, 0, (0.2, 1.0), 30.0)  # left_1 kicks it over the +y touch line
     run_until(env, {"KickIn_Right"})
     assert env.playmode == "KickIn_Right"
     bx, by, _ = env.world.ball_pos
     assert by == pytest.approx(HW) and 10.0 < bx < 11.0  # on the line where it crossed
-    env2 = game()
+    env2 = game(physics=physics)
     play_on(env2, [[-30, 0], [-20, 10], [0.0, -33.0], [30, -20]])
     kick_along(env2, 2, (0.0, -1.0), 30.0)  # right_1 over the -y line
     run_until(env2, {"KickIn_Left"})
     assert env2.world.ball_pos[:2] == pytest.approx([0.0, -HW], abs=0.05)
 
 
-def test_goal_line_out_gives_goal_kick_or_corner_by_who_touched_last():
-    env = game()
+def test_goal_line_out_gives_goal_kick_or_corner_by_who_touched_last(physics):
+    env = game(physics=physics)
     play_on(env, [[50.0, 10.0], [-30, 0], [0, 20], [30, -20]])
     kick_along(env, 0, (1.0, 0.0), 30.0)  # attacker (left) over the right goal line, beside the goal
     run_until(env, {"goal_kick_right"})
     assert env.world.ball_pos[:2] == pytest.approx([HL - 5.0, 0.0])
-    env = game()
+    env = game(physics=physics)
     play_on(env, [[-30, 0], [-20, 10], [50.0, -10.0], [30, -20]])
     kick_along(env, 2, (1.0, -0.1), 30.0)  # defender (right) over its own goal line: corner for left
     run_until(env, {"corner_kick_left"})
@@ -91,8 +92,8 @@ def test_goal_line_out_gives_goal_kick_or_corner_by_who_touched_last():
 
 
 @pytest.mark.parametrize("kicker, goal_x, mode, score", [(0, 1, "Goal_Left", [1, 0]), (2, -1, "Goal_Right", [0, 1])])
-def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mode, score):
-    env = game()
+def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mode, score, physics):
+    env = game(physics=physics)
     pos = [[-30, 0], [-20, 10], [30, 0], [20, -10]]
     pos[kicker] = [goal_x * (HL - 5.0), 0.5]
     play_on(env, pos)
@@ -115,7 +116,7 @@ def test_a_goal_that_enters_and_leaves_within_one_cycle_counts():
     play_on(env, [[0.0, 20.0], keeper], ball=(HL - 1.0, 0.0))
     env.world.set_ball((HL - 1.0, 0.0, R_B), (20.0, 0.0, 0.0))
     path = []
-    env.recorder = lambda t, p, v: path.append(p[0].copy())
+    env.recorder = lambda t, p, v: path.extend(p[:, 0])
     env.step(idle(2))
     path = np.array(path)
     assert path[:, 0].max() > HL + R_B  # it was in

@@ -1,4 +1,6 @@
-"""The exported MJCF is the game's world: stepped with plain mj_step it moves as the world does."""
+"""The exported MJCF is the game's world: stepped with plain mj_step it moves as the world does; and
+the physics model's speed-ups (walls as separate bodies, no line geoms, the drive in qfrc_applied)
+change no trajectory."""
 
 import mujoco
 import numpy as np
@@ -6,14 +8,14 @@ import pytest
 
 from soccer.protocol.constants import Noise
 from soccer.sim.roster import Roster
-from soccer.sim.scene import scene_xml
+from soccer.sim.scene import _build_spec, scene_xml
 from soccer.sim.world import World
 
 from conftest import config
 
 
 def test_exported_scene_starts_as_the_game_and_steps_as_the_world(tmp_path):
-    cfg = config(seed=3, noise=Noise.off())
+    cfg = config(seed=3, noise=Noise.off(), physics="mujoco")
     roster = Roster.full(11, 11)
     path = tmp_path / "scene.xml"
     path.write_text(scene_xml(cfg, roster))
@@ -36,8 +38,40 @@ def test_exported_scene_starts_as_the_game_and_steps_as_the_world(tmp_path):
     for k in range(300):
         if k % 20 == 0:
             world.drive(np.ones(22, bool), rng.uniform(-100, 100, (22, 3)))
-        d.ctrl[:] = world.data.ctrl
+        d.ctrl[:] = world.data.qfrc_applied[world.scene.player_dof].ravel()  # the motors, in slot order
         mujoco.mj_step(m, d, nstep=sub)
         world.step(1)
-    assert d.qpos == pytest.approx(world.data.qpos, abs=1e-6)
+    assert d.qpos == pytest.approx(world.data.qpos, abs=1e-6)  # the XML's numbers have 9-10 digits
     assert np.abs(world.ball_pos[:2] - [40.0, 3.0]).max() > 1.0  # it moved
+
+
+def test_the_cheaper_physics_model_steps_bit_for_bit_as_the_full_one():
+    """The reference is the model as it was: lines, motors driven through ctrl, and the four walls in
+    one body. 10 s of random drives with the ball flying into a wall: the same numbers, bit for bit."""
+    cfg = config(seed=3, noise=Noise.off(), physics="mujoco")
+    roster = Roster.full(11, 11)
+    spec = _build_spec(cfg, roster, visual=True)
+    walls = spec.worldbody.add_body(name="walls")
+    for name in ("wall_x_pos", "wall_x_neg", "wall_y_pos", "wall_y_neg"):
+        g = spec.geom(name)
+        walls.add_geom(name=f"{name}_in_one_body", type=g.type, size=g.size, pos=g.pos, contype=g.contype,
+                       conaffinity=g.conaffinity, condim=g.condim, solref=g.solref, solimp=g.solimp, margin=g.margin,
+                       gap=g.gap, friction=g.friction, priority=g.priority)
+        spec.delete(spec.body(name))
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    world = World(cfg, roster)
+    assert m.ngeom > world.model.ngeom and m.nu == 44 and world.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    world.set_ball((40.0, 3.0, 0.6), (12.0, 0.4, 2.0))
+    d.qpos[:], d.qvel[:] = world.data.qpos, world.data.qvel
+    rng = np.random.default_rng(0)
+    bounced = False
+    for k in range(1000):
+        if k % 20 == 0:
+            world.drive(np.ones(22, bool), rng.uniform(-100, 100, (22, 3)))
+        d.ctrl[:] = world.data.qfrc_applied[world.scene.player_dof].ravel()
+        mujoco.mj_step(m, d, nstep=cfg.contact.substeps)
+        world.step(1)
+        bounced |= world.ball_vel[0] < 0
+        assert np.array_equal(d.qpos, world.data.qpos) and np.array_equal(d.qvel, world.data.qvel), k
+    assert bounced  # off the wall

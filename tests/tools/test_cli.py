@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from soccer import __version__
@@ -145,7 +146,7 @@ def test_figures_are_printed_without_float_noise(capsys):
 def test_read_log_reports_complete_for_every_log(tmp_path):
     for complete in (True, False):
         log = TrajectoryWriter(tmp_path / f"{complete}.parquet", ("ball",), {"dt": 0.01})
-        log(0.0, [[0.0, 0.0, 0.111]], [[0.0, 0.0, 0.0]])
+        log([0.0], np.array([[[0.0, 0.0, 0.111]]]), np.zeros((1, 1, 3)))
         log.close(complete=complete)
         assert read_log(tmp_path / f"{complete}.parquet")[1]["complete"] is complete
 

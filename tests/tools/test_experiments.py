@@ -18,6 +18,9 @@ def test_experiment_motion_meets_table_2_and_beats_it(tmp_path, capsys):
     assert r["ball_z_bounce"]["mean"] <= 0.05
     assert r["ball_z_bounce"]["mean"] < r["ball_z"]["mean"] / 5  # a small fraction of the no-bounce model's
     assert r["agent"]["paper_mean"] == 0.001913 and r["ball_z"]["paper_mean"] == 0.418519
+    # the event-driven world is the model in free flight: rounding only
+    assert r["event_driven"]["agent"] < 1e-9 and r["event_driven"]["ball_xy"] < 1e-9
+    assert r["event_driven"]["ball_z_bounce"] <= 0.05
     assert r["goto"]["final_error"] < 0.05 and r["goto"]["max_overshoot"] <= 0.02
     assert r["dribble"]["min_gap"] > r["dribble"]["contact_gap"] and r["dribble"]["max_agent_slowdown_per_step"] == 0
     for f in r["figures"]:

@@ -59,7 +59,7 @@ def synthetic_log(path, rng, dt=0.01, meta_dt=None):
         for k in range(n):
             pos = np.array([[*ball[k, 0], 0.111], [*agent[k, 0], 0.22], [*kicker[k], 0.22]])
             vel = np.array([[*ball[k, 1], 0.0], [*agent[k, 1], 0.0], [0.0, 0.0, 0.0]])
-            log(t[k], pos, vel)
+            log(t[k : k + 1], pos[None], vel[None])
     return path
 
 
@@ -89,19 +89,19 @@ def test_fit_refuses_bad_logs(tmp_path):
     consts = {"agent_mass": 75.0, "ball_mass": 0.43, "dt": 0.01}
     with TrajectoryWriter(tmp_path / "rest.parquet", ("ball", "left_1"), consts) as log:
         for k in range(200):
-            log(k * 0.01, np.array([[0, 0, 0.111], [-1, 0, 0.22]]), np.zeros((2, 3)))
+            log([k * 0.01], np.array([[[0, 0, 0.111], [-1, 0, 0.22]]]), np.zeros((1, 2, 3)))
     with pytest.raises(ValueError, match="no usable segment"):
         fit_logs([tmp_path / "rest.parquet"])
     # no step in the metadata
     with TrajectoryWriter(tmp_path / "nodt.parquet", ("ball",), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
         for k in range(200):
-            log(k * 0.01, np.zeros((1, 3)), np.zeros((1, 3)))
+            log([k * 0.01], np.zeros((1, 1, 3)), np.zeros((1, 1, 3)))
     with pytest.raises(ValueError, match="lacks 'dt'"):
         fit_logs([tmp_path / "nodt.parquet"])
     # too few rows
     with TrajectoryWriter(tmp_path / "short.parquet", ("ball",), {"agent_mass": 75.0, "ball_mass": 0.43}) as log:
         for k in range(5):
-            log(k * 0.01, np.zeros((1, 3)), np.zeros((1, 3)))
+            log([k * 0.01], np.zeros((1, 1, 3)), np.zeros((1, 1, 3)))
     with pytest.raises(ValueError, match="rows; a fit needs at least"):
         fit_logs([tmp_path / "short.parquet"])
     # wrong columns

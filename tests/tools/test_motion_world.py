@@ -1,4 +1,5 @@
-"""The world against the paper's motion models (eqs. 11, 18, 22, 29, 34), via the logged scenarios."""
+"""The world against the paper's motion models (eqs. 11, 18, 22, 29, 34), via the logged scenarios, on
+both physics modes."""
 
 import math
 
@@ -46,16 +47,16 @@ def ball_height(t, m_b, F_z, z0):
 
 
 @pytest.fixture(scope="module")
-def sprint_log(tmp_path_factory):
+def sprint_log(tmp_path_factory, physics):
     path = tmp_path_factory.mktemp("logs") / "sprint.parquet"
-    scenarios.sprint(path, GameConfig.draw(4))
+    scenarios.sprint(path, GameConfig.draw(4, physics=physics))
     return read_log(path)
 
 
 @pytest.fixture(scope="module")
-def kick_log(tmp_path_factory):
+def kick_log(tmp_path_factory, physics):
     path = tmp_path_factory.mktemp("logs") / "kick.parquet"
-    scenarios.kick(path, GameConfig.draw(5))
+    scenarios.kick(path, GameConfig.draw(5, physics=physics))
     return read_log(path)
 
 
@@ -82,8 +83,8 @@ def test_full_power_flat_kick_follows_eqs_18_and_29(kick_log):
     assert np.all(np.abs(b["z"] - 0.111) < 2e-3)
 
 
-def test_lofted_kick_follows_eqs_22_and_34_until_landing(tmp_path):
-    cfg = GameConfig.draw(6)
+def test_lofted_kick_follows_eqs_22_and_34_until_landing(tmp_path, physics):
+    cfg = GameConfig.draw(6, physics=physics)
     path = scenarios.kick(tmp_path / "loft.parquet", cfg, power=100, elevation_deg=45, seconds=5)
     table, consts = read_log(path)
     b = body_track(table, "ball")
@@ -100,8 +101,8 @@ def test_lofted_kick_follows_eqs_22_and_34_until_landing(tmp_path):
     assert b["z"].max() > 2.0  # a real loft
 
 
-def test_ball_comes_to_rest_and_scenario_stops(tmp_path):
-    path = scenarios.kick(tmp_path / "soft.parquet", GameConfig.draw(1), power=2)
+def test_ball_comes_to_rest_and_scenario_stops(tmp_path, physics):
+    path = scenarios.kick(tmp_path / "soft.parquet", GameConfig.draw(1, physics=physics), power=2)
     table, _ = read_log(path)
     b = body_track(table, "ball")
     assert b["t"][-1] < 10.0  # stopped because the ball rests, not on the time limit

@@ -53,16 +53,16 @@ def test_bad_arguments_leave_no_file(tmp_path, capsys):
 
 def test_a_failed_run_leaves_nothing_and_an_interrupted_one_a_valid_partial_log(tmp_path):
     bodies = ("ball", "left_1")
-    pos, vel = np.zeros((2, 3)), np.zeros((2, 3))
+    pos, vel = np.zeros((1, 2, 3)), np.zeros((1, 2, 3))
     with pytest.raises(RuntimeError):
         with TrajectoryWriter(tmp_path / "failed.parquet", bodies, {"seed": 0}) as log:
-            log(0.0, pos, vel)
+            log([0.0], pos, vel)
             raise RuntimeError("boom")
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(KeyboardInterrupt):
         with TrajectoryWriter(tmp_path / "cut.parquet", bodies, {"seed": 0}, flush_steps=3) as log:
             for k in range(7):
-                log(k * 0.01, pos + k, vel)
+                log([k * 0.01], pos + k, vel)
             raise KeyboardInterrupt
     table, consts = read_log(tmp_path / "cut.parquet")
     assert table.num_rows == 14 and consts["complete"] is False
