@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 match: $(STAMP)
-	$(BIN)/soccer match --seconds 60 --seed 1 --out match.parquet --rrd match.rrd
+	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -22,6 +22,7 @@ bench: $(STAMP)
 	$(BIN)/soccer bench world --json
 	$(BIN)/soccer bench localization --json
 	$(BIN)/soccer bench decision --json
+	$(BIN)/soccer bench match --json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -74,6 +74,14 @@ class BallTracker:
         v = np.stack([-u[:, 1], u[:, 0]], axis=1)
         R = (s_d * d)[:, None, None] ** 2 * u[:, :, None] * u[:, None, :] + (s_t * d)[:, None, None] ** 2 * v[:, :, None] * v[:, None, :]
         R = R + (np.zeros((len(d), 2, 2)) if own_cov is None else own_cov) + 1e-6 * np.eye(2)
+        self.observe_position(z, seen, R)
+
+    def observe_position(self, z, mask, R) -> None:
+        """Positions z (A, 2) of the ball with covariance R (A, 2, 2) for the agents of `mask` (A,):
+        their own sightings, or what a team-mate said."""
+        seen = np.asarray(mask, bool)
+        if not seen.any():
+            return
         fresh = seen & ~self.known
         innov = z - self.x[:, :2]
         S = self.P[:, :2, :2] + R

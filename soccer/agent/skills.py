@@ -87,6 +87,12 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float 
     agents in reach and aligned within `tolerance`, who stop driving; a run for the others. The kick
     direction is always agent -> ball, so an agent first goes behind the ball, around it if it stands
     in front."""
+    drive, kick, mask = kick_to_commands(model, pos, vel, ball, target, power, tolerance)
+    return dataclasses.replace(Actions.drives(drive), kick=kick, kick_mask=mask)
+
+
+def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
+    """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
     u = _unit(target - ball)
     to_ball = ball - pos
@@ -103,8 +109,7 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float 
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
     drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))
     power = np.broadcast_to(np.asarray(power, float), kick.shape)
-    acts = Actions.drives(drive)
-    return dataclasses.replace(acts, kick=np.stack([np.zeros_like(power), power], axis=-1), kick_mask=kick)
+    return drive, np.stack([np.zeros_like(power), power], axis=-1), kick
 
 
 def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0, step: float = 0.05):
@@ -113,9 +118,9 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     the ball's rest point and the time to reach it."""
     pos, vel, ball, ball_vel = (np.asarray(a, float) for a in (pos, vel, ball, ball_vel))
     times = np.arange(0.0, horizon + step / 2, step)  # (T,)
-    path, _ = model.ball_state(times[:, None], ball[None], ball_vel[None], gravity=False)  # (T, A, 2)
-    reach = model.time_to_reach(pos[None], vel[None], path)  # (T, A)
-    ok = reach <= times[:, None]
+    # the free ball's path, eq. (29): p0 + tau_B v0 (1 - exp(-t / tau_B))
+    path = ball + model.tau_B * ball_vel * (1 - np.exp(-times / model.tau_B)).reshape((-1,) + (1,) * ball.ndim)
+    ok = model.can_reach(pos[None], vel[None], path, times[:, None])  # (T, A)
     first = np.argmax(ok, axis=0)
     found = ok.any(axis=0)
     idx = np.arange(pos.shape[0]) if pos.ndim > 1 else 0

@@ -28,8 +28,8 @@ VECTORS = (("drive", 3), ("kick", 2), ("beam", 3), ("pantilt", 2))
 
 def legal_message(message) -> bool:
     """A `say` message: one token of printable ASCII without space or parentheses, 1-20 characters."""
-    return (isinstance(message, str) and 0 < len(message) <= MAX_MESSAGE
-            and all(33 <= ord(c) <= 126 and c not in "()" for c in message))
+    return (isinstance(message, str) and 0 < len(message) <= MAX_MESSAGE and message.isascii()
+            and message.isprintable() and " " not in message and "(" not in message and ")" not in message)
 
 
 def check_message(message) -> str:
@@ -113,8 +113,8 @@ class Actions:
         for name, size in VECTORS:
             mask = _mask(f"{name}_mask", getattr(self, name + "_mask"), n)
             values = _array(name, getattr(self, name), (n, size))
-            bad = mask & ~np.isfinite(values).all(axis=1)
-            if bad.any():
+            if mask.any() and not np.isfinite(values[mask]).all():
+                bad = mask & ~np.isfinite(values).all(axis=1)
                 i = int(np.flatnonzero(bad)[0])
                 raise ValueError(f"{name} of agent {i} must be finite, got {values[i].tolist()}")
             object.__setattr__(self, name, values)
@@ -123,9 +123,8 @@ class Actions:
         say = np.asarray(self.say, dtype=object)
         if say.shape != (n,):
             raise ValueError(f"say must have shape ({n},), got {say.shape}")
-        for text in say:
-            if text != "":
-                check_message(text)
+        for text in say[say != ""]:
+            check_message(text)
         object.__setattr__(self, "say", say)
 
     def __len__(self) -> int:

@@ -72,26 +72,35 @@ class Perception:
 
     def _hear(self, player_pos: np.ndarray):
         """Deliver the messages said since the last percept, in order of arrival: heard within 50 m;
-        per listener at most one message per speaker team every 0.4 s (the first wins)."""
+        per listener at most one message per speaker team every 0.4 s (the first wins). (A percept
+        interval is shorter than 0.4 s, so a listener takes at most one message per team from it.)"""
         n = self.n
         time = np.full((n, 2), np.nan)
         direction = np.full((n, 2), np.nan)
         me = np.zeros((n, 2), dtype=bool)
         message = np.full((n, 2), "", dtype=object)
-        listeners = np.arange(n)
-        for speaker, text, t_game, t_sim in self._said:
-            team = int(self.side[speaker])
-            rel = player_pos[speaker, :2] - player_pos[:, :2]
-            dist = np.hypot(rel[:, 0], rel[:, 1])
-            listen = (dist <= HEAR_RANGE) & (t_sim - self._last_heard[:, team] >= HEAR_INTERVAL - 1e-9)
-            slot = np.where(self.side == team, OWN, OPPONENTS)
-            i, s = listeners[listen], slot[listen]
-            time[i, s] = t_game
-            direction[i, s] = np.arctan2(rel[i, 1] * self.team_sign[i], rel[i, 0] * self.team_sign[i])
-            me[i, s] = i == speaker
-            direction[i[i == speaker], OWN] = np.nan
-            message[i, s] = text
-            self._last_heard[listen, team] = t_sim
+        if self._said:
+            speakers = np.array([s for s, *_ in self._said])
+            t_game = np.array([t for _, _, t, _ in self._said])
+            t_sim = np.array([t for *_, t in self._said])
+            texts = np.array([m for _, m, _, _ in self._said], dtype=object)
+            rel = player_pos[speakers, None, :2] - player_pos[None, :, :2]  # (M, A, 2) speaker - listener
+            dist = np.sqrt(np.sum(rel * rel, axis=2))
+            for team in (0, 1):
+                said = np.flatnonzero(self.side[speakers] == team)
+                if not len(said):
+                    continue
+                ok = (dist[said] <= HEAR_RANGE) & (t_sim[said, None] - self._last_heard[None, :, team] >= HEAR_INTERVAL - 1e-9)
+                heard = ok.any(axis=0)
+                first = said[np.argmax(ok, axis=0)][heard]  # the first message each listener can take
+                i = np.flatnonzero(heard)
+                slot = np.where(self.side[i] == team, OWN, OPPONENTS)
+                time[i, slot] = t_game[first]
+                me[i, slot] = speakers[first] == i
+                r = rel[first, i] * self.team_sign[i, None]
+                direction[i, slot] = np.where(me[i, slot], np.nan, np.arctan2(r[:, 1], r[:, 0]))
+                message[i, slot] = texts[first]
+                self._last_heard[i, team] = t_sim[first]
         self._said = []
         return time, direction, me, message
 

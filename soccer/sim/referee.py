@@ -192,7 +192,9 @@ class Referee:
         if goal[k]:
             scorer = 0 if x[k] > 0 else 1
             self.score[scorer] += 1
-            self._event("goal", f"{Side(scorer).title} {self.score[0]}:{self.score[1]}")
+            by = "" if self.last_touch is None else f", last touched by {self.world.names[self.last_touch]}" + (
+                " (own goal)" if int(self.world.side[self.last_touch]) != scorer else "")
+            self._event("goal", f"{Side(scorer).title} {self.score[0]}:{self.score[1]}{by}")
             self.set_mode(mode_name("Goal", scorer))
             return
         last_side = None if self.last_touch is None else int(self.world.side[self.last_touch])

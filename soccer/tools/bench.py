@@ -8,6 +8,7 @@ import os
 import platform
 import sys
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -257,3 +258,95 @@ def bench_decision(examples: int = 100_000, seed: int = 0) -> dict:
                                "choice": out["choice_us"][sk] / out["choice_us"]["gnb"]}
     out["machine"] = machine()
     return out
+
+
+class _Timers:
+    """Wall time spent in named functions, by patching them (`(owner, attribute, layer)`), for the
+    length of a `with` block; a layer's time excludes the layers timed inside it."""
+
+    def __init__(self, targets) -> None:
+        self.targets = targets
+        self.total: dict[str, float] = {layer: 0.0 for _, _, layer in targets}
+        self._stack: list[list[float]] = []
+
+    def _wrap(self, fn, layer):
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            self._stack.append([0.0])
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                inner = self._stack.pop()[0]
+                spent = time.perf_counter() - start
+                self.total[layer] += spent - inner
+                if self._stack:
+                    self._stack[-1][0] += spent
+        return timed
+
+    def __enter__(self):
+        self._saved = [(owner, name, getattr(owner, name)) for owner, name, _ in self.targets]
+        for (owner, name, layer), (_, _, fn) in zip(self.targets, self._saved):
+            setattr(owner, name, self._wrap(fn, layer))
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for owner, name, fn in self._saved:
+            setattr(owner, name, fn)
+
+
+def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: str = "gnb") -> dict:
+    """Simulated seconds per wall second of a whole 11 v 11 match with every agent's stack, without
+    and with its recording, and of the world alone replaying the same commands (the same game, as
+    the same seed and commands give the same game); and the cost of one 0.2 s cycle by layer."""
+    import tempfile
+
+    from ..agent import team
+    from ..agent.localizer import Localizer
+    from ..agent.team import PaperTeam, WorldModel
+    from ..sim.game import Game
+    from ..sim.perception import Perception
+    from ..sim.roster import Roster
+    from . import match as match_tool
+    from .match import match_config, run_match
+
+    config = match_config(half, GameConfig.draw(seed))
+    print(f"  {left} v {right}, 2 x {half:g} s, no recording ...", file=sys.stderr)
+    commands = []
+    original_step = Game.step
+
+    def step_and_keep(self, actions):
+        commands.append(actions)
+        return original_step(self, actions)
+
+    layers = [(Game, "step", "world"), (Perception, "sense", "perception"), (Localizer, "observe", "localization"),
+              (Localizer, "commanded", "localization"), (WorldModel, "update", "world model"),
+              (PaperTeam, "_decide", "decisions"), (match_tool, "_record", "recording")]
+    layers += [(team, name, "skills") for name in ("goto_drive", "intercept", "kick_to_commands", "kick_power_for",
+                                                   "dribble_kick_power", "look_at_ball")]
+    Game.step = step_and_keep
+    try:
+        plain = run_match(config, left, right, progress=False)
+    finally:
+        Game.step = original_step
+    with tempfile.TemporaryDirectory() as tmp:
+        print("  the same match with its recording, timed by layer ...", file=sys.stderr)
+        with _Timers(layers) as timers:
+            recorded = run_match(config, left, right, rrd=Path(tmp) / "bench.rrd", progress=False)
+    print("  the world alone, replaying the commands ...", file=sys.stderr)
+    game = Game(config, Roster.full())
+    game.reset()
+    start = time.perf_counter()
+    for a in commands:
+        game.step(a)
+    world = game.world.time / (time.perf_counter() - start)
+    cycles = len(commands)
+    return {
+        "sim_seconds_per_wall_second": plain["sim_seconds_per_wall_second"],
+        "with_recording_sim_seconds_per_wall_second": recorded["sim_seconds_per_wall_second"],
+        "world_alone_sim_seconds_per_wall_second": world,
+        "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
+        "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
+        "match": {"left": left, "right": right, "half": half, "score": plain["score"], "sim_seconds": plain["sim_time"]},
+        "targets": "at least 50 simulated s per wall s without recording, 20 with",
+        "machine": machine(),
+    }

@@ -88,6 +88,10 @@ def _config(args) -> GameConfig:
                            field=Field(goal_height=args.goal_height), physics=args.physics)
 
 
+def _percent(x) -> str:
+    return "-" if x is None else f"{100 * x:.0f} %"
+
+
 def _human(value):
     """A value for people: floats to 6 significant digits, recursively."""
     if isinstance(value, float):
@@ -109,11 +113,30 @@ def _print(result: dict, as_json: bool) -> None:
 
 # ---------------------------------------------------------------------- commands
 def cmd_match(args) -> int:
-    from .match import match_config, run_match
+    import numpy as np
 
-    cfg = match_config(args.seconds, _config(args))
-    result = run_match(cfg, args.out, progress=not args.quiet, rrd=args.rrd)
-    _print(result, args.json)
+    from .match import make_policy, match_config, run_match
+
+    for spec in (args.left, args.right):  # a bad policy fails before anything is written
+        make_policy(spec, np.random.default_rng(0))
+    cfg = match_config(args.half, _config(args))
+    result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, progress=not args.quiet)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        pos = result["possession"]
+        err = result["localization_error_median"]
+        print(f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
+              + ("" if result["complete"] else f"  (stopped: {result['stopped']})"))
+        for k, name in enumerate((result["left"], result["right"])):
+            print(f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
+                  f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
+                  f"{'-' if err[k] is None else f'{err[k]:.3f} m'} (median)")
+        print(f"  {result['game_time']:g} s of game in {result['wall_seconds']:.1f} s "
+              f"({result['sim_seconds_per_wall_second']:.0f} x real time)")
+        for what in ("log", "recording"):
+            if result[what]:
+                print(f"  {what}: {result[what]}")
     if result["complete"]:
         return 0
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
@@ -133,9 +156,11 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_decision, bench_localization, bench_world
+    from .bench import bench_decision, bench_localization, bench_match, bench_world
 
-    if args.what == "world":
+    if args.what == "match":
+        _print(bench_match(seed=args.seed), args.json)
+    elif args.what == "world":
         _print(bench_world(seconds=args.seconds, seed=args.seed, workers=args.workers), args.json)
     elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
@@ -301,12 +326,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"soccer3d {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
-    m = sub.add_parser("match", help="play a headless match and log its trajectories")
+    m = sub.add_parser("match", help="play a headless match between two team policies")
     _game_args(m)
-    m.add_argument("--seconds", type=_ranged("--seconds", 0.01, 3600.0, "s"), default=60.0,
-                   help="game time to play, one half, 0.01-3600 s (default 60)")
-    m.add_argument("--out", type=_file("--out"), default=None, metavar="FILE",
-                   help="write the trajectory log here (Parquet), with the referee's events")
+    for side, default in (("left", "fnb"), ("right", "gnb")):
+        m.add_argument(f"--{side}", default=default, metavar="POLICY",
+                       help=f"the {side} team: fnb, gnb (the paper's agent passing by the Fuzzy or Gaussian Naive "
+                            f"Bayes of E3), random (passing to a random team-mate), chaser (everyone runs at the ball), "
+                            f"or FILE.py:Class, a class of yours built as Class(rng) (default {default})")
+    m.add_argument("--players", type=_type(lambda t: in_range("--players", _number(t), 1, 11, integer=True)),
+                   default=11, help="players a side, 1-11 (default 11)")
+    m.add_argument("--half", type=_ranged("--half", 0.01, 3600.0, "s"), default=300.0,
+                   help="game time of each of the two halves, 0.01-3600 s (default 300)")
+    m.add_argument("--log", type=_file("--log"), default=None, metavar="FILE",
+                   help="write the game log here (Parquet): every body every step, with the referee's events")
     m.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
                    help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)")
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -328,11 +360,13 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenario)
 
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
-    b.add_argument("what", choices=("world", "localization", "decision"),
+    b.add_argument("what", choices=("world", "localization", "decision", "match"),
                    help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
                         "raw mj_step and dm_control; localization: one filter "
                         "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
-                        "decision: one receiver choice and training throughput against scikit-learn's GaussianNB")
+                        "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
+                        "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
+                        "the world alone, and its cycle by layer")
     b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
                    help="world: simulated seconds per measurement, 0.2-3600 (default 20)")
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")

@@ -1,19 +1,32 @@
-"""Headless matches. Until the agent stack lands, both teams are scripted chasers
-(`soccer.agent.chaser`), acting on percepts only through their localization; the game engine steps
-all agents at once. A match can log its trajectories (Parquet) and record its particle clouds (rerun)."""
+"""Headless matches between team policies: the paper's agents with either classifier, the random
+passer, the scripted chasers, or a user's own class. The game engine steps all agents at once; a
+match can log its trajectories and the referee's events (Parquet) and record the game, every
+agent's particle cloud and its localization error (rerun).
+
+A policy is named by POLICY: `fnb` / `gnb` (the layered agent, `soccer.agent.team.PaperTeam`, passing
+with the shipped Fuzzy or Gaussian Naive Bayes of E3), `random` (the same agent passing to a random
+team-mate), `chaser` (every player runs at the ball and kicks it towards the goal), or `FILE.py:Class`:
+a class in a file of yours, built as `Class(rng)` with its own random stream, whose
+`act(percepts) -> Actions` plays one team (see `soccer.agent.teams`).
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import math
 import sys
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from decision.naive_bayes import NaiveBayes
+
 from ..agent.chaser import Chasers
-from ..agent.teams import TwoTeams
+from ..agent.team import PaperTeam
+from ..agent.teams import Policy, TwoTeams
 from ..seeding import stream
 from ..sim.config import GameConfig
 from ..sim.game import Game
@@ -22,21 +35,56 @@ from ..sim.world import PhysicsError
 from .recording import Recording
 from .trajectory import TrajectoryWriter
 
+POLICIES = ("fnb", "gnb", "random", "chaser")
 
-def match_config(seconds: float, base: GameConfig) -> GameConfig:
-    """A one-half game of `seconds` game seconds."""
-    if not (math.isfinite(seconds) and seconds > 0):
-        raise ValueError(f"match length must be a positive number of seconds, got {seconds}")
-    timing = dataclasses.replace(base.timing, half_time_s=float(seconds), halves=1)
+
+def classifier(name: str) -> NaiveBayes:
+    """A shipped pass classifier of E3 (`fnb`, `gnb`, `fnb_learned`): soccer/agent/data/NAME.json."""
+    try:
+        text = resources.files("soccer.agent").joinpath("data", f"{name}.json").read_text()
+    except FileNotFoundError:
+        raise ValueError(f"no shipped classifier {name!r}; there are fnb, gnb and fnb_learned") from None
+    return NaiveBayes.load(text)
+
+
+def make_policy(spec: str, rng: np.random.Generator) -> Policy:
+    """The policy POLICY names (see the module's docstring), with its random stream."""
+    if spec in ("fnb", "gnb"):
+        return PaperTeam(rng, classifier(spec))
+    if spec == "random":
+        return PaperTeam(rng, None)
+    if spec == "chaser":
+        return Chasers(rng, chasers=11)
+    path, sep, name = spec.rpartition(":")
+    if not sep or not path.endswith(".py"):
+        raise ValueError(f"a policy is one of {', '.join(POLICIES)} or FILE.py:Class, got {spec!r}")
+    if not Path(path).is_file():
+        raise ValueError(f"policy {spec!r}: no such file {path}")
+    module_spec = importlib.util.spec_from_file_location(f"soccer3d_policy_{Path(path).stem}", path)
+    module = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(module)
+    cls = getattr(module, name, None)
+    if cls is None or not callable(getattr(cls, "act", None)):
+        raise ValueError(f"policy {spec!r}: {path} has no class {name!r} with an act(percepts) method")
+    return cls(rng)
+
+
+def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
+    """A game of `halves` halves of `half` game seconds each."""
+    if not (math.isfinite(half) and half > 0):
+        raise ValueError(f"a half must last a positive number of seconds, got {half}")
+    timing = dataclasses.replace(base.timing, half_time_s=float(half), halves=int(halves))
     return dataclasses.replace(base, timing=timing)
 
 
-def run_match(config: GameConfig, out: str | Path | None = None, progress: bool = True,
-              rrd: str | Path | None = None) -> dict:
-    """Play a scripted 11 v 11 game to GameOver; log every step to `out` and record the game and every
-    agent's particle cloud to `rrd`, if given. Returns a summary."""
-    teams = TwoTeams(Chasers(stream(config.seed, "team", 0)), Chasers(stream(config.seed, "team", 1)))
-    return play(Game(config, Roster.full()), teams, out, progress, rrd)
+def run_match(config: GameConfig, left: str = "fnb", right: str = "gnb", players: int = 11,
+              log: str | Path | None = None, rrd: str | Path | None = None, progress: bool = True) -> dict:
+    """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
+    `log` and record the game and every agent's particle cloud to `rrd`, if given. A summary."""
+    teams = TwoTeams(make_policy(left, stream(config.seed, "team", 0)), make_policy(right, stream(config.seed, "team", 1)))
+    result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd)
+    result["left"], result["right"] = left, right
+    return result
 
 
 def _record(recording: Recording, game: Game, teams) -> None:
@@ -69,6 +117,64 @@ def localization_errors(game: Game, teams) -> np.ndarray:
     return out
 
 
+class Tally:
+    """Possession, passes and shots of both teams, from the world's touches and kicks.
+
+    Possession: the share of PlayOn cycles in which a team touched the ball last. A pass is tried when
+    a policy commands a kick it declares a pass (its `intents`) and the world carries the kick out; it
+    is completed when the next other player to touch the ball is a team-mate. A shot is any player's
+    kick, whatever its policy, after which the ball rolling freely (eq. 29) would cross the opponent
+    goal line between the posts: judged on the ball's velocity once the kick's force has acted."""
+
+    def __init__(self, world, tau_B: float, half_length: float, goal_width: float) -> None:
+        self.world, self.side = world, world.side
+        self.tau_B, self.goal_x, self.post = tau_B, half_length, goal_width / 2
+        self.last = None  # the last player to touch the ball
+        self.pending = None  # (passer) of a pass in flight
+        self.kicking: set[int] = set()  # kicks whose force still acts: judged as shots when it is spent
+        self.cycles = np.zeros(2)
+        self.passes, self.completed, self.shots = np.zeros(2, int), np.zeros(2, int), np.zeros(2, int)
+
+    def cycle(self, playmode: str, intents: dict[int, str], kicked: np.ndarray) -> None:
+        w = self.world
+        for _, player in sorted(w.touches):
+            if self.pending is not None and player != self.pending:
+                self.completed[self.side[self.pending]] += self.side[player] == self.side[self.pending]
+                self.pending = None
+            self.last = player
+        for player in np.flatnonzero(kicked):
+            if intents.get(int(player)) == "pass":
+                self.passes[self.side[player]] += 1
+                self.pending = int(player)
+        self.kicking |= {int(k) for k in np.flatnonzero(kicked)}
+        for player in [k for k in self.kicking if w.kick_until[k] <= w.step_index]:
+            self.kicking.discard(player)
+            self.shots[self.side[player]] += self._on_target(self.side[player], w.ball_pos, w.ball_vel)
+        if playmode == "PlayOn" and self.last is not None:
+            self.cycles[self.side[self.last]] += 1
+
+    def _on_target(self, side: int, pos: np.ndarray, vel: np.ndarray) -> bool:
+        """The ball at `pos` moving at `vel` (global) heads into the goal that `side` attacks."""
+        line = self.goal_x * (1.0 if side == 0 else -1.0)
+        rest = pos[:2] + self.tau_B * vel[:2]
+        if (line - pos[0]) * (rest[0] - line) <= 0:  # it stops short of the line, or moves away from it
+            return False
+        y = pos[1] + (rest[1] - pos[1]) * (line - pos[0]) / (rest[0] - pos[0])
+        return abs(y) < self.post
+
+    def summary(self) -> dict:
+        total = self.cycles.sum()
+        return {"possession": (self.cycles / total).tolist() if total else [None, None],
+                "passes_tried": self.passes.tolist(), "passes_completed": self.completed.tolist(),
+                "shots": self.shots.tolist()}
+
+
+def _progress(game: Game, width: int = 30) -> str:
+    done = game.game_time / game.referee.duration
+    bar = "#" * int(round(done * width))
+    return f"  [{bar:{width}s}] {game.game_time:5.0f} / {game.referee.duration:.0f} s   {game.score[0]}:{game.score[1]}"
+
+
 def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: bool = True,
          rrd: str | Path | None = None) -> dict:
     """Play `game` to GameOver with two team policies (`TwoTeams`). Ctrl-C, SIGTERM or a failure of the
@@ -88,17 +194,25 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     game.recorder = log
     complete, stopped = False, None
     errors = []
+    tally = Tally(game.world, config.ball_mass / config.coefficients.xi_B, config.field.half_length,
+                  config.field.goal_width)
     try:
         percepts = game.reset()
-        next_report = 10.0
+        next_report = 0.1
         while not game.game_over:
-            percepts = game.step(teams.act(percepts))
+            actions = teams.act(percepts)
+            # the beliefs now hold this percept, which shows the world as it is: score and record them
             errors.append(localization_errors(game, teams))
             if recording is not None:
                 _record(recording, game, teams)
-            if progress and game.game_time >= next_report:
-                print(f"  game time {game.game_time:5.0f} s / {game.referee.duration:.0f} s", file=sys.stderr)
-                next_report += 10.0
+            intents = {int(idx[i]): what for idx, policy in zip(teams.members, teams.policies)
+                       for i, what in getattr(policy, "intents", {}).items()}
+            kicks_before = game.world.kick_until.copy()
+            percepts = game.step(actions)
+            tally.cycle(game.playmode, intents, game.world.kick_until > kicks_before)  # a new kick (a reset zeroes)
+            if progress and game.game_time >= next_report * game.referee.duration:
+                print(_progress(game), file=sys.stderr)
+                next_report += 0.1
         complete = True
     except KeyboardInterrupt as e:
         stopped = str(e) or "interrupted"
@@ -121,22 +235,25 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
         print(f"stopped: {stopped}; the log keeps what was played", file=sys.stderr)
     wall = time.perf_counter() - start
     w = game.world
+    errors = np.array(errors) if errors else np.full((0, game.n_agents), np.nan)
+    per_team = [errors[:, idx] for idx in teams.members]
     return {
         "complete": complete,
         "stopped": stopped,
+        "score": list(game.score),
         "game_time": game.game_time,
         "sim_time": w.time,
         "wall_seconds": wall,
+        "sim_seconds_per_wall_second": w.time / wall if wall > 0 else None,
+        **tally.summary(),
+        "localization_error_median": [float(np.nanmedian(e)) if np.isfinite(e).any() else None for e in per_team],
         "ball_final": w.ball_pos.tolist(),
         "log": None if out is None else str(out),
         "log_rows": 0 if log is None else log.rows,
         "recording": None if recording is None else str(recording.path),
-        "localization_error_median": float(np.nanmedian(errors)) if errors and np.isfinite(errors).any() else None,
-        "score": list(game.score),
         "playmode": game.playmode,
         "events": len(game.referee.events),
         "seed": config.seed,
         "field": [config.field.length, config.field.width],
         "ball_mass": config.ball_mass,
     }
-

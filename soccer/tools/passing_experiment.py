@@ -332,36 +332,55 @@ def training_set(n: int, seed: int = 0, workers: int | None = None) -> tuple[np.
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
-def learn_partitions(X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int = 2, seed: int = 0) -> tuple:
-    """Beyond the paper: breakpoints of every variable's three fuzzy sets chosen by coordinate ascent on
-    the cross-validated log-likelihood of the labels, among quantiles of the training data."""
+def learn_partitions(X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int = 2, seed: int = 0,
+                     alpha: float = 0.05) -> tuple:
+    """Beyond the paper: the four breakpoints of every variable's three fuzzy sets, chosen among
+    quantiles of the training data by coordinate ascent on the cross-validated log-likelihood of the
+    labels. A variable's best candidate replaces its sets only if it beats them significantly: the
+    paired per-episode gain in log-likelihood is above zero by a one-sided z-test at `alpha`,
+    Bonferroni-corrected for the candidates tried (with 210 of them, z > 3.5), so that the search
+    does not keep breakpoints that only fit the noise of the folds. Returns the partitions, their
+    cross-validated log-likelihood and the search's record: per variable and pass, the best
+    candidate's gain (nats), its z and whether it was taken."""
+    from scipy.stats import norm
+
     levels = np.linspace(0.05, 0.95, 10)
     fold = stream(seed, "e3-folds").permutation(len(X)) % folds
-    parts = list(HAND_PARTITIONS)
 
-    def score(candidate):
-        total = 0.0
+    def score(candidate) -> np.ndarray:
+        """The held-out log-likelihood of every episode's label (n,)."""
+        out = np.empty(len(X))
         for k in range(folds):
             m = FuzzyNaiveBayes(candidate).fit(X[fold != k], y[fold != k])
             lp = m.predict_log_proba(X[fold == k])
-            total += lp[np.arange(len(lp)), np.searchsorted(m.classes_, y[fold == k])].sum()
-        return total
+            out[fold == k] = lp[np.arange(len(lp)), np.searchsorted(m.classes_, y[fold == k])]
+        return out
 
-    best = score(parts)
+    parts = list(HAND_PARTITIONS)
+    current = score(parts)
+    record = []
     for _ in range(passes):
+        changed = False
         for i, name in enumerate(FEATURES):
             labels = DISTANCE if name.startswith("d_") else ANGLE
             q = np.quantile(X[:, i], levels)
-            for a in range(10):
-                for b in range(a + 1, 10):
-                    for c in range(b, 10):
-                        for d in range(c + 1, 10):
-                            trial = parts.copy()
-                            trial[i] = Partition.three(name, labels, (q[a], q[b], q[c], q[d]))
-                            s = score(trial)
-                            if s > best:
-                                best, parts = s, trial
-    return tuple(parts), best
+            trials = [(a, b, c, d) for a in range(10) for b in range(a + 1, 10) for c in range(b, 10)
+                      for d in range(c + 1, 10)]
+            best, best_gain = None, None
+            for a, b, c, d in trials:
+                trial = parts.copy()
+                trial[i] = Partition.three(name, labels, (q[a], q[b], q[c], q[d]))
+                gain = score(trial) - current
+                if best_gain is None or gain.sum() > best_gain.sum():
+                    best, best_gain = trial, gain
+            z = best_gain.mean() / max(best_gain.std(ddof=1) / math.sqrt(len(X)), 1e-300)
+            taken = bool(z > norm.isf(alpha / len(trials)))
+            record.append({"variable": name, "gain": float(best_gain.sum()), "z": float(z), "taken": taken})
+            if taken:
+                parts, current, changed = best, current + best_gain, True
+        if not changed:
+            break
+    return tuple(parts), float(current.sum()), record
 
 
 def wilson(successes: int, n: int, z: float = 1.959963984540054) -> list[float]:
@@ -405,7 +424,7 @@ def passing_experiment(n_train: int = 1000, n_test: int = 500, seed: int = 0, wo
     models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y), "gnb": GaussianNaiveBayes(len(FEATURES)).fit(X, y)}
     if progress:
         progress("learning the fuzzy sets")
-    learned, _ = learn_partitions(X, y, seed=seed)
+    learned, _, record = learn_partitions(X, y, seed=seed)
     models["fnb_learned"] = FuzzyNaiveBayes(learned).fit(X, y)
     if progress:
         progress(f"{n_test} test episodes x {len(STRATEGIES)} strategies")
@@ -422,6 +441,7 @@ def passing_experiment(n_train: int = 1000, n_test: int = 500, seed: int = 0, wo
     result["train_success_share"] = float(np.mean(y == SUCCESS))
     result["models"] = {k: m.to_json() for k, m in models.items()}
     result["learned_partitions"] = [p.as_dict() for p in learned]
+    result["learning"] = record
     result["training"] = (X, y)
     return result
 

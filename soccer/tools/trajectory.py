@@ -46,33 +46,33 @@ class TrajectoryWriter:
         except OSError as e:
             raise OSError(f"cannot write the log {self.path}: {e}") from None
         self._flush_steps = flush_steps
-        self._t: list[np.ndarray] = []
-        self._states: list[np.ndarray] = []
+        self._chunks: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending = 0
         self._names = pa.array(self.bodies, pa.string())
         self.rows = 0
 
     def __call__(self, t: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> None:
         """Rows of k steps: times (k,), positions and velocities (k, B, 3)."""
-        self._t.append(np.asarray(t, float))
-        self._states.append(np.concatenate([pos, vel], axis=2))
-        self._pending += len(self._t[-1])
+        t = np.asarray(t, float)
+        # one append per chunk: a Ctrl-C between two statements can never leave times and states unpaired
+        self._chunks.append((t, np.concatenate([pos, vel], axis=2)))
+        self._pending += len(t)
         if self._pending >= self._flush_steps:
             self.flush()
 
     def flush(self) -> None:
-        if not self._t:
+        chunks, self._chunks, self._pending = self._chunks, [], 0
+        if not chunks:
             return
         b = len(self.bodies)
-        steps = np.concatenate(self._t)
-        states = np.concatenate(self._states).reshape(-1, 6)
+        steps = np.concatenate([c[0] for c in chunks])
+        states = np.concatenate([c[1] for c in chunks]).reshape(-1, 6)
         t = np.repeat(steps, b)
         idx = np.tile(np.arange(b, dtype=np.int16), len(steps))
         cols = [pa.array(t), pa.DictionaryArray.from_arrays(pa.array(idx), self._names)]
         cols += [pa.array(states[:, k]) for k in range(6)]
         self._writer.write_table(pa.Table.from_arrays(cols, schema=self._writer.schema))
         self.rows += len(t)
-        self._t, self._states, self._pending = [], [], 0
 
     def close(self, complete: bool = True, events: list[dict] | None = None, error: str | None = None) -> Path:
         """Write what is buffered, finish the file and move it into place. `events` (the referee's,

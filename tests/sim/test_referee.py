@@ -91,7 +91,8 @@ def test_goal_line_out_gives_goal_kick_or_corner_by_who_touched_last(physics):
     assert env.world.ball_pos[:2] == pytest.approx([HL, -HW])
 
 
-@pytest.mark.parametrize("kicker, goal_x, mode, score", [(0, 1, "Goal_Left", [1, 0]), (2, -1, "Goal_Right", [0, 1])])
+@pytest.mark.parametrize("kicker, goal_x, mode, score", [(0, 1, "Goal_Left", [1, 0]), (2, -1, "Goal_Right", [0, 1]),
+                                                         (0, -1, "Goal_Right", [0, 1])])
 def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mode, score, physics):
     env = game(physics=physics)
     pos = [[-30, 0], [-20, 10], [30, 0], [20, -10]]
@@ -101,13 +102,16 @@ def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mod
     while env.playmode != mode:
         env.step(idle(4))
     assert env.referee.score == score
+    own = " (own goal)" if (kicker < 2) != (mode == "Goal_Left") else ""
+    scored = [e.detail for e in env.referee.events if e.kind == "goal"]
+    assert scored == [f"{mode[5:]} {score[0]}:{score[1]}, last touched by {env.world.names[kicker]}{own}"]
     ts = run_until(env, {"KickOff_Left", "KickOff_Right"}, cycles=20)
     assert env.playmode == ("KickOff_Right" if mode == "Goal_Left" else "KickOff_Left")
     assert env.referee.events[-1].time - next(e.time for e in env.referee.events if e.detail == mode) == pytest.approx(3.0)
     assert env.world.ball_pos[:2] == pytest.approx([0.0, 0.0])
     team_x = env.world.player_pos[:, 0] * env.world.team_sign
     assert np.all(team_x <= 0)  # everybody in their own half
-    assert ts.teleported.any()  # players moved back noticed it
+    assert ts.teleported.any() == (not own)  # the scorer, in the opponent half, was moved back and noticed it
 
 
 def test_a_goal_that_enters_and_leaves_within_one_cycle_counts():

@@ -34,7 +34,7 @@ def one_line_error(err: str, pattern: str) -> None:
 # ---------------------------------------------------------------- item 1: files
 def test_a_device_is_never_replaced(capsys):
     with pytest.raises(SystemExit) as e:
-        main(["match", "--seconds", "1", "--out", "/dev/null"])
+        main(["match", "--half", "0.5", "--log", "/dev/null"])
     assert e.value.code == 2
     one_line_error(capsys.readouterr().err, "/dev/null exists and is not a regular file")
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
@@ -43,14 +43,14 @@ def test_a_device_is_never_replaced(capsys):
 def test_a_symlink_is_written_through_to_its_target(tmp_path, capsys):
     target, link = tmp_path / "target.parquet", tmp_path / "link.parquet"
     link.symlink_to(target)
-    code, _, _ = run(["match", "--seconds", "1", "--quiet", "--out", str(link)], capsys)
+    code, _, _ = run(["match", "--half", "0.5", "--quiet", "--log", str(link)], capsys)
     assert code == 0 and link.is_symlink() and target.is_file()
     assert read_log(link)[1]["complete"] is True
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link.parquet", "target.parquet"]
 
 
 def test_unwritable_targets_and_a_file_for_a_folder_are_one_line_errors(tmp_path, capsys):
-    code, _, err = run(["match", "--seconds", "1", "--out", "/proc/x.parquet"], capsys)
+    code, _, err = run(["match", "--half", "0.5", "--log", "/proc/x.parquet"], capsys)
     assert code == 2
     one_line_error(err, "cannot write the log /proc/x.parquet")
     (tmp_path / "file").write_text("x")
@@ -67,7 +67,7 @@ def test_unwritable_targets_and_a_file_for_a_folder_are_one_line_errors(tmp_path
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig, code):
     out = tmp_path / "cut.parquet"
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--seconds", "600", "--quiet", "--out", str(out)],
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
     partial = tmp_path / ".cut.parquet.partial"
     deadline = time.monotonic() + 60
@@ -95,7 +95,10 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
     (["match", "--goal-height", "100"], "goal_height must be in \\[0.5, 5\\] m, got 100"),
     (["match", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
     (["match", "--seed", "1.5"], "seed must be a non-negative integer, got '1.5'"),
-    (["match", "--seconds", "0"], "--seconds must be in \\[0.01, 3600\\] s, got 0"),
+    (["match", "--half", "0"], "--half must be in \\[0.01, 3600\\] s, got 0"),
+    (["match", "--players", "12"], "--players must be in \\[1, 11\\], got 12"),
+    (["match", "--left", "nobody"], "a policy is one of fnb, gnb, random, chaser or FILE.py:Class, got 'nobody'"),
+    (["match", "--right", "missing.py:Team"], "no such file missing.py"),
     (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
     (["bench", "world", "--seconds", "-1"], "--seconds must be in \\[0.2, 3600\\] s, got -1"),
     (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
@@ -138,8 +141,8 @@ def test_the_readme_lists_every_option_of_every_command():
 
 
 def test_figures_are_printed_without_float_noise(capsys):
-    code, out, _ = run(["match", "--seconds", "5.6", "--quiet"], capsys)
-    assert code == 0 and "game_time: 5.6\n" in out
+    code, out, _ = run(["match", "--half", "2.8", "--quiet"], capsys)
+    assert code == 0 and " 5.6 s of game in " in out
     assert not re.search(r"\d\.\d*0000000\d|\d\.\d*9999999\d", out), out
 
 

@@ -121,7 +121,8 @@ def test_fit_command_reports_errors(tmp_path, capsys):
 def test_fit_works_on_a_whole_noisy_match(tmp_path):
     """Scripted players drive mostly at full power and kick flat at full power; all noise is on.
     Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments."""
-    assert main(["match", "--seconds", "60", "--seed", "1", "--out", str(tmp_path / "m.parquet"), "--quiet"]) == 0
+    assert main(["match", "--half", "30", "--seed", "1", "--left", "chaser", "--right", "chaser", "--log",
+                 str(tmp_path / "m.parquet"), "--quiet"]) == 0
     r = fit_logs([tmp_path / "m.parquet"])
     paper = Coefficients()
     assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
@@ -164,7 +165,8 @@ def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
     hits = []
     for seed in range(1, 5):
         out = tmp_path / f"m{seed}.parquet"
-        assert main(["match", "--seconds", "60", "--seed", str(seed), "--out", str(out), "--quiet"]) == 0
+        assert main(["match", "--half", "30", "--seed", str(seed), "--left", "chaser", "--right", "chaser", "--log", str(out),
+                     "--quiet"]) == 0
         hits += covered(fit_logs([out]), Coefficients()).values()
     assert len(hits) >= 12
     assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits

@@ -9,10 +9,12 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
 from soccer.tools.cli import main
+from soccer.tools.trajectory import read_log
 
 VARIANTS = ("mcl", "random", "closest", "average", "kfsf")
 
@@ -66,9 +68,9 @@ def test_e2_recording_holds_one_cloud_per_variant_and_percept(e2):
 
 def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_path, capsys):
     rrd = tmp_path / "m.rrd"
-    assert main(["match", "--seconds", "60", "--seed", "1", "--quiet", "--json", "--rrd", str(rrd)]) == 0
+    assert main(["match", "--half", "30", "--seed", "1", "--quiet", "--json", "--rrd", str(rrd)]) == 0
     r = json.loads(capsys.readouterr().out)
-    assert r["localization_error_median"] <= 0.1  # over all 22 agents and percepts, all noise on
+    assert max(r["localization_error_median"]) <= 0.1  # per team, over its agents and percepts, all noise on
     frames = particle_frames(rrd, "/agents/particles")
     cycles = round(r["sim_time"] / 0.2)
     assert len(frames) == cycles
@@ -77,7 +79,7 @@ def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_pat
 
 def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
     rrd, log = tmp_path / "cut.rrd", tmp_path / "cut.parquet"
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--seconds", "600", "--quiet", "--out", str(log),
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log", str(log),
                              "--rrd", str(rrd)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
     deadline = time.monotonic() + 60
     while not (tmp_path / ".cut.rrd.partial").exists() and time.monotonic() < deadline:
@@ -89,3 +91,7 @@ def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
     frames = particle_frames(rrd, "/agents/particles")
     assert len(frames) > 0 and all(f == {a: 100 for a in range(22)} for f in frames)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.parquet", "cut.rrd"]
+    table, constants = read_log(log)
+    assert not constants["complete"] and constants["error"] == "interrupted"
+    t = table.column("t").to_numpy()
+    assert len(t) > 0 and len(t) % 23 == 0 and np.all(np.diff(t[::23]) > 0)  # whole steps, in order

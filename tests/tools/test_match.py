@@ -1,15 +1,24 @@
-"""Matches: a physics failure stops them cleanly; the scripted teams take their restarts."""
+"""Matches: whole games between policies, their logs, summaries and users' own teams; a physics
+failure stops them cleanly; the teams take their restarts."""
+
+import contextlib
+import io
+import json
 
 import numpy as np
 import pytest
 
 from soccer.agent.chaser import Chasers
 from soccer.agent.teams import TwoTeams
+from soccer.protocol.playmodes import PLAY_MODES
+from soccer.seeding import stream
 from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
-from soccer.tools.match import match_config, play
-from soccer.tools.trajectory import read_log
+from soccer.tools.cli import main
+from soccer.tools.fit import fit_logs
+from soccer.tools.match import make_policy, match_config, play
+from soccer.tools.trajectory import read_events, read_log
 
 
 class Breaks(Chasers):
@@ -28,7 +37,7 @@ class Breaks(Chasers):
 
 def test_a_physics_failure_stops_the_match_with_a_valid_incomplete_log(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    game = Game(match_config(60, GameConfig.draw(2)), Roster.full(3, 3))
+    game = Game(match_config(30, GameConfig.draw(2)), Roster.full(3, 3))
     out = tmp_path / "broken.parquet"
     result = play(game, TwoTeams(Breaks(game), Chasers(np.random.default_rng(1))), out, progress=False)
     assert result["complete"] is False and "MuJoCo: Nan, Inf or huge value" in result["stopped"]
@@ -43,11 +52,12 @@ def test_a_physics_failure_stops_the_match_with_a_valid_incomplete_log(tmp_path,
     ("KickIn_Left", (10.0, 34.0)), ("KickIn_Right", (-20.0, -34.0)), ("corner_kick_left", (52.5, 34.0)),
     ("corner_kick_right", (-52.5, -34.0)), ("goal_kick_left", (-47.5, 0.0)), ("goal_kick_right", (47.5, 0.0)),
 ])
-def test_the_scripted_teams_take_their_restarts(mode, spot):
+@pytest.mark.parametrize("policy", ["chaser", "fnb"])
+def test_the_teams_take_their_restarts(mode, spot, policy):
     """With a player of its team 12 m from the spot (agents run at 1.6 m/s), the team of a set piece
-    plays it before the 30 s drop ball."""
+    plays it before the 30 s drop ball: the scripted chasers and the paper's agents."""
     game = Game(GameConfig.draw(1, field_size=(105.0, 68.0)), Roster.full(11, 11))
-    teams = TwoTeams(Chasers(np.random.default_rng(0)), Chasers(np.random.default_rng(1)))
+    teams = TwoTeams(make_policy(policy, np.random.default_rng(0)), make_policy(policy, np.random.default_rng(1)))
     percepts = game.reset()
     while game.playmode != "PlayOn":
         percepts = game.step(teams.act(percepts))
@@ -61,3 +71,89 @@ def test_the_scripted_teams_take_their_restarts(mode, spot):
     assert not any(e.kind == "drop_ball" for e in game.referee.events)
     assert game.game_time - start < 30.0
     assert any(e.kind == "touch" and e.time >= start for e in game.referee.events)
+
+
+def test_a_whole_short_match_logs_every_play_mode_it_passes_through(tmp_path):
+    """Kick-off to GameOver, 3 v 3, two halves of 20 s, the paper's agents against the chasers: every
+    play mode the game was in is in the log's events, the score is the goals logged, the summary adds
+    up, and the coefficients can be refit from the game log."""
+    config = match_config(20, GameConfig.draw(4))
+    game = Game(config, Roster.full(3, 3))
+    teams = TwoTeams(make_policy("fnb", stream(4, "team", 0)), make_policy("chaser", stream(4, "team", 1)))
+    modes = []
+    step = game.step
+
+    def step_and_note(actions):
+        percepts = step(actions)
+        modes.append(game.playmode)
+        return percepts
+
+    game.step = step_and_note
+    out = tmp_path / "short.parquet"
+    r = play(game, teams, out, progress=False)
+    assert r["complete"] and r["playmode"] == "GameOver" and r["game_time"] == pytest.approx(40.0)
+    events = read_events(out)
+    logged = {e["detail"] for e in events if e["kind"] == "playmode"}
+    assert set(modes) <= logged | {"BeforeKickOff"} and logged <= set(PLAY_MODES)
+    assert {"BeforeKickOff", "PlayOn", "GameOver"} <= set(modes)
+    assert sum(r["score"]) == sum(e["kind"] == "goal" for e in events)
+    assert all(c <= t for c, t in zip(r["passes_completed"], r["passes_tried"]))
+    assert sum(r["possession"]) == pytest.approx(1.0)
+    assert all(0.0 < e < 0.5 for e in r["localization_error_median"])
+    table, consts = read_log(out)
+    assert consts["complete"] is True and np.isfinite(table.column("x").to_numpy()).all()
+    fit = fit_logs([out])
+    assert fit["segments"]["agent_full_drive"] > 0 and np.isfinite(fit["xi_A"])
+
+
+def test_a_team_of_ones_own_plays_from_a_file(tmp_path, capsys):
+    team = tmp_path / "my_team.py"
+    team.write_text(
+        "import numpy as np\n"
+        "from soccer.protocol.actions import Actions\n\n"
+        "class Runners:\n"
+        "    def __init__(self, rng):\n"
+        "        self.rng = rng\n\n"
+        "    def act(self, percepts):\n"
+        "        drive = np.zeros((len(percepts), 3))\n"
+        "        drive[:, 0] = 100.0\n"
+        "        return Actions.drives(drive)\n")
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["match", "--left", f"{team}:Runners", "--right", "random", "--players", "2", "--half", "3",
+                     "--quiet", "--json"]) == 0
+    r = json.loads(out.getvalue())
+    assert r["complete"] and r["left"] == f"{team}:Runners" and r["localization_error_median"][0] is None
+    assert main(["match", "--left", f"{team}:Nobody", "--half", "1"]) == 2
+    assert "has no class 'Nobody' with an act(percepts) method" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("side, at, shot", [(0, (45.0, 0.0), True), (0, (45.0, 3.0), True), (0, (45.0, 3.9), False),
+                                            (1, (45.0, 0.0), False), (1, (-45.0, 0.0), True), (0, (-20.0, 0.0), False)])
+def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_the_posts(side, at, shot):
+    """Any policy's kicks count: the world's kick, judged once its force is spent, on where the ball
+    rolling freely would cross the attacked goal line (posts at +-3.66 m; a 20 m kick from -20 m stops
+    in the own half)."""
+    from soccer.protocol.constants import Noise
+    from soccer.sim.world import World
+    from soccer.tools.match import Tally
+
+    config = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=Noise.off())
+    world = World(config, Roster.full(1, 1))
+    goal_x = 52.5 * (1 if side == 0 else -1)
+    ball = np.array(at)
+    towards = np.array([goal_x, at[1]]) - ball
+    world.set_ball([*ball, config.bodies.ball_radius])
+    kicker = side  # player 0 is the left one, 1 the right one
+    world.teleport([kicker], [ball - 0.36 * towards / np.linalg.norm(towards)], "test")
+    world.teleport([1 - kicker], [(0.0, 30.0)], "test")
+    tally = Tally(world, config.ball_mass / config.coefficients.xi_B, 52.5, config.field.goal_width)
+    power = 100.0 if at[0] != -20.0 else 20.0
+    kicked = world.kick(np.arange(2) == kicker, 0.0, power)
+    assert kicked[kicker]
+    world.step(5)  # the kick's force still acts: not judged yet
+    tally.cycle("PlayOn", {}, kicked)
+    assert tally.shots.tolist() == [0, 0]
+    world.step(15)
+    tally.cycle("PlayOn", {}, np.zeros(2, bool))
+    assert tally.shots[side] == int(shot) and tally.shots[1 - side] == 0

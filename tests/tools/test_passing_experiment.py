@@ -4,6 +4,7 @@ import contextlib
 import io
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
@@ -11,6 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 from scipy.stats import binom
 
+import soccer.agent
 from decision.naive_bayes import FuzzyNaiveBayes, NaiveBayes
 from soccer.agent.passing import FEATURES
 from soccer.tools.cli import main
@@ -114,3 +116,13 @@ def test_paired_difference():
     half = 1.959963984540054 * d.std(ddof=1) / math.sqrt(8)
     assert r["difference"] == pytest.approx(25.0) and r["ci"] == pytest.approx([100 * (0.25 - half), 100 * (0.25 + half)])
     assert paired_difference(a, a) == {"difference": 0.0, "ci": [0.0, 0.0]}
+
+
+def test_the_shipped_classifiers_are_what_their_shipped_episodes_train(tmp_path):
+    """soccer/agent/data holds the E3 training episodes and the models the agents play with: training
+    on those episodes gives those models, to the byte."""
+    data = Path(soccer.agent.__file__).parent / "data"
+    run_json(["experiment", "passing", "--episodes", str(data / "e3_episodes.parquet"), "--test", "1", "--workers", "1",
+              "--json", "--models", str(tmp_path)])
+    for name in ("fnb", "gnb", "fnb_learned"):
+        assert (tmp_path / f"{name}.json").read_text() == (data / f"{name}.json").read_text(), name

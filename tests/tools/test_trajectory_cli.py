@@ -1,7 +1,6 @@
 """Trajectory logs and the command line: formats, metadata, partial and failed runs, errors."""
 
 import json
-import math
 
 import numpy as np
 import pyarrow as pa
@@ -87,15 +86,15 @@ def test_read_log_refuses_what_is_not_a_log(tmp_path):
 
 def test_a_short_scripted_match_plays_and_logs(tmp_path, capsys):
     out = tmp_path / "match.parquet"
-    assert main(["match", "--seconds", "10", "--seed", "3", "--out", str(out), "--json", "--quiet"]) == 0
+    assert main(["match", "--half", "10", "--seed", "3", "--log", str(out), "--json", "--quiet"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["complete"] and result["game_time"] == pytest.approx(10.0)
+    assert result["complete"] and result["game_time"] == pytest.approx(20.0)
     table, consts = read_log(out)
     assert len(set(table.column("object").to_pylist())) == 23
     assert table.num_rows == result["log_rows"] == 23 * (round(result["sim_time"] / 0.01) + 1)
     b = body_track(table, "ball")
-    # the scripted players reached the ball and moved it
-    assert math.hypot(b["x"][-1], b["y"][-1]) > 0.5
+    # the players reached the ball and moved it
+    assert np.hypot(b["x"], b["y"]).max() > 0.5
 
 
 def test_scene_command_writes_mjcf(tmp_path):

@@ -1,0 +1,306 @@
+"""The paper's layered agent, for all the agents of a team at once:
+
+    percepts -> localization (AMCL with KFSF) -> world model -> decisions -> skills -> Actions
+
+World model (`WorldModel`, per agent): its pose from the localizer; the ball's position and velocity
+from a Kalman filter on the ball model of eqs. (26)-(29), fed with its own sightings and, when it has
+not seen the ball for a while, with what team-mates say ("b<x>,<y>", team frame); where it sees
+team-mates and opponents.
+
+Decisions (`PaperTeam.act`, per agent):
+- before each kick-off, everyone beams to its formation place;
+- the keeper (unum 1) stands between the ball and the middle of its goal, catches a ball in reach in
+  its penalty area, and goes for a ball whose interception point lies in that area;
+- the player who can reach the ball first (by the intercept skill, against the team-mates it sees)
+  intercepts it. With the ball: shoot when the opponent goal is within `SHOOT_RANGE` and no opponent it
+  sees stands within `OPEN_LANE` of the shot's line; else pass to the receiver of eq. (56) when its
+  worst-case P(SUCCESS) by the classifier (`decision`) reaches `pass_threshold` (a random team-mate for
+  the random team); else dribble towards the goal (the keeper clears upfield instead);
+- the others keep their formation place, shifted with the ball; defenders in their own half mark the
+  nearest opponent they see, goal side.
+Skills (`soccer.agent.skills`): goto, intercept, kick_to, dribble kicks, look_at_ball.
+
+Kicks of a decision are reported in `intents` (agent -> "pass", "shot", "dribble" or "clear") for the
+cycle they are commanded, so that a match can count passes and shots.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from decision.naive_bayes import NaiveBayes
+from localization.geometry import polar_to_team
+
+from ..protocol.actions import Actions
+from ..protocol.field import Field
+from ..protocol.percepts import OWN, Percepts
+from ..protocol.playmodes import mode_kind
+from .ball import BallTracker
+from .chaser import formation_places
+from .localizer import Localizer, filter_params, variant
+from .passing import choose_receiver, pass_features
+from .skills import (dribble_cycles, dribble_kick_power, goto_drive, intercept, kick_power_for, kick_to_commands,
+                     look_at_ball)
+
+SHOOT_RANGE = 20.0  # m from the opponent goal's centre
+OPEN_LANE = 1.0  # m: an opponent this close to the line of a shot blocks it
+PASS_THRESHOLD = 0.8  # the best receiver's worst-case P(SUCCESS) that makes a pass
+PASS_MIN = 3.0  # m: team-mates closer than this are not passed to
+PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
+DECIDE = 2.0  # m: within this of the ball the one who has it decides what to do with it
+FIRST_MARGIN = 0.5  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner
+INTERCEPT_STEP = 0.1  # s between the points of the ball's path the intercept skill tries
+HEARD_AFTER = 0.4  # s without a sighting before an agent takes what a team-mate says
+HEARD_SIGMA = 1.0  # m: what a team-mate says, as a sighting
+SAY_EVERY = 2  # cycles: the server passes one message per team every 0.4 s
+# where the field players stand in play, by unum 2-11: x behind the ball (team frame), y across the field.
+# Defenders stay in their half; midfielders support; forwards stay level with the ball (onside) and wide,
+# where a pass finds them in space
+SHAPE = np.array([[-18.0, -15.0], [-20.0, -5.0], [-20.0, 5.0], [-18.0, 15.0], [-8.0, -12.0], [-10.0, 0.0],
+                  [-8.0, 12.0], [-1.0, -20.0], [-4.0, 0.0], [-1.0, 20.0]])
+MARK_GAP = 1.0  # m goal side of the marked opponent
+FREE = 6.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
+RUN = 3.0  # m ... kicking it this far ahead each time
+ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
+PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
+ALIGN_PRESSED = math.radians(100.0)  # ... within this
+
+
+class WorldModel:
+    """What each agent of a team believes, updated from its percepts (A agents, team frame)."""
+
+    def __init__(self, first: Percepts, rng: np.random.Generator, strategy: str | None = "kfsf") -> None:
+        self.localizer = Localizer(first, rng, variant(filter_params(first), strategy))
+        self.model = self.localizer.model
+        n = len(first)
+        self.ball = BallTracker(n, self.model)
+        objects = first.objects
+        self.k_ball = objects.index("ball")
+        info = first.info
+        side = int(info[0].side)
+        own, opp = ("left_", "right_") if side == 0 else ("right_", "left_")
+        self.own_rows = np.array([k for k, name in enumerate(objects) if name.startswith(own)], dtype=int)
+        self.opp_rows = np.array([k for k, name in enumerate(objects) if name.startswith(opp)], dtype=int)
+        self.unum = np.array([g.unum for g in info])
+        self.side = side
+        g = info[0]
+        self.field = Field(length=g.field_length, width=g.field_width, goal_width=g.goal_width, goal_depth=g.goal_depth,
+                           goal_height=g.goal_height)
+        self.half = np.array([self.field.half_length, self.field.half_width])
+        self.catch_reach = g.agent_radius + g.ball_radius + g.catch_margin
+        self.sweep = np.ones(n)
+
+    def update(self, p: Percepts) -> None:
+        """Localize with this percept, then place the ball and the players it shows."""
+        self.localizer.observe(p)
+        e = self.localizer.estimate()
+        self.pos, self.vel, self.cov = e.mean[:, 0:2], e.mean[:, 2:4], e.cov
+        self.pan, self.tilt = e.mean[:, 4], e.mean[:, 5]
+        self.ball.predict(self.model.cycle)
+        k = self.k_ball
+        self.ball_seen = p.seen[:, k]
+        self.ball.observe(p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov)
+        heard = self._heard(p)
+        take = ~self.ball_seen & (self.ball.age > HEARD_AFTER) & np.isfinite(heard[:, 0])
+        self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
+        # the ball as seen (more precise than a difference of two estimates), else as believed
+        seen_rel = polar_to_team(p.vision[:, k], self.pan, self.tilt)[:, :2]
+        self.ball_rel = np.where(self.ball_seen[:, None], seen_rel, self.ball.position - self.pos)
+        pan, tilt = self.pan[:, None], self.tilt[:, None]
+        self.mates_rel = polar_to_team(p.vision[:, self.own_rows], pan, tilt)[..., :2]  # (A, 11, 2), NaN unseen
+        self.opps_rel = polar_to_team(p.vision[:, self.opp_rows], pan, tilt)[..., :2]
+        self.mates_seen, self.opps_seen = p.seen[:, self.own_rows], p.seen[:, self.opp_rows]
+
+    @staticmethod
+    def _heard(p: Percepts) -> np.ndarray:
+        """The ball's position (A, 2) a team-mate said, NaN where none did."""
+        out = np.full((len(p), 2), np.nan)
+        for i, text in enumerate(p.hear_message[:, OWN]):
+            if text.startswith("b") and not p.hear_self[i, OWN]:
+                try:
+                    x, y = (float(v) for v in text[1:].split(","))
+                except ValueError:
+                    continue
+                if math.isfinite(x) and math.isfinite(y):
+                    out[i] = (x, y)
+        return out
+
+    def say(self, cycle: int) -> np.ndarray:
+        """What each agent says (A,): the ball's position when it sees it, every SAY_EVERY cycles."""
+        b = self.ball.position
+        speak = self.ball_seen & (cycle % SAY_EVERY == 0)
+        return np.array([f"b{x:.1f},{y:.1f}" if s else "" for s, (x, y) in zip(speak, np.nan_to_num(b))], dtype=object)
+
+
+class PaperTeam:
+    """The layered agent for a team. `classifier`: a fitted `decision` model with classes MISS and
+    SUCCESS that scores the pass attributes (None: pass to a random team-mate); `strategy`: the
+    localization's SampleLandmarkModel ("kfsf", "average", "closest", "random", or None for MCL)."""
+
+    def __init__(self, rng: np.random.Generator, classifier: NaiveBayes | None = None, strategy: str | None = "kfsf",
+                 pass_threshold: float = PASS_THRESHOLD) -> None:
+        if classifier is not None and "SUCCESS" not in list(classifier.classes_):
+            raise ValueError(f"the pass classifier must have a SUCCESS class, has {list(classifier.classes_)}")
+        if not 0.0 <= pass_threshold <= 1.0:
+            raise ValueError(f"pass_threshold must be in [0, 1], got {pass_threshold}")
+        self.rng, self.classifier, self.strategy, self.pass_threshold = rng, classifier, strategy, pass_threshold
+        self.wm: WorldModel | None = None
+        self.intents: dict[int, str] = {}
+        self.cycle = 0
+
+    @property
+    def localizer(self) -> Localizer | None:
+        return None if self.wm is None else self.wm.localizer
+
+    def act(self, percepts: Percepts) -> Actions:
+        if percepts.info is not None:
+            self.wm = WorldModel(percepts, self.rng, self.strategy)
+            self.places = formation_places(percepts)
+            unum = np.array([g.unum for g in percepts.info])
+            striker = unum == (10 if (unum == 10).any() else unum.max())
+            self.places[striker & (unum > 1)] = (-1.0, 0.0)  # beside the ball, ready for a kick-off of ours
+            self.wm.update(percepts)
+        elif self.wm is None:
+            raise ValueError("the first percepts must carry GameInfo (the percept right after init)")
+        else:
+            self.wm.update(percepts)
+        self.cycle += 1
+        self.intents = {}
+        acts = self._decide(percepts)
+        self.wm.localizer.commanded(acts)
+        return acts
+
+    # ------------------------------------------------------------------ decisions
+    def _decide(self, p: Percepts) -> Actions:
+        wm, m = self.wm, self.wm.model
+        n = len(p)
+        if p.playmode == "BeforeKickOff":
+            beam = np.zeros((n, 3))
+            beam[:, :2] = self.places
+            return dataclasses.replace(Actions.none(n), beam=beam, beam_mask=np.ones(n, bool))
+        pos, vel = wm.pos, wm.vel
+        known = wm.ball.known
+        ball = np.where(known[:, None], pos + wm.ball_rel, 0.0)  # team frame
+        bvel = np.nan_to_num(wm.ball.velocity)
+        keeper = wm.unum == 1
+        hl, _ = wm.half
+        own_goal = np.array([-hl, 0.0])
+        # who goes for the ball: the one who reaches it first among the team-mates it sees (from rest)
+        point, when = intercept(m, pos, vel, ball, bvel, step=INTERCEPT_STEP)
+        mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
+        sooner = m.can_reach(mates, np.zeros_like(mates), point[:, None], (when - FIRST_MARGIN)[:, None])
+        first = known & (~sooner.any(axis=1) | (np.linalg.norm(wm.ball_rel, axis=1) < DECIDE))
+        first &= ~keeper | wm.field.in_own_penalty_area(point)
+        _, side = mode_kind(p.playmode)
+        if side is not None and int(side) != wm.side:
+            first[:] = False  # their set piece: keep away (the referee clears the circle)
+        # the shape around the ball; defenders mark in their own half; the keeper guards the goal
+        defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
+        shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
+        target = np.column_stack([ball[:, 0] + shape[:, 0], shape[:, 1]])
+        # defenders in their half, before the goal; forwards not beyond the ball in the opponent half
+        low = np.where(defender, -hl + 2.0, np.where(forward, -0.4 * hl, -0.6 * hl))
+        high = np.where(defender, -5.0, np.where(forward, np.maximum(ball[:, 0], 0.0), 0.6 * hl))
+        target[:, 0] = np.clip(target[:, 0], low, np.maximum(high, low))
+        target = np.where(known[:, None], target, self.places)
+        defender &= known & (ball[:, 0] < 0)
+        opp = pos[:, None] + wm.opps_rel
+        near = np.where(wm.opps_seen, np.linalg.norm(np.nan_to_num(opp) - self.places[:, None], axis=2), np.inf)
+        k = near.argmin(axis=1)
+        marked = opp[np.arange(n), k]
+        mark = defender & np.isfinite(near.min(axis=1)) & (near.min(axis=1) < 15.0)
+        goal_side = marked + MARK_GAP * _unit(own_goal - marked)
+        target = np.where(mark[:, None], goal_side, target)
+        guard = own_goal + 1.0 * _unit(np.nan_to_num(ball) - own_goal)
+        guard[:, 1] = np.clip(guard[:, 1], -wm.field.goal_width / 2, wm.field.goal_width / 2)
+        target = np.where(keeper[:, None], guard, target)
+        target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
+        drive = goto_drive(m, pos, vel, target)
+        # the first to the ball runs to where it can meet it; near it, decides what to do with it
+        drive = np.where(first[:, None], goto_drive(m, pos, vel, point), drive)
+        kick = np.zeros((n, 2))
+        kick_mask = np.zeros(n, bool)
+        close = first & (np.linalg.norm(wm.ball_rel, axis=1) < DECIDE)
+        for i in np.flatnonzero(close):
+            (d, k, mask), intent = self._with_ball(i, keeper[i])
+            drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
+            if mask[0]:
+                self.intents[int(i)] = intent
+        catch = keeper & known & (np.linalg.norm(wm.ball_rel, axis=1) <= wm.catch_reach) & \
+            wm.field.in_own_penalty_area(ball) & (p.playmode == "PlayOn")
+        believed = np.where(known, np.arctan2(wm.ball_rel[:, 1], wm.ball_rel[:, 0]), np.nan)
+        turn, wm.sweep = look_at_ball(wm.ball_seen, p.vision[:, wm.k_ball, 1], wm.pan, believed, wm.sweep)
+        return Actions(drive=drive, drive_mask=np.ones(n, bool), kick=kick, kick_mask=kick_mask, beam=np.zeros((n, 3)),
+                       beam_mask=np.zeros(n, bool), pantilt=np.stack([turn, np.zeros(n)], axis=1),
+                       pantilt_mask=np.ones(n, bool), catch=catch, say=wm.say(self.cycle))
+
+    def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
+        """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as
+        kick_to's commands (it runs behind the ball first) and the intent."""
+        wm, m = self.wm, self.wm.model
+        hl, _ = wm.half
+        b = wm.ball_rel[i]  # relative to the agent
+        here, v = np.zeros((1, 2)), wm.vel[i][None]
+        goal = np.array([hl, 0.0]) - wm.pos[i]
+        opps = wm.opps_rel[i][wm.opps_seen[i]]
+        pressed = len(opps) and np.linalg.norm(opps - b, axis=1).min() < PRESSED
+        align = ALIGN_PRESSED if pressed else ALIGN
+
+        def kick(target, power):
+            return kick_to_commands(m, here, v, b[None], target[None], power, align)
+
+        if not keeper and np.linalg.norm(goal - b) < SHOOT_RANGE and _open(b, goal, opps):
+            return kick(goal, 100.0), "shot"
+        free = not len(opps) or np.linalg.norm(opps - b, axis=1).min() > FREE
+        if free and not keeper:  # space ahead: carry the ball into it
+            ball_vel = np.nan_to_num(wm.ball.velocity[i])
+            power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))
+            return kick(goal, power), "dribble"
+        mates = wm.mates_seen[i] & (np.linalg.norm(np.nan_to_num(wm.mates_rel[i]) - b, axis=1) >= PASS_MIN)
+        receiver = self._receiver(i, mates)
+        if receiver is not None:
+            t = wm.mates_rel[i, receiver]
+            return kick(t, kick_power_for(m, np.linalg.norm(t - b), PASS_ARRIVAL)), "pass"
+        if keeper or (pressed and wm.pos[i, 0] < 0):  # clear it upfield, away from the middle
+            return kick(goal + np.array([0.0, 15.0 * (np.sign(b[1]) or 1.0)]), 100.0), "clear"
+        ball_vel = np.nan_to_num(wm.ball.velocity[i])
+        power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, 1.0))
+        return kick(goal, power), "dribble"
+
+    def _receiver(self, i: int, mates: np.ndarray) -> int | None:
+        """The team-mate (row of own_rows) agent i passes to, or None: eq. (56) with the classifier,
+        if its worst case clears the threshold; a random usable one for the random team."""
+        if not mates.any():
+            return None
+        if self.classifier is None:
+            return int(self.rng.choice(np.flatnonzero(mates)))
+        wm = self.wm
+        f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i][None], wm.opps_rel[i][None])[0]  # (T, O, 5)
+        ok = np.isfinite(f).all(axis=-1)
+        prob = np.full(ok.shape, np.inf)  # opponents unseen do not count
+        k = list(self.classifier.classes_).index("SUCCESS")
+        if ok.any():
+            prob[ok] = self.classifier.predict_proba(f[ok])[:, k]
+        receiver = int(choose_receiver(prob[None], mates[None], wm.opps_seen[i][None])[0])
+        if receiver < 0:
+            return None
+        worst = prob[receiver][wm.opps_seen[i]]
+        return receiver if (worst.min() if len(worst) else 1.0) >= self.pass_threshold else None
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
+
+
+def _open(ball: np.ndarray, goal: np.ndarray, opponents: np.ndarray) -> bool:
+    """No opponent (relative vectors (K, 2)) within OPEN_LANE of the segment from ball to goal."""
+    if not len(opponents):
+        return True
+    d = goal - ball
+    s = np.clip(((opponents - ball) @ d) / max(d @ d, 1e-12), 0.0, 1.0)
+    gap = np.linalg.norm(opponents - (ball + s[:, None] * d), axis=1)
+    return bool((gap > OPEN_LANE).all())

@@ -1,0 +1,140 @@
+"""The layered team agent on the real world: it beams, shoots, passes by eq. (56), catches, listens."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from decision.naive_bayes import GaussianNaiveBayes
+from soccer.agent.team import PaperTeam
+from soccer.protocol.actions import Actions
+from soccer.protocol.constants import Noise
+from soccer.sim.config import GameConfig
+from soccer.sim.game import Game
+from soccer.sim.roster import Roster
+from soccer.tools.match import classifier
+
+R = 0.111
+
+
+def game(left=3, right=1, noise=None):
+    cfg = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=noise or Noise.off())
+    return Game(cfg, Roster.full(left, right))
+
+
+def place(g, players, ball, look=True):
+    """Players (global x, y) and the ball placed, in PlayOn; with `look`, everyone looks at it (a
+    noise-free agent's belief follows its camera from AgentState)."""
+    w = g.world
+    w.set_ball((0.0, -33.0, R))
+    w.teleport(np.arange(len(players)), np.asarray(players, float), "test")
+    w.set_ball((*ball, R))
+    if look:
+        rel = (np.asarray(ball) - np.asarray(players, float)) * w.team_sign[:, None]
+        w.pan_tilt[:, 0] = np.arctan2(rel[:, 1], rel[:, 0])
+    g.referee.set_mode("PlayOn")
+
+
+def play(g, team, cycles, other=None):
+    """Run the left team's policy (the right team idle) and note every intent."""
+    left = np.flatnonzero(g.world.side == 0)
+    p = g.percepts
+    intents = []
+    for _ in range(cycles):
+        acts = team.act(p.take(left))
+        intents.append(dict(team.intents))
+        full = Actions.combine(g.n_agents, [(left, acts)])
+        p = g.step(full)
+    return intents
+
+
+def start(g, team):
+    first = g.reset()
+    team.act(first.take(np.flatnonzero(g.world.side == 0)))
+    return first
+
+
+def test_everyone_beams_to_the_formation_before_kick_off():
+    g = game(11, 0)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    first = g.reset()
+    acts = team.act(first)
+    assert acts.beam_mask.all() and (acts.beam[:, 0] <= 0).all()
+    assert len({tuple(b) for b in acts.beam[:, :2].round(2)}) == 11  # a place each
+
+
+def test_with_the_goal_in_range_and_open_it_shoots_and_scores():
+    g = game(2, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    place(g, [[-50.0, 0.0], [40.0, 0.0], [0.0, 30.0]], (41.0, 0.0))  # left_2 11.5 m out, the opponent far away
+    intents = play(g, team, 30)
+    assert any("shot" in i.values() for i in intents)
+    assert g.score == (1, 0)
+
+
+def test_the_pass_goes_to_the_receiver_of_eq_56():
+    """Two team-mates in sight and an opponent near the ball (so not free to run with it). A Gaussian
+    classifier trained so that a pass is safe when the angle alpha at the ball between team-mate and
+    opponent is wide makes eq. (56) choose the team-mate away from the opponent."""
+    rng = np.random.default_rng(1)
+    n = 600
+    X = np.column_stack([rng.uniform(0.4, 2, n), rng.uniform(2, 20, n), rng.uniform(2, 20, n),
+                         rng.uniform(0, math.pi, n), rng.uniform(0, math.pi, n)])
+    gnb = GaussianNaiveBayes(5).fit(X, np.where(X[:, 4] > 0.3, "SUCCESS", "MISS"))
+    g = game(4, 1)
+    team = PaperTeam(np.random.default_rng(0), gnb)
+    start(g, team)
+    # the keeper at home; left_2 behind the ball at the halfway line; left_3 up the +y side, left_4
+    # beside the opponent
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]], (0.0, 0.0))
+    intents = play(g, team, 15)
+    passes = [k for i in intents for k, v in i.items() if v == "pass"]
+    assert passes and set(passes) == {1}
+    assert g.world.ball_vel[1] > 0.5  # towards left_3
+
+
+def test_the_keeper_catches_in_its_area():
+    g = game(1, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    place(g, [[-50.0, 0.0], [0.0, 30.0]], (-47.0, 0.5))
+    g.world.set_ball((-47.0, 0.5, R), (-3.0, 0.0, 0.0))
+    catches = []
+    catch = g.world.catch
+    g.world.catch = lambda mask: catches.append(catch(mask)) or catches[-1]  # what the world made of it
+    play(g, team, 10)
+    assert any(c[0] for c in catches)
+
+
+def test_an_agent_that_does_not_see_the_ball_takes_what_a_team_mate_says():
+    g = game(2, 1, noise=Noise())
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    first = start(g, team)
+    place(g, [[-20.0, 0.0], [-10.0, 5.0], [30.0, 30.0]], (-7.0, 5.0), look=False)  # left_2 faces it
+    k = first.objects.index("ball")
+    p = g.step(Actions.none(3)).take([0, 1])
+    heard = []
+    for _ in range(8):  # left_1 is made blind to the ball; left_2 sees it and says where it is
+        vision, seen = p.vision.copy(), p.seen.copy()
+        vision[0, k], seen[0, k] = np.nan, False
+        blind = dataclasses.replace(p, vision=vision, seen=seen)
+        p = g.step(Actions.combine(3, [([0, 1], team.act(blind))])).take([0, 1])
+        heard.append(p.hear_message[0, 0])
+    wm = team.wm
+    assert not wm.ball_seen[0] and wm.ball.known[0]
+    assert np.linalg.norm(wm.ball.position[0] - g.world.ball_pos[:2]) < 3.0
+    assert any(m.startswith("b") for m in heard)
+
+
+def test_bad_settings_are_refused():
+    other = GaussianNaiveBayes(5).fit(np.arange(10.0).reshape(2, 5), ["a", "b"])
+    with pytest.raises(ValueError, match="SUCCESS class"):
+        PaperTeam(np.random.default_rng(0), other)
+    with pytest.raises(ValueError, match="pass_threshold must be in \\[0, 1\\], got 2"):
+        PaperTeam(np.random.default_rng(0), None, pass_threshold=2)
+    g = game(1, 0)
+    g.reset()
+    with pytest.raises(ValueError, match="first percepts must carry GameInfo"):
+        PaperTeam(np.random.default_rng(0)).act(g.step(Actions.none(1)))
