@@ -1,6 +1,9 @@
 """Shared fixtures: real MuJoCo worlds, never mocks."""
 
 import dataclasses
+import signal
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -29,6 +32,15 @@ def make_game(left=1, right=0, noise=None, seed=0, rules=True, **kwargs) -> Game
 def step(game: Game, actions):
     """One cycle with a list of Action (or None) per agent."""
     return game.step(Actions.of(list(actions)))
+
+
+def soccer_process(args, cwd) -> subprocess.Popen:
+    """`python -m soccer ARGS` as a user starts it from a terminal: with Ctrl-C (SIGINT) at its default
+    even when the tests themselves run in the background, where shells start jobs ignoring SIGINT
+    (and an ignored signal stays ignored in the processes they start)."""
+    return subprocess.Popen([sys.executable, "-m", "soccer", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=cwd,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def std_within(samples, sigma, k=3.0) -> tuple[bool, float, float]:

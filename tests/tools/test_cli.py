@@ -5,14 +5,13 @@ import os
 import re
 import signal
 import stat
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import soccer_process
 from soccer import __version__
 from soccer.tools.cli import main, parser
 from soccer.tools.trajectory import TrajectoryWriter, read_log
@@ -67,8 +66,7 @@ def test_unwritable_targets_and_a_file_for_a_folder_are_one_line_errors(tmp_path
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig, code):
     out = tmp_path / "cut.parquet"
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc = soccer_process(["match", "--half", "300", "--quiet", "--log", out], tmp_path)
     partial = tmp_path / ".cut.parquet.partial"
     deadline = time.monotonic() + 60
     while not partial.exists() and time.monotonic() < deadline:

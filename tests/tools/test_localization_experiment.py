@@ -5,14 +5,13 @@ import contextlib
 import io
 import json
 import signal
-import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
+from conftest import soccer_process
 from soccer.tools.cli import main
 from soccer.tools.trajectory import read_log
 
@@ -79,8 +78,7 @@ def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_pat
 
 def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
     rrd, log = tmp_path / "cut.rrd", tmp_path / "cut.parquet"
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log", str(log),
-                             "--rrd", str(rrd)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc = soccer_process(["match", "--half", "300", "--quiet", "--log", log, "--rrd", rrd], tmp_path)
     deadline = time.monotonic() + 60
     while not (tmp_path / ".cut.rrd.partial").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
