@@ -118,12 +118,21 @@ def sample_motion_model(particles, force, pantilt, pantilt_mask, motion, params:
     return p
 
 
+_BIG, _SLICE = 1 << 20, 1 << 18  # particles x seen landmarks: beyond _BIG, measured in slices of _SLICE
+
+
 def measurement_model(polar, seen, particles, landmarks, params: FilterParams):
     """Log-likelihood (A, N) of the vision of the seen landmarks (polar (A, K, 3), seen (A, K)) at every
     particle: the sum over seen landmarks of the Table 1 Gaussian log-densities of the distance (sigma
     0.000965 d), theta and phi (theta's error wrapped to [-pi, pi]); and the number seen (A,)."""
-    s_d, s_t, s_p = params.vision_sigma
     count = seen.sum(axis=-1)
+    a, n = particles.shape[:2]
+    per_agent = n * max(int(count.max()), 1)
+    step = max(1, _SLICE // per_agent)
+    if a > step and a * per_agent > _BIG:  # in slices of agents whose temporaries stay in the cache
+        return np.concatenate([measurement_model(polar[s:s + step], seen[s:s + step], particles[s:s + step],
+                                                 landmarks[s:s + step], params)[0] for s in range(0, a, step)]), count
+    s_d, s_t, s_p = params.vision_sigma
     # the seen landmarks of every agent first (stable), then only as many columns as the most seen
     order = np.argsort(~seen, axis=1, kind="stable")[:, : max(int(count.max()), 1)]
     rows = np.arange(len(seen))[:, None]
@@ -311,16 +320,19 @@ class ParticleFilter:
             new[resample] = self.particles[resample][np.arange(idx.shape[0])[:, None], idx]
         inject = resample[:, None] & (self.rng.random((a, p.particles)) < inject_p[:, None])
         self.injected = inject.sum(axis=1)
-        if inject.any() or teleported.any():
-            est = _estimate(self.particles, weights)  # the posterior, for what new particles inherit
-        if inject.any():
+        # what new particles inherit comes from the posterior of the agents concerned only
+        injecting = np.flatnonzero(inject.any(axis=1))
+        if len(injecting):
             strategy = p.strategy or "kfsf"  # plain MCL injects only to recover from degenerate weights
-            self._inject(new, inject, strategy, polar, seen, est)
+            self._inject(new, injecting, inject[injecting], strategy, polar, seen, weights[injecting])
+        kidnapped = np.flatnonzero(teleported)
+        if len(kidnapped):
+            kidnapped_est = _estimate(self.particles[kidnapped], weights[kidnapped])
         self.log_w = np.where(resample[:, None] | degenerate[:, None], 0.0, normalised)
         self.particles = new
         self._estimate = None
-        if teleported.any():
-            self._kidnapped(teleported, polar, seen, est)
+        if len(kidnapped):
+            self._kidnapped(kidnapped, polar, seen, kidnapped_est)
 
     def update(self, force, polar, seen, pantilt=None, pantilt_mask=None, pan_tilt=None, teleported=None) -> None:
         """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept."""
@@ -332,30 +344,35 @@ class ParticleFilter:
         noise and AgentState's rounding spread it)."""
         return np.stack([est.pan_std, est.tilt_std], axis=1)
 
-    def _inject(self, new, inject, strategy, polar, seen, est: Estimate) -> None:
+    def _inject(self, new, rows, inject, strategy, polar, seen, weights) -> None:
+        """Replace the particles `inject` (R, N) of agents `rows` (R,) in `new` by draws from the
+        landmarks; their velocity and angles are the posterior's (the particles before resampling,
+        with their `weights` (R, N))."""
+        est = _estimate(self.particles[rows], weights)
         angle = est.mean[:, PAN:TILT + 1]
-        xy, _, _ = sample_landmark_model(strategy, polar, seen, self.landmarks, angle[:, 0], angle[:, 1],
-                                         self._angle_sigma(est), self.params.particles, self.params, self.rng)
-        inject &= np.isfinite(xy).all(axis=-1)
-        fill = np.empty_like(new)
-        fill[..., X:Y + 1] = xy
-        fill[..., VX:TILT + 1] = est.mean[:, None, VX:TILT + 1]
-        new[inject] = fill[inject]
+        xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
+                                         angle[:, 1], self._angle_sigma(est), self.params.particles, self.params,
+                                         self.rng)
+        inject = inject & np.isfinite(xy).all(axis=-1)
+        part = new[rows]
+        part[inject, X:Y + 1] = xy[inject]
+        part[..., VX:TILT + 1] = np.where(inject[..., None], est.mean[:, None, VX:TILT + 1], part[..., VX:TILT + 1])
+        new[rows] = part
 
-    def _kidnapped(self, agents, polar, seen, est: Estimate) -> None:
-        """Teleported agents: at rest, around where the landmarks say they are (or anywhere)."""
+    def _kidnapped(self, rows, polar, seen, est: Estimate) -> None:
+        """Teleported agents `rows` (R,): at rest, around where the landmarks say they are (or anywhere)."""
         angle = est.mean[:, PAN:TILT + 1]
-        xy, mean, P = sample_landmark_model("kfsf", polar, seen, self.landmarks, angle[:, 0], angle[:, 1],
-                                            self._angle_sigma(est), self.params.particles, self.params, self.rng)
-        found = agents & np.isfinite(mean).all(axis=1)
+        xy, mean, _ = sample_landmark_model("kfsf", polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
+                                            angle[:, 1], self._angle_sigma(est), self.params.particles, self.params,
+                                            self.rng)
+        found = np.isfinite(mean).all(axis=1)
         if found.any():
-            self.particles[found, :, X:Y + 1] = xy[found]
-            self.particles[found, :, VX:VY + 1] = 0.0
-            self.log_w[found] = 0.0
+            self.particles[rows[found], :, X:Y + 1] = xy[found]
+            self.particles[rows[found], :, VX:VY + 1] = 0.0
+            self.log_w[rows[found]] = 0.0
             self._estimate = None
-        lost = agents & ~found
-        if lost.any():
-            self.initialise_uniform(lost, pan_tilt=angle[lost])
+        if not found.all():
+            self.initialise_uniform(rows[~found], pan_tilt=angle[~found])
 
     # ------------------------------------------------------------------ output
     @property

@@ -182,7 +182,8 @@ class Actions:
     @classmethod
     def combine(cls, n: int, parts: Sequence[tuple[np.ndarray, "Actions"]]) -> "Actions":
         """Actions of `n` agents from parts, each (agent indices, their Actions), e.g. the two teams'."""
-        out = {f: np.array(getattr(cls.none(n), f)) for f in FIELDS}
+        base = cls.none(n)
+        out = {f: np.array(getattr(base, f)) for f in FIELDS}
         for idx, acts in parts:
             idx = np.asarray(idx)
             if len(idx) != len(acts):

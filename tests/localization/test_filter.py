@@ -125,6 +125,25 @@ def test_the_measurement_model_is_the_table_1_gaussian_densities():
             assert lik[a, n] == pytest.approx(want, rel=1e-6, abs=1e-3)
 
 
+def test_large_batches_are_measured_in_slices_with_the_same_result(monkeypatch):
+    """Beyond a size the model runs over slices of agents (to stay in the cache): the same numbers."""
+    import localization.mcl as mcl
+
+    rng = np.random.default_rng(8)
+    a, n = 7, 50
+    particles = np.zeros((a, n, STATE))
+    particles[..., :2] = rng.uniform(-20, 20, (a, n, 2))
+    seen = rng.random((a, 8)) < 0.6
+    polar = np.where(seen[..., None], rng.normal(0, 1, (a, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
+    landmarks = np.tile(LANDMARKS, (a, 1, 1))
+    whole, count = measurement_model(polar, seen, particles, landmarks, PARAMS)
+    monkeypatch.setattr(mcl, "_BIG", 10)
+    monkeypatch.setattr(mcl, "_SLICE", 2 * n * 8)  # two agents at a time
+    sliced, sliced_count = measurement_model(polar, seen, particles, landmarks, PARAMS)
+    assert np.array_equal(count, sliced_count)
+    np.testing.assert_allclose(sliced, whole, rtol=1e-6)
+
+
 # ---------------------------------------------------------------- the filter's edges
 def filter_at(true, pan=0.0, params=PARAMS, seed=6):
     """A filter for one agent at `true` (2,), started there, and a noise-free percept function."""
