@@ -198,6 +198,10 @@ class MotionModel:
             lo, hi = (mid, hi) if above(mid) > 0 else (lo, mid)
         return hi
 
+    def rolling_ball(self, t, p0, v0):
+        """Where a ball rolling at v0 with no force is t seconds later (eq. 29): p0 + tau_B v0 (1 - exp(-t / tau_B))."""
+        return np.asarray(p0, float) + self.tau_B * np.asarray(v0, float) * (1 - np.exp(-_col(t) / self.tau_B))
+
     def rest_point(self, p0, v0):
         """Where a ball rolling at v0 with no force comes to rest: p0 + tau_B v0 (eq. 29, t -> inf)."""
         return np.asarray(p0, float) + self.tau_B * np.asarray(v0, float)

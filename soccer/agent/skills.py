@@ -118,8 +118,7 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     the ball's rest point and the time to reach it."""
     pos, vel, ball, ball_vel = (np.asarray(a, float) for a in (pos, vel, ball, ball_vel))
     times = np.arange(0.0, horizon + step / 2, step)  # (T,)
-    # the free ball's path, eq. (29): p0 + tau_B v0 (1 - exp(-t / tau_B))
-    path = ball + model.tau_B * ball_vel * (1 - np.exp(-times / model.tau_B)).reshape((-1,) + (1,) * ball.ndim)
+    path = model.rolling_ball(times.reshape((-1,) + (1,) * (ball.ndim - 1)), ball, ball_vel)  # (T, A, 2)
     ok = model.can_reach(pos[None], vel[None], path, times[:, None])  # (T, A)
     first = np.argmax(ok, axis=0)
     found = ok.any(axis=0)

@@ -122,6 +122,8 @@ class World:
         self.battery = np.full(n, 100.0)  # percent
         self.teleports: list[Teleport] = []  # since the referee last drained them
         self.moved = np.zeros(n, dtype=bool)  # teleported since the percept capture last took them
+        if self.free_flight is not None:
+            self.free_flight.steps = self.free_flight.cluster_steps = 0
         mujoco.mj_forward(self.model, self.data)
         self.begin_cycle()
 
@@ -144,6 +146,12 @@ class World:
     def time(self) -> float:
         """Simulated time since reset (s)."""
         return self.step_index / STEPS_PER_SECOND
+
+    def stepping_shares(self) -> dict[str, float]:
+        """The shares of server steps since reset with every body in closed form and with some bodies
+        in a cluster model (both 0 in pure-MuJoCo mode)."""
+        ff, n = self.free_flight, max(self.step_index, 1)
+        return {"closed_form_share": ff.steps / n if ff else 0.0, "cluster_share": ff.cluster_steps / n if ff else 0.0}
 
     @property
     def ball_pos(self) -> np.ndarray:

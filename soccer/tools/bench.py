@@ -87,11 +87,6 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
     return steps * dt / (time.perf_counter() - start)
 
 
-def _share(env: SoccerEnv) -> float:
-    w = env.game.world
-    return w.free_flight.steps / w.step_index
-
-
 MATCH_SECONDS = 60.0
 
 
@@ -114,8 +109,9 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
             g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
             match[physics].append(g["sim_seconds"] / g["wall_seconds"])
             if physics == "event":
-                shares["random"].append(_share(env))
-                shares["random_cluster"].append(env.game.world.free_flight.cluster_steps / env.game.world.step_index)
+                random_shares = env.game.world.stepping_shares()
+                shares["random"].append(random_shares["closed_form_share"])
+                shares["random_cluster"].append(random_shares["cluster_share"])
                 shares["match"].append(g["closed_form_share"])
                 shares["match_cluster"].append(g["cluster_share"])
             else:

@@ -24,6 +24,7 @@ from ..protocol.percepts import Percepts
 from ..protocol.side import Side
 from ..sim.config import GameConfig
 from . import scenarios
+from .files import write_file
 from .trajectory import body_track, read_log
 
 PAPER_TABLE_2 = {
@@ -272,14 +273,18 @@ def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     g, d = result.goto, result.dribble
     paths = []
+
+    def save(fig, name: str) -> None:  # each figure all or nothing
+        paths.append(write_file(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"),
+                                "plot"))
+        plt.close(fig)
+
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(g.t, g.real, label="world")
     ax.plot(g.t, g.model, "--", label="model (eq. 11)")
     ax.set(xlabel="time (s)", ylabel="distance to destination (m)", title="Figure 3: Goto over 10 m")
     ax.legend()
-    paths.append(folder / "fig3_goto.png")
-    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    save(fig, "fig3_goto.png")
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(d.t, d.agent_speed, label="agent")
     ax.plot(d.t, d.ball_speed, label="ball")
@@ -287,8 +292,6 @@ def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
         ax.axvline(k, color="0.85", lw=0.8, zorder=0)
     ax.set(xlabel="time (s)", ylabel="speed (m/s)", title="Figure 4: Dribbling (kicks as grey lines)")
     ax.legend()
-    paths.append(folder / "fig4_dribble.png")
-    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    save(fig, "fig4_dribble.png")
     return paths
 

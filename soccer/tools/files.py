@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import stat
 from pathlib import Path
+from typing import Callable
 
 
 def output_path(path: str | os.PathLike, what: str = "output") -> Path:
@@ -34,17 +35,22 @@ def partial_path(target: Path) -> Path:
     return target.with_name(f".{target.name}.partial")
 
 
-def write_text(path: str | os.PathLike, text: str, what: str = "output") -> Path:
-    """Write `text` to the file for `path`, all or nothing."""
+def write_file(path: str | os.PathLike, write: Callable[[Path], object], what: str = "output") -> Path:
+    """Write the file for `path` all or nothing: `write(tmp)` writes it in full beside the target."""
     target = output_path(path, what)
     tmp = partial_path(target)
     try:
-        tmp.write_text(text)
+        write(tmp)
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return target
+
+
+def write_text(path: str | os.PathLike, text: str, what: str = "output") -> Path:
+    """Write `text` to the file for `path`, all or nothing."""
+    return write_file(path, lambda tmp: tmp.write_text(text), what)
 
 
 def output_dir(path: str | os.PathLike, what: str = "output directory") -> Path:

@@ -25,8 +25,10 @@ import numpy as np
 from decision.naive_bayes import NaiveBayes
 
 from ..agent.chaser import Chasers
+from ..agent.motion import MotionModel
 from ..agent.team import PaperTeam
 from ..agent.teams import Policy, TwoTeams
+from ..protocol.side import Side
 from ..seeding import stream
 from ..sim.config import GameConfig
 from ..sim.game import Game
@@ -126,9 +128,9 @@ class Tally:
     kick, whatever its policy, after which the ball rolling freely (eq. 29) would cross the opponent
     goal line between the posts: judged on the ball's velocity once the kick's force has acted."""
 
-    def __init__(self, world, tau_B: float, half_length: float, goal_width: float) -> None:
+    def __init__(self, world, ball: MotionModel, half_length: float, goal_width: float) -> None:
         self.world, self.side = world, world.side
-        self.tau_B, self.goal_x, self.post = tau_B, half_length, goal_width / 2
+        self.ball, self.goal_x, self.post = ball, half_length, goal_width / 2
         self.last = None  # the last player to touch the ball
         self.pending = None  # (passer) of a pass in flight
         self.kicking: set[int] = set()  # kicks whose force still acts: judged as shots when it is spent
@@ -155,8 +157,8 @@ class Tally:
 
     def _on_target(self, side: int, pos: np.ndarray, vel: np.ndarray) -> bool:
         """The ball at `pos` moving at `vel` (global) heads into the goal that `side` attacks."""
-        line = self.goal_x * (1.0 if side == 0 else -1.0)
-        rest = pos[:2] + self.tau_B * vel[:2]
+        line = self.goal_x * Side(side).sign
+        rest = self.ball.rest_point(pos[:2], vel[:2])
         if (line - pos[0]) * (rest[0] - line) <= 0:  # it stops short of the line, or moves away from it
             return False
         y = pos[1] + (rest[1] - pos[1]) * (line - pos[0]) / (rest[0] - pos[0])
@@ -194,7 +196,7 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     game.recorder = log
     complete, stopped = False, None
     errors = []
-    tally = Tally(game.world, config.ball_mass / config.coefficients.xi_B, config.field.half_length,
+    tally = Tally(game.world, MotionModel(config.ball_mass, config.coefficients), config.field.half_length,
                   config.field.goal_width)
     try:
         percepts = game.reset()
@@ -218,19 +220,15 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
         stopped = str(e) or "interrupted"
     except PhysicsError as e:
         stopped = str(e)
-    except BaseException as e:
-        # an error midway: the log and the recording keep what was played, then the error goes on
-        if log is not None:
-            log.close(complete=False, events=[ev.as_dict() for ev in game.referee.events], error=repr(e))
-        if recording is not None:
-            recording.close()
+    except BaseException as e:  # any other error: the files keep what was played, then it goes on
+        stopped = repr(e)
         raise
     finally:
         game.recorder = None
-    if log is not None:
-        log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)
-    if recording is not None:
-        recording.close()
+        if log is not None:
+            log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)
+        if recording is not None:
+            recording.close()
     if stopped is not None and progress:
         print(f"stopped: {stopped}; the log keeps what was played", file=sys.stderr)
     wall = time.perf_counter() - start

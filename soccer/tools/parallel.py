@@ -69,10 +69,8 @@ def play_game(seed: int, seconds: float = 60.0, physics: str = "event", players:
         percepts = game.step(actions)
         wall += time.perf_counter() - start
     w = game.world
-    ff = w.free_flight
     return {"seed": seed, "sim_seconds": w.time, "wall_seconds": wall, "score": list(game.score),
-            "closed_form_share": ff.steps / w.step_index if ff else 0.0,
-            "cluster_share": ff.cluster_steps / w.step_index if ff else 0.0}
+            **w.stepping_shares()}
 
 
 def _play(args: tuple) -> dict:

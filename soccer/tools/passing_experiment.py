@@ -451,18 +451,11 @@ def save_episodes(path, X: np.ndarray, y: np.ndarray, seed: int) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from .files import output_path, partial_path
+    from .files import write_file
 
-    target = output_path(path, "episodes")
     table = pa.table({**{f: X[:, i] for i, f in enumerate(FEATURES)}, "label": y.tolist()})
     table = table.replace_schema_metadata({"soccer3d_e3": f'{{"seed": {seed}}}'})
-    tmp = partial_path(target)
-    try:
-        pq.write_table(table, tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_file(path, lambda tmp: pq.write_table(table, tmp), "episodes")
 
 
 def load_episodes(path) -> tuple[np.ndarray, np.ndarray]:

@@ -141,7 +141,7 @@ def test_large_batches_are_measured_in_slices_with_the_same_result(monkeypatch):
     monkeypatch.setattr(mcl, "_SLICE", 2 * n * 8)  # two agents at a time
     sliced, sliced_count = measurement_model(polar, seen, particles, landmarks, PARAMS)
     assert np.array_equal(count, sliced_count)
-    np.testing.assert_allclose(sliced, whole, rtol=1e-6)
+    assert np.array_equal(sliced, whole)  # every agent's sum is computed alike
 
 
 # ---------------------------------------------------------------- the filter's edges

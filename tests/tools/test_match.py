@@ -136,6 +136,7 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
     in the own half)."""
     from soccer.protocol.constants import Noise
     from soccer.sim.world import World
+    from soccer.agent.motion import MotionModel
     from soccer.tools.match import Tally
 
     config = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=Noise.off())
@@ -147,7 +148,7 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
     kicker = side  # player 0 is the left one, 1 the right one
     world.teleport([kicker], [ball - 0.36 * towards / np.linalg.norm(towards)], "test")
     world.teleport([1 - kicker], [(0.0, 30.0)], "test")
-    tally = Tally(world, config.ball_mass / config.coefficients.xi_B, 52.5, config.field.goal_width)
+    tally = Tally(world, MotionModel(config.ball_mass, config.coefficients), 52.5, config.field.goal_width)
     power = 100.0 if at[0] != -20.0 else 20.0
     kicked = world.kick(np.arange(2) == kicker, 0.0, power)
     assert kicked[kicker]
