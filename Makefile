@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: match test bench clean
+.PHONY: match test bench models clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ bench: $(STAMP)
 	$(BIN)/soccer bench localization --json
 	$(BIN)/soccer bench decision --json
 	$(BIN)/soccer bench match --json
+
+# the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0
+models: $(STAMP)
+	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -118,11 +118,11 @@ def test_paired_difference():
     assert paired_difference(a, a) == {"difference": 0.0, "ci": [0.0, 0.0]}
 
 
-def test_the_shipped_classifiers_are_what_their_shipped_episodes_train(tmp_path):
-    """soccer/agent/data holds the E3 training episodes and the models the agents play with: training
-    on those episodes gives those models, to the byte."""
+def test_the_shipped_classifiers_are_what_make_models_trains(tmp_path):
+    """soccer/agent/data holds the models the agents play with, not the episodes: playing E3's 1,000
+    training episodes of seed 0 again (what `make models` runs) gives those models, to the byte."""
     data = Path(soccer.agent.__file__).parent / "data"
-    run_json(["experiment", "passing", "--episodes", str(data / "e3_episodes.parquet"), "--test", "1", "--workers", "1",
-              "--json", "--models", str(tmp_path)])
+    run_json(["experiment", "passing", "--seed", "0", "--train", "1000", "--test", "1", "--workers", "2", "--json",
+              "--models", str(tmp_path)])
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (tmp_path / f"{name}.json").read_text() == (data / f"{name}.json").read_text(), name
