@@ -40,20 +40,19 @@ def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0
     sigma: (relative distance, theta, phi) standard deviations of vision (Table 1); angle_sigma:
     those of the agent's own pan and tilt, which rotate and tilt every implied position alike.
     """
-    polar = np.asarray(polar, float)
     pan = np.asarray(pan, float)[..., None]
     tilt = np.asarray(tilt, float)[..., None]
-    pos = positions_from_landmarks(polar, seen, landmarks, pan[..., 0], tilt[..., 0])
-    d = polar[..., 0]
-    azimuth = polar[..., 1] + pan
-    elevation = polar[..., 2] + tilt
+    rel = polar_to_team(polar, pan, tilt)  # (..., K, 3) from the agent to each landmark
+    seen = np.asarray(seen, bool)
+    pos = np.where(seen[..., None], np.asarray(landmarks, float)[..., :2] - rel[..., :2], np.nan)
     s_d, s_theta, s_phi = sigma
     s_pan, s_tilt = (np.asarray(s, float)[..., None] for s in angle_sigma)  # per agent, or one for all
-    # horizontal distance h = d cos(elevation): along the line of sight from d and the elevation,
-    # across it from the bearing
-    radial = (s_d * d * np.cos(elevation)) ** 2 + (d * np.sin(elevation)) ** 2 * (s_phi**2 + s_tilt**2)
-    across = (d * np.cos(elevation)) ** 2 * (s_theta**2 + s_pan**2)
-    u = np.stack([np.cos(azimuth), np.sin(azimuth)], axis=-1)
-    v = np.stack([-u[..., 1], u[..., 0]], axis=-1)
-    cov = radial[..., None, None] * u[..., :, None] * u[..., None, :] + across[..., None, None] * v[..., :, None] * v[..., None, :]
-    return pos, np.where(np.asarray(seen, bool)[..., None, None], cov, np.nan)
+    # along the line of sight u (from the distance and the elevation) and across it (from the
+    # bearing): cov = radial u u^T + across (I - u u^T), with u = rel[:2] / h, h the horizontal distance
+    rx, ry = rel[..., 0], rel[..., 1]
+    h2 = np.maximum(rx * rx + ry * ry, 1e-12)
+    across = h2 * (s_theta**2 + s_pan**2)
+    k = s_d**2 + rel[..., 2] ** 2 / h2 * (s_phi**2 + s_tilt**2) - (s_theta**2 + s_pan**2)  # (radial - across) / h2
+    kxy = k * rx * ry
+    cov = np.stack([across + k * rx * rx, kxy, kxy, across + k * ry * ry], axis=-1).reshape(*rx.shape, 2, 2)
+    return pos, np.where(seen[..., None, None], cov, np.nan)

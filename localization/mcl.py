@@ -41,6 +41,7 @@ TWO_PI = 2 * math.pi
 STATE = 6
 STRATEGIES = ("random", "closest", "average", "kfsf")
 _LOG_2PI = math.log(2 * math.pi)
+_EYE = np.eye(2)
 
 
 @dataclass(frozen=True)
@@ -96,89 +97,107 @@ class Estimate:
 
 
 # ---------------------------------------------------------------------- the models
-def sample_motion_model(particles, force, pantilt, pantilt_mask, motion, params: FilterParams, rng):
-    """Particles (A, N, 6) one cycle later: positions and velocities by the agent's motion model (eqs.
+# The models take the particles state-major, (6, A, N): every array operation then runs along the
+# particles (with the state last, numpy's inner loops run over 2 or 6 components, several times slower).
+def gaussian(rng, shape) -> np.ndarray:
+    """Standard normal draws (float32) by the Box-Muller transform of float32 uniforms: over twice as fast
+    as numpy's own normals here, exact to float32 (the tails are cut at 5.8 sigma, a chance of 1e-8)."""
+    size = math.prod(shape)
+    half = (size + 1) // 2
+    u = rng.random((2, half), dtype=np.float32)
+    r = np.sqrt(np.float32(-2.0) * np.log1p(-u[0]))  # 1 - u is in (0, 1]
+    angle = np.float32(TWO_PI) * u[1]
+    out = np.empty(2 * half, np.float32)
+    np.multiply(r, np.cos(angle), out=out[:half])
+    np.multiply(r, np.sin(angle), out=out[half:])
+    return out[:size].reshape(shape)
+
+
+def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: FilterParams, rng):
+    """The state (6, A, N) one cycle later: positions and velocities by the agent's motion model (eqs.
     10-11) under the commanded drive force (A, 2) N with its multiplicative noise drawn per particle,
     from a velocity given an unmodelled impulse; pan and tilt by the commanded (A, 2) rad, clamped as
     the effector clamps them, plus its noise, for the agents of `pantilt_mask` (A,)."""
-    a, n, _ = particles.shape
-    z = rng.standard_normal((a, n, 6), dtype=np.float32)  # noise needs no more precision
-    f = np.asarray(force, float)[:, None, :] * (1.0 + params.drive_noise * z[..., 0:2])
+    _, a, n = state.shape
+    z = gaussian(rng, (4, a, n))  # noise needs no more precision
+    f = np.asarray(force, float).T[:, :, None] * (1.0 + params.drive_noise * z[0:2])
     t = motion.cycle
-    pos = particles[..., X:Y + 1]
-    vel = particles[..., VX:VY + 1] + params.impulse_noise * z[..., 2:4]
-    p = np.empty_like(particles)
-    p[..., X:Y + 1] = motion.agent_position(t, pos, vel, f)
-    p[..., VX:VY + 1] = motion.agent_velocity(t, vel, f)
-    on = np.asarray(pantilt_mask, float)[:, None, None]  # agents that sent no pantilt keep their angles
-    step = np.clip(np.asarray(pantilt, float), -np.array(params.pantilt_step), params.pantilt_step)[:, None, :]
-    lim = np.array(params.pantilt_limit)
-    moved = particles[..., PAN:TILT + 1] + on * (step + params.pantilt_noise * z[..., 4:6])
-    p[..., PAN:TILT + 1] = np.minimum(np.maximum(moved, -lim), lim)
-    return p
+    vel = state[VX:VY + 1] + params.impulse_noise * z[2:4]
+    new = np.empty_like(state)
+    new[X:Y + 1] = motion.agent_position(t, state[X:Y + 1], vel, f)
+    new[VX:VY + 1] = motion.agent_velocity(t, vel, f)
+    new[PAN:TILT + 1] = state[PAN:TILT + 1]  # agents that sent no pantilt keep their angles
+    on = np.flatnonzero(pantilt_mask)
+    if len(on):
+        limit = np.array(params.pantilt_step)[:, None]
+        step = np.clip(np.asarray(pantilt, float)[on].T, -limit, limit)[:, :, None]
+        lim = np.array(params.pantilt_limit)[:, None, None]
+        moved = state[PAN:TILT + 1, on] + step + params.pantilt_noise * gaussian(rng, (2, len(on), n))
+        new[PAN:TILT + 1, on] = np.minimum(np.maximum(moved, -lim), lim)
+    return new
 
 
 _BIG, _SLICE = 1 << 20, 1 << 18  # particles x seen landmarks: beyond _BIG, measured in slices of _SLICE
 
 
-def measurement_model(polar, seen, particles, landmarks, params: FilterParams):
+def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     """Log-likelihood (A, N) of the vision of the seen landmarks (polar (A, K, 3), seen (A, K)) at every
-    particle: the sum over seen landmarks of the Table 1 Gaussian log-densities of the distance (sigma
-    0.000965 d), theta and phi (theta's error wrapped to [-pi, pi]); and the number seen (A,)."""
+    particle of the state (6, A, N): the sum over seen landmarks of the Table 1 Gaussian log-densities of
+    the distance (sigma 0.000965 d), theta and phi (theta's error wrapped to [-pi, pi]); and the number
+    seen (A,)."""
     count = seen.sum(axis=-1)
-    a, n = particles.shape[:2]
-    per_agent = n * max(int(count.max()), 1)
-    step = max(1, _SLICE // per_agent)
-    if a > step and a * per_agent > _BIG:  # in slices of agents whose temporaries stay in the cache
-        return np.concatenate([measurement_model(polar[s:s + step], seen[s:s + step], particles[s:s + step],
+    _, a, n = state.shape
+    m = max(int(count.max()), 1)
+    step = max(1, _SLICE // (n * m))
+    if a > step and a * n * m > _BIG:  # in slices of agents whose temporaries stay in the cache
+        return np.concatenate([measurement_model(polar[s:s + step], seen[s:s + step], state[:, s:s + step],
                                                  landmarks[s:s + step], params)[0] for s in range(0, a, step)]), count
     s_d, s_t, s_p = params.vision_sigma
     # the seen landmarks of every agent first (stable), then only as many columns as the most seen
-    order = np.argsort(~seen, axis=1, kind="stable")[:, : max(int(count.max()), 1)]
-    rows = np.arange(len(seen))[:, None]
-    mask = seen[rows, order][:, None, :]  # (A, 1, M)
+    order = np.argsort(~seen, axis=1, kind="stable")[:, :m]
+    rows = np.arange(a)[:, None]
+    mask = seen[rows, order]  # (A, M)
     # float32 inside: micrometres at field scale and 1e-7 rad are far below the noise, and it is
-    # two to three times faster; the sums are float64
+    # two to three times faster; the sums are float64. Arrays (A, M, N): landmarks x particles.
     f32 = np.float32
-    lm = landmarks[rows, order].astype(f32)  # (A, M, 3)
-    obs = np.where(mask[:, 0, :, None], polar[rows, order], 0.0).astype(f32)[:, None]  # (A, 1, M, 3)
-    q = particles.astype(f32)
+    lm = landmarks[rows, order].astype(f32)[..., None]  # (A, M, 3, 1)
+    obs = np.where(mask[..., None], polar[rows, order], 0.0).astype(f32)[..., None]  # (A, M, 3, 1)
+    q = state[[X, Y, PAN, TILT]].astype(f32)[:, :, None, :]  # (4, A, 1, N)
     # the landmarks as the particles would see them (the geometry of localization.geometry)
-    dx = lm[:, None, :, 0] - q[..., X, None]
-    dy = lm[:, None, :, 1] - q[..., Y, None]
-    dz = lm[:, None, :, 2] - f32(params.height)
+    dx = lm[:, :, 0] - q[0]
+    dy = lm[:, :, 1] - q[1]
+    dz = lm[:, :, 2] - f32(params.height)
     h2 = dx * dx + dy * dy
     d = np.sqrt(h2 + dz * dz)
-    sd = f32(s_d) * d
-    r_d = (obs[..., 0] - d) / sd
-    e_t = obs[..., 1] + q[..., PAN, None] - np.arctan2(dy, dx)
-    r_t = (e_t - f32(TWO_PI) * np.rint(e_t / f32(TWO_PI))) / f32(s_t)  # wrapped to [-pi, pi]
-    r_p = (obs[..., 2] + q[..., TILT, None] - np.arctan2(dz, np.sqrt(h2))) / f32(s_p)
-    log_p = f32(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p) - np.log(sd)
-    constant = -(math.log(s_t * s_p) + 1.5 * _LOG_2PI) * count
-    seen_col = mask.astype(f32).transpose(0, 2, 1)  # (A, M, 1): the sum over seen landmarks as a product
-    return np.matmul(log_p, seen_col)[..., 0].astype(np.float64) + constant[:, None], count
+    r_d = (obs[:, :, 0] / d - f32(1.0)) * f32(1.0 / s_d)  # (observed - d) / (s_d d)
+    e_t = obs[:, :, 1] + q[2] - np.arctan2(dy, dx)
+    r_t = (e_t - f32(TWO_PI) * np.rint(e_t * f32(1.0 / TWO_PI))) * f32(1.0 / s_t)  # wrapped to [-pi, pi]
+    r_p = (obs[:, :, 2] + q[3] - np.arctan2(dz, np.sqrt(h2))) * f32(1.0 / s_p)
+    log_p = f32(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p) - np.log(d)
+    constant = -(math.log(s_d * s_t * s_p) + 1.5 * _LOG_2PI) * count
+    # the sum over seen landmarks as a product: (A, 1, M) @ (A, M, N)
+    return np.matmul(mask.astype(f32)[:, None, :], log_p)[:, 0].astype(np.float64) + constant[:, None], count
 
 
-def agent_state_model(pan_tilt, particles, params: FilterParams):
+def agent_state_model(pan_tilt, state, params: FilterParams):
     """Log-likelihood (A, N) of AgentState's pan and tilt (A, 2), rounded to integer degrees (NaN where
-    not reported): each uniform within `rounding` of the particle's angle. Particles outside get a
-    steep, finite penalty (a Gaussian edge of 0.05 degrees), so that no agent is left without weight."""
-    reported = np.isfinite(pan_tilt).any(axis=1)
+    not reported), at the particles of the state (6, A, N): each uniform within `rounding` of the
+    particle's angle. Particles outside get a steep, finite penalty (a Gaussian edge of 0.05 degrees),
+    so that no agent is left without weight."""
+    reported = np.isfinite(pan_tilt)
     if params.rounding == 0 or not reported.any():
-        return np.zeros(particles.shape[:2])
-    rep = pan_tilt[:, None, :]
-    e = particles[..., PAN:TILT + 1] - rep
+        return np.zeros(state.shape[1:])
+    rep = np.asarray(pan_tilt, float).T[:, :, None]  # (2, A, 1)
+    e = state[PAN:TILT + 1] - rep
     err = np.abs(e - TWO_PI * np.rint(e / TWO_PI))
-    edge = math.radians(0.05)
-    out = np.maximum(err - params.rounding, 0.0) / edge
-    return np.where(np.isfinite(rep), -0.5 * out * out, 0.0).sum(axis=-1)
+    out = np.maximum(err - params.rounding, 0.0) / math.radians(0.05)
+    return np.where(reported.T[:, :, None], -0.5 * out * out, 0.0).sum(axis=0)
 
 
 def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sigma, size, params, rng):
-    """Positions (A, size, 2) drawn from the landmarks seen by each agent with the given strategy, the
-    camera at pan, tilt (A,) known to angle_sigma (A, 2); NaN for agents that see none. Also returns
-    the strategy's mean (A, 2) and covariance (A, 2, 2)."""
+    """Positions (2, A, size), state-major like the models', drawn from the landmarks seen by each agent
+    with the given strategy, the camera at pan, tilt (A,) known to angle_sigma (A, 2); NaN for agents
+    that see none. Also returns the strategy's mean (A, 2) and covariance (A, 2, 2)."""
     pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
     a, k = seen.shape
     rows = np.arange(a)
@@ -199,10 +218,10 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
     else:
         raise ValueError(f"unknown strategy {strategy!r}; the strategies are {', '.join(STRATEGIES)}")
     ok = seen.any(axis=1)
-    chol = _cholesky2(np.where(ok[:, None, None], P, np.eye(2)))
-    z = rng.standard_normal((a, size, 2))
-    out = mean[:, None, :] + chol[:, None, :, 0] * z[..., 0:1] + chol[:, None, :, 1] * z[..., 1:2]
-    out[~ok] = np.nan
+    l11, l21, l22 = (c[:, None] for c in _cholesky2(np.where(ok[:, None, None], P, _EYE)))
+    z = gaussian(rng, (2, a, size))
+    out = np.stack([mean[:, 0, None] + l11 * z[0], mean[:, 1, None] + l21 * z[0] + l22 * z[1]])
+    out[:, ~ok] = np.nan
     return out, mean, P
 
 
@@ -217,7 +236,7 @@ class ParticleFilter:
             raise ValueError(f"landmarks must have shape (A, K, 3), got {self.landmarks.shape}")
         self.params, self.motion, self.rng = params, motion, rng
         a = self.landmarks.shape[0]
-        self.particles = np.zeros((a, params.particles, STATE))
+        self.state = np.zeros((STATE, a, params.particles))  # state-major: see the models
         self.log_w = np.zeros((a, params.particles))
         self.log_w_slow = np.full(a, np.nan)  # Algorithm 3's long- and short-term likelihood averages
         self.log_w_fast = np.full(a, np.nan)
@@ -226,6 +245,11 @@ class ParticleFilter:
         self._box = (lo, hi)  # where an agent may be when nothing else is known: the landmarks' rectangle
         self.injected = np.zeros(a, dtype=np.int64)  # particles injected by the last update, per agent
         self._estimate: Estimate | None = None  # of the current particles and weights
+
+    @property
+    def particles(self) -> np.ndarray:
+        """The particles (A, N, 6): agents x particles x state (a view of `state`)."""
+        return np.moveaxis(self.state, 0, -1)
 
     @property
     def n_agents(self) -> int:
@@ -237,13 +261,13 @@ class ParticleFilter:
         standard deviation `spread` (m), at the given velocities (M, 2) and camera angles (M, 2)."""
         idx = np.arange(self.n_agents)[agents]
         m, n = len(idx), self.params.particles
-        p = np.zeros((m, n, STATE))
-        p[..., X:Y + 1] = np.asarray(position, float)[:, None, :] + spread * self.rng.standard_normal((m, n, 2))
+        p = np.zeros((STATE, m, n))
+        p[X:Y + 1] = np.asarray(position, float).T[:, :, None] + spread * self.rng.standard_normal((2, m, n))
         if velocity is not None:
-            p[..., VX:VY + 1] = np.asarray(velocity, float)[:, None, :]
+            p[VX:VY + 1] = np.asarray(velocity, float).T[:, :, None]
         if pan_tilt is not None:
-            p[..., PAN:TILT + 1] = np.asarray(pan_tilt, float)[:, None, :]
-        self.particles[idx] = p
+            p[PAN:TILT + 1] = np.asarray(pan_tilt, float).T[:, :, None]
+        self.state[:, idx] = p
         self.log_w[idx] = 0.0
         self.log_w_slow[idx] = self.log_w_fast[idx] = np.nan
         self._estimate = None
@@ -253,9 +277,9 @@ class ParticleFilter:
         idx = np.arange(self.n_agents)[agents]
         lo, hi = self._box[0][idx], self._box[1][idx]
         n = self.params.particles
-        xy = lo[:, None, :] + (hi - lo)[:, None, :] * self.rng.random((len(idx), n, 2))
+        xy = lo.T[:, :, None] + (hi - lo).T[:, :, None] * self.rng.random((2, len(idx), n))
         self.initialise(idx, np.zeros((len(idx), 2)), 0.0, pan_tilt=pan_tilt)
-        self.particles[idx, :, X:Y + 1] = xy
+        self.state[X:Y + 1, idx] = xy
         self._estimate = None
 
     # ------------------------------------------------------------------ one cycle
@@ -266,7 +290,7 @@ class ParticleFilter:
         force = _checked("force", force, (a, 2))
         pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
         mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
-        self.particles = sample_motion_model(self.particles, force, pantilt, mask, self.motion, self.params, self.rng)
+        self.state = sample_motion_model(self.state, force, pantilt, mask, self.motion, self.params, self.rng)
         self._estimate = None
 
     def correct(self, polar, seen, pan_tilt=None, teleported=None) -> None:
@@ -286,13 +310,13 @@ class ParticleFilter:
         p = self.params
 
         # lines 6-9: the importance weights (in log space), and w_avg
-        log_lik, count = measurement_model(polar, seen, self.particles, self.landmarks, p)
-        log_lik = log_lik + agent_state_model(pan_tilt, self.particles, p)
+        vision, count = measurement_model(polar, seen, self.state, self.landmarks, p)
+        log_lik = vision + agent_state_model(pan_tilt, self.state, p)
         looks = count > 0
         log_w = self.log_w + log_lik
         degenerate = looks & ~np.isfinite(log_w).any(axis=1)
         log_w = np.where(np.isfinite(log_w), log_w, -np.inf)
-        per_landmark = log_lik / np.maximum(count, 1)[:, None] if p.w_avg == "per_landmark" else log_lik
+        per_landmark = vision / np.maximum(count, 1)[:, None] if p.w_avg == "per_landmark" else log_lik
         log_w_avg = logsumexp(np.where(np.isfinite(per_landmark), per_landmark, -np.inf), axis=1) - math.log(p.particles)
         # lines 11-12: the short- and long-term averages (started at the first measurement)
         fresh = looks & ~np.isfinite(self.log_w_slow) & np.isfinite(log_w_avg)
@@ -314,22 +338,28 @@ class ParticleFilter:
             resample = looks
         else:
             resample = looks & ((effective_sample_size(weights) < p.ess_threshold * p.particles) | (inject_p > 0))
-        new = self.particles.copy()
-        if resample.any():
-            idx = RESAMPLERS[p.resampler](weights[resample], self.rng)
-            new[resample] = self.particles[resample][np.arange(idx.shape[0])[:, None], idx]
-        inject = resample[:, None] & (self.rng.random((a, p.particles)) < inject_p[:, None])
-        self.injected = inject.sum(axis=1)
+        new = self.state.copy()
+        drawn = np.flatnonzero(resample)
+        if len(drawn):
+            idx = RESAMPLERS[p.resampler](weights[drawn], self.rng)
+            flat = (idx + (drawn * p.particles)[:, None]).ravel()  # into the flattened particles
+            new[:, drawn] = np.take(self.state.reshape(STATE, -1), flat, axis=1).reshape(STATE, len(drawn), -1)
+        # which particles are injected: drawn for the agents that may inject only
+        may = np.flatnonzero(resample & (inject_p > 0))
+        inject = self.rng.random((len(may), p.particles)) < inject_p[may, None]
+        self.injected = np.zeros(a, dtype=np.int64)
+        self.injected[may] = inject.sum(axis=1)
         # what new particles inherit comes from the posterior of the agents concerned only
-        injecting = np.flatnonzero(inject.any(axis=1))
-        if len(injecting):
+        some = self.injected[may] > 0
+        if some.any():
             strategy = p.strategy or "kfsf"  # plain MCL injects only to recover from degenerate weights
-            self._inject(new, injecting, inject[injecting], strategy, polar, seen, weights[injecting])
+            rows = may[some]
+            self._inject(new, rows, inject[some], strategy, polar, seen, _estimate(self.state[:, rows], weights[rows]))
         kidnapped = np.flatnonzero(teleported)
         if len(kidnapped):
-            kidnapped_est = _estimate(self.particles[kidnapped], weights[kidnapped])
+            kidnapped_est = _estimate(self.state[:, kidnapped], weights[kidnapped])
         self.log_w = np.where(resample[:, None] | degenerate[:, None], 0.0, normalised)
-        self.particles = new
+        self.state = new
         self._estimate = None
         if len(kidnapped):
             self._kidnapped(kidnapped, polar, seen, kidnapped_est)
@@ -344,20 +374,18 @@ class ParticleFilter:
         noise and AgentState's rounding spread it)."""
         return np.stack([est.pan_std, est.tilt_std], axis=1)
 
-    def _inject(self, new, rows, inject, strategy, polar, seen, weights) -> None:
+    def _inject(self, new, rows, inject, strategy, polar, seen, est: Estimate) -> None:
         """Replace the particles `inject` (R, N) of agents `rows` (R,) in `new` by draws from the
-        landmarks; their velocity and angles are the posterior's (the particles before resampling,
-        with their `weights` (R, N))."""
-        est = _estimate(self.particles[rows], weights)
+        landmarks; their velocity and angles are those of the posterior estimate `est` of those agents."""
         angle = est.mean[:, PAN:TILT + 1]
         xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
                                          angle[:, 1], self._angle_sigma(est), self.params.particles, self.params,
-                                         self.rng)
-        inject = inject & np.isfinite(xy).all(axis=-1)
-        part = new[rows]
-        part[inject, X:Y + 1] = xy[inject]
-        part[..., VX:TILT + 1] = np.where(inject[..., None], est.mean[:, None, VX:TILT + 1], part[..., VX:TILT + 1])
-        new[rows] = part
+                                         self.rng)  # finite: the agents that inject see landmarks
+        r, i = np.nonzero(inject)
+        flat = new.reshape(STATE, -1)  # a view: `new` is a fresh array
+        at = rows[r] * self.params.particles + i
+        flat[X:Y + 1, at] = xy[:, r, i]
+        flat[VX:TILT + 1, at] = est.mean[r, VX:TILT + 1].T
 
     def _kidnapped(self, rows, polar, seen, est: Estimate) -> None:
         """Teleported agents `rows` (R,): at rest, around where the landmarks say they are (or anywhere)."""
@@ -367,8 +395,8 @@ class ParticleFilter:
                                             self.rng)
         found = np.isfinite(mean).all(axis=1)
         if found.any():
-            self.particles[rows[found], :, X:Y + 1] = xy[found]
-            self.particles[rows[found], :, VX:VY + 1] = 0.0
+            self.state[X:Y + 1, rows[found]] = xy[:, found]
+            self.state[VX:VY + 1, rows[found]] = 0.0
             self.log_w[rows[found]] = 0.0
             self._estimate = None
         if not found.all():
@@ -383,7 +411,7 @@ class ParticleFilter:
     def estimate(self) -> Estimate:
         """The estimate of the current particles (computed once per update). Do not modify it."""
         if self._estimate is None:
-            self._estimate = _estimate(self.particles, self.weights)
+            self._estimate = _estimate(self.state, self.weights)
         return self._estimate
 
 
@@ -391,8 +419,8 @@ def logsumexp(x: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarr
     """log(sum(exp(x))) along an axis without overflow; -inf where every entry is -inf."""
     m = np.max(x, axis=axis, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
-    with np.errstate(divide="ignore"):  # all -inf: log(0) = -inf, as it should be
-        out = m + np.log(np.sum(np.exp(x - m), axis=axis, keepdims=True))
+    total = np.sum(np.exp(x - m), axis=axis, keepdims=True)  # at least 1 unless every entry is -inf
+    out = m + np.log(total, out=np.full_like(total, -np.inf), where=total > 0)
     return out if keepdims else np.squeeze(out, axis=axis)
 
 
@@ -403,29 +431,25 @@ def _average(log_a, log_b, alpha):
     return np.logaddexp(math.log1p(-alpha) + log_a, math.log(alpha) + log_b)
 
 
-def _cholesky2(m: np.ndarray) -> np.ndarray:
-    """Lower Cholesky factors of symmetric positive 2 x 2 matrices (..., 2, 2)."""
+def _cholesky2(m: np.ndarray):
+    """The lower Cholesky factors of symmetric positive 2 x 2 matrices (..., 2, 2), as their entries
+    l11, l21, l22 (...)."""
     l11 = np.sqrt(m[..., 0, 0])
     l21 = m[..., 1, 0] / l11
-    out = np.zeros_like(m)
-    out[..., 0, 0], out[..., 1, 0], out[..., 1, 1] = l11, l21, np.sqrt(np.maximum(m[..., 1, 1] - l21 * l21, 0.0))
-    return out
+    return l11, l21, np.sqrt(np.maximum(m[..., 1, 1] - l21 * l21, 0.0))
 
 
-def _estimate(p, w) -> Estimate:
-    """Weighted mean (pan: circular), covariance of x, y and the angles' spread of clouds p with weights w."""
-    wr = w[:, None, :]  # (A, 1, N): weighted sums as batched matrix products
-    mean = (wr @ p)[:, 0]
-    pan = p[..., PAN]
-    c, s = (wr @ np.stack([np.cos(pan), np.sin(pan)], axis=-1))[:, 0].T
+def _estimate(state, w) -> Estimate:
+    """Weighted mean (pan: circular), covariance of x, y and the angles' spread of the particles of the
+    state (6, A, N) with weights w (A, N)."""
+    mean = np.einsum("san,an->as", state, w)
+    pan = state[PAN].astype(np.float32)  # the circular mean to 1e-7 rad
+    c, s = np.einsum("san,an->sa", np.stack([np.cos(pan), np.sin(pan)]), w)
     mean[:, PAN] = np.arctan2(s, c)
     pan_std = np.sqrt(-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)))
-    dev = p[..., X:TILT + 1] - mean[:, None, X:TILT + 1]
-    dev[..., PAN] = 0.0
-    second = (np.swapaxes(dev * w[..., None], 1, 2) @ dev)  # (A, 6, 6) weighted second moments
-    cov = second[:, X:Y + 1, X:Y + 1]
-    tilt_std = np.sqrt(second[:, TILT, TILT])
-    return Estimate(mean, cov, pan_std, tilt_std)
+    dev = state[[X, Y, TILT]] - mean[:, [X, Y, TILT]].T[:, :, None]
+    second = np.einsum("ian,jan->aij", dev * w, dev)  # (A, 3, 3) weighted second moments
+    return Estimate(mean, second[:, :2, :2], pan_std, np.sqrt(second[:, 2, 2]))
 
 
 def _checked(name, value, shape, nan=False):

@@ -19,9 +19,16 @@ def _draw(weights: np.ndarray, positions: np.ndarray) -> np.ndarray:
 
 def low_variance_sampler(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """Systematic resampling: one uniform r in [0, 1/N) per agent, then N equally spaced positions.
-    Particle i is drawn floor(N w_i) or ceil(N w_i) times."""
+    Particle i is drawn floor(N w_i) or ceil(N w_i) times. Table 4.4's walk, counted in closed form:
+    of the positions r + k/N, ceil(N c_i - N r) lie below the cumulative weight c_i."""
     a, n = weights.shape
-    return _draw(weights, (rng.random((a, 1)) + np.arange(n)) / n)
+    below = np.ceil(n * np.cumsum(weights, axis=1) - rng.random((a, 1))).astype(np.int64)
+    np.clip(below, 0, n, out=below)
+    below[:, -1] = n  # no draw past the end through rounding
+    counts = below.copy()
+    counts[:, 1:] -= below[:, :-1]
+    flat = np.repeat(np.arange(a * n), counts.ravel())  # each agent's counts add up to N
+    return flat.reshape(a, n) - (np.arange(a) * n)[:, None]
 
 
 def stratified(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -153,9 +153,10 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
     return out
 
 
-def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0) -> dict:
+def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0, rounds: int = 3) -> dict:
     """Microseconds per filter update (predict and correct) for the 22 agents of a scripted match,
-    batched, and the same filter run one agent at a time, on the same recorded percepts."""
+    batched, and the same filter run one agent at a time, on the same recorded percepts: the best of
+    `rounds` alternating rounds of each, from fresh filters (the same work every round)."""
     from ..agent.chaser import Chasers
     from ..agent.localizer import Localizer, filter_params
     from ..agent.teams import TwoTeams
@@ -184,7 +185,7 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
                 lo.observe(percepts)
         return (time.perf_counter() - start) / len(sequence) * 1e6
 
-    out: dict = {"agents": game.n_agents, "cycles": cycles, "per_update_us": {}, "one_agent_loop_us": {},
+    out: dict = {"agents": game.n_agents, "cycles": cycles, "rounds": rounds, "per_update_us": {}, "one_agent_loop_us": {},
                  "batched_over_loop": {}}
     everyone = [np.arange(game.n_agents)]
     singles = [np.array([i]) for i in range(game.n_agents)]
@@ -195,8 +196,8 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
         def make(idx, params=params):
             return Localizer(first.take(idx), stream(seed, "bench"), params)
 
-        batched = time_one(make, everyone)
-        loop = time_one(make, singles)
+        timings = [(time_one(make, everyone), time_one(make, singles)) for _ in range(rounds)]
+        batched, loop = (min(t) for t in zip(*timings))
         out["per_update_us"][n] = batched
         out["one_agent_loop_us"][n] = loop
         out["batched_over_loop"][n] = loop / batched

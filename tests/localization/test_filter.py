@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
-from scipy.stats import norm
+from scipy.stats import kstest, norm
 
 from localization.geometry import team_to_polar
 from localization.kalman import fuse, inv2
 from localization.landmarks import landmark_fixes
-from localization.mcl import STATE, FilterParams, ParticleFilter, measurement_model
+from localization.mcl import STATE, FilterParams, ParticleFilter, gaussian, measurement_model
 from localization.resampling import RESAMPLERS, effective_sample_size, low_variance_sampler, residual
 from soccer.agent.motion import MotionModel
 
@@ -31,6 +31,25 @@ def test_systematic_draws_every_particle_floor_or_ceil_of_n_w_times():
     c = counts(low_variance_sampler(w, rng), 50)
     assert np.all((c == np.floor(50 * w)) | (c == np.ceil(50 * w)))
     assert np.all(c.sum(axis=1) == 50)
+
+
+def test_systematic_resampling_is_table_4_4s_walk():
+    """The closed-form counts draw what the book's loop draws, position by position, from the same r."""
+    rng = np.random.default_rng(3)
+    w = rng.dirichlet(np.full(30, 0.2), size=100)
+    w[:, 5] = 0.0  # particles of no weight are never drawn
+    w /= w.sum(axis=1, keepdims=True)
+    drawn = low_variance_sampler(w, np.random.default_rng(4))
+    r = np.random.default_rng(4).random((100, 1))[:, 0] / 30  # the same r in [0, 1/N)
+    for a in range(100):
+        i, c, walk = 0, w[a, 0], []
+        for m in range(30):  # Table 4.4: U = r + (m - 1) / M; while U > c: i = i + 1, c = c + w_i
+            u = r[a] + m / 30
+            while u > c:
+                i += 1
+                c += w[a, i]
+            walk.append(i)
+        assert drawn[a].tolist() == walk
 
 
 def test_residual_keeps_the_deterministic_copies_and_stratified_stays_within_one_stratum():
@@ -101,6 +120,19 @@ def test_landmark_fixes_have_the_spread_of_their_covariance():
     assert np.all(np.abs(chi2.mean(axis=0) - 2.0) < 4 * 2.0 / math.sqrt(m))
 
 
+# ---------------------------------------------------------------- noise
+def test_the_box_muller_draws_are_standard_normal_and_independent_in_pairs():
+    """Kolmogorov-Smirnov against N(0, 1) at the 0.1 % critical value 1.95 / sqrt(n); the two draws
+    of each Box-Muller pair uncorrelated within 4 standard errors (1 / sqrt(pairs))."""
+    z = gaussian(np.random.default_rng(9), (3, 40_001))  # an odd count: one draw of the last pair unused
+    assert z.shape == (3, 40_001) and z.dtype == np.float32
+    flat = z.ravel().astype(float)
+    assert kstest(flat, "norm").statistic < 1.95 / math.sqrt(flat.size)
+    half = (flat.size + 1) // 2
+    first, second = flat[: flat.size - half], flat[half:]
+    assert abs(np.corrcoef(first, second)[0, 1]) < 4 / math.sqrt(len(first))
+
+
 # ---------------------------------------------------------------- measurement model
 def test_the_measurement_model_is_the_table_1_gaussian_densities():
     rng = np.random.default_rng(5)
@@ -111,7 +143,7 @@ def test_the_measurement_model_is_the_table_1_gaussian_densities():
     seen = np.array([[True, False, True, True, False, False, True, True], [False] * 7 + [True]])
     polar = np.where(seen[..., None], rng.normal(0, 1, (2, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
     polar[..., 1] = np.where(seen, np.array([3.1, -3.1])[:, None], np.nan)  # bearings near +-pi: wrapped errors
-    lik, count = measurement_model(polar, seen, particles, np.tile(LANDMARKS, (2, 1, 1)), PARAMS)
+    lik, count = measurement_model(polar, seen, np.moveaxis(particles, -1, 0), np.tile(LANDMARKS, (2, 1, 1)), PARAMS)
     s_d, s_t, s_p = PARAMS.vision_sigma
     assert count.tolist() == [5, 1]
     for a in range(2):
@@ -136,10 +168,10 @@ def test_large_batches_are_measured_in_slices_with_the_same_result(monkeypatch):
     seen = rng.random((a, 8)) < 0.6
     polar = np.where(seen[..., None], rng.normal(0, 1, (a, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
     landmarks = np.tile(LANDMARKS, (a, 1, 1))
-    whole, count = measurement_model(polar, seen, particles, landmarks, PARAMS)
+    whole, count = measurement_model(polar, seen, np.moveaxis(particles, -1, 0), landmarks, PARAMS)
     monkeypatch.setattr(mcl, "_BIG", 10)
     monkeypatch.setattr(mcl, "_SLICE", 2 * n * 8)  # two agents at a time
-    sliced, sliced_count = measurement_model(polar, seen, particles, landmarks, PARAMS)
+    sliced, sliced_count = measurement_model(polar, seen, np.moveaxis(particles, -1, 0), landmarks, PARAMS)
     assert np.array_equal(count, sliced_count)
     assert np.array_equal(sliced, whole)  # every agent's sum is computed alike
 
