@@ -33,20 +33,14 @@ def average_position(polar, seen, landmarks, pan, tilt=0.0) -> np.ndarray:
     return np.nanmean(positions_from_landmarks(polar, seen, landmarks, pan, tilt), axis=-2)
 
 
-def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):
-    """The position each seen landmark implies and its covariance, linearised from the vision noise:
-    positions (..., K, 2), covariances (..., K, 2, 2), NaN for unseen landmarks.
-
-    sigma: (relative distance, theta, phi) standard deviations of vision (Table 1); angle_sigma:
-    those of the agent's own pan and tilt, which rotate and tilt every implied position alike.
-    """
-    pan = np.asarray(pan, float)[..., None]
-    tilt = np.asarray(tilt, float)[..., None]
-    rel = polar_to_team(polar, pan, tilt)  # (..., K, 3) from the agent to each landmark
-    seen = np.asarray(seen, bool)
-    pos = np.where(seen[..., None], np.asarray(landmarks, float)[..., :2] - rel[..., :2], np.nan)
+def sighting(polar, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):
+    """An object seen at `polar` (..., 3) by a camera at pan, tilt: the team-frame vector (..., 3) from
+    the agent to it, and the covariance (..., 2, 2) of its ground-plane part, linearised from the
+    vision noise. sigma: (relative distance, theta, phi) standard deviations of vision (Table 1);
+    angle_sigma: those of the camera's own pan and tilt. Angles broadcast against polar[..., 0]."""
+    rel = polar_to_team(polar, pan, tilt)
     s_d, s_theta, s_phi = sigma
-    s_pan, s_tilt = (np.asarray(s, float)[..., None] for s in angle_sigma)  # per agent, or one for all
+    s_pan, s_tilt = (np.asarray(s, float) for s in angle_sigma)
     # along the line of sight u (from the distance and the elevation) and across it (from the
     # bearing): cov = radial u u^T + across (I - u u^T), with u = rel[:2] / h, h the horizontal distance
     rx, ry = rel[..., 0], rel[..., 1]
@@ -54,5 +48,15 @@ def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0
     across = h2 * (s_theta**2 + s_pan**2)
     k = s_d**2 + rel[..., 2] ** 2 / h2 * (s_phi**2 + s_tilt**2) - (s_theta**2 + s_pan**2)  # (radial - across) / h2
     kxy = k * rx * ry
-    cov = np.stack([across + k * rx * rx, kxy, kxy, across + k * ry * ry], axis=-1).reshape(*rx.shape, 2, 2)
+    return rel, np.stack([across + k * rx * rx, kxy, kxy, across + k * ry * ry], axis=-1).reshape(*rx.shape, 2, 2)
+
+
+def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):
+    """The position each seen landmark implies and its covariance (the sighting's): positions
+    (..., K, 2), covariances (..., K, 2, 2), NaN for unseen landmarks. pan, tilt and angle_sigma are
+    per agent (...,): the camera's angles rotate and tilt every implied position alike."""
+    rel, cov = sighting(polar, np.asarray(pan, float)[..., None], np.asarray(tilt, float)[..., None], sigma,
+                        tuple(np.asarray(s, float)[..., None] for s in angle_sigma))
+    seen = np.asarray(seen, bool)
+    pos = np.where(seen[..., None], np.asarray(landmarks, float)[..., :2] - rel[..., :2], np.nan)
     return pos, np.where(seen[..., None, None], cov, np.nan)

@@ -3,7 +3,8 @@ for a batch of agents at once (Probabilistic Robotics, Tables 8.2 and 8.3).
 
 Particles are arrays (A, N, 6): agents x particles x state, the state being x, y (m) and vx, vy (m/s)
 in the agent's team frame, and the camera's pan and tilt (rad): the paper's pose [x, y, pan, tilt]
-plus the velocity its motion model needs. Log-weights are (A, N). Numpy only: the agent's motion
+plus the velocity its motion model needs. The filter stores them state-major, `state` (6, A, N), of
+which `particles` is a view, and the models take that layout. Log-weights are (A, N). Numpy only: the agent's motion
 model (eqs. 7-11) is handed in by the caller, as an object with `agent_position(t, p0, v0, force)`,
 `agent_velocity(t, v0, force)` and `cycle` (soccer.agent.motion.MotionModel is one).
 
@@ -18,11 +19,11 @@ weights are recovered from by injecting every particle from the landmarks; a tel
 percept re-initialises the cloud around the landmark estimate (or over the whole field if no
 landmark is in sight), at rest.
 
-Deliberate difference from Algorithm 3, by default: w_avg averages the likelihood per seen landmark
-(its geometric mean), so that a change in how many landmarks are in view is not taken for a kidnap
-(`w_avg="raw"` is Algorithm 3 as written). Measured on E2 (5 seeds): KFSF's mean error 0.030 m against
-0.042 m as written, and 0.052 m against 0.069 m median in a 60 s scripted match; both recover from a
-kidnap in 1-2 percepts.
+Deliberate difference from Algorithm 3, by default: w_avg averages the vision likelihood per seen
+landmark (its geometric mean, AgentState's term left out), so that a change in how many landmarks are
+in view, or an AgentState percept, is not taken for a kidnap (`w_avg="raw"` is Algorithm 3 as written).
+Measured on E2 (5 seeds): KFSF's mean error 0.030 m against 0.041 m as written; kidnap recovery in a
+median of 2 percepts against 1.
 """
 
 from __future__ import annotations
@@ -349,50 +350,42 @@ class ParticleFilter:
         inject = self.rng.random((len(may), p.particles)) < inject_p[may, None]
         self.injected = np.zeros(a, dtype=np.int64)
         self.injected[may] = inject.sum(axis=1)
-        # what new particles inherit comes from the posterior of the agents concerned only
+        # the landmarks are seen through the posterior's camera angles, of the agents concerned only
         some = self.injected[may] > 0
         if some.any():
             strategy = p.strategy or "kfsf"  # plain MCL injects only to recover from degenerate weights
             rows = may[some]
-            self._inject(new, rows, inject[some], strategy, polar, seen, _estimate(self.state[:, rows], weights[rows]))
+            self._inject(new, rows, inject[some], strategy, polar, seen, *_camera(self.state[:, rows], weights[rows]))
         kidnapped = np.flatnonzero(teleported)
         if len(kidnapped):
-            kidnapped_est = _estimate(self.state[:, kidnapped], weights[kidnapped])
+            camera = _camera(self.state[:, kidnapped], weights[kidnapped])
         self.log_w = np.where(resample[:, None] | degenerate[:, None], 0.0, normalised)
         self.state = new
         self._estimate = None
         if len(kidnapped):
-            self._kidnapped(kidnapped, polar, seen, kidnapped_est)
+            self._kidnapped(kidnapped, polar, seen, *camera)
 
     def update(self, force, polar, seen, pantilt=None, pantilt_mask=None, pan_tilt=None, teleported=None) -> None:
         """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept."""
         self.predict(force, pantilt, pantilt_mask)
         self.correct(polar, seen, pan_tilt, teleported)
 
-    def _angle_sigma(self, est: Estimate) -> np.ndarray:
-        """How well each agent knows its pan and tilt (A, 2): the cloud's spread (its pantilt commands'
-        noise and AgentState's rounding spread it)."""
-        return np.stack([est.pan_std, est.tilt_std], axis=1)
-
-    def _inject(self, new, rows, inject, strategy, polar, seen, est: Estimate) -> None:
-        """Replace the particles `inject` (R, N) of agents `rows` (R,) in `new` by draws from the
-        landmarks; their velocity and angles are those of the posterior estimate `est` of those agents."""
-        angle = est.mean[:, PAN:TILT + 1]
+    def _inject(self, new, rows, inject, strategy, polar, seen, angle, spread) -> None:
+        """Move the particles `inject` (R, N) of agents `rows` (R,) in `new` to positions drawn from the
+        landmarks, seen by cameras at `angle` (R, 2) known to `spread` (R, 2) (the posterior's). They keep
+        the velocity and the angles of the particles they replace: draws from the posterior."""
         xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                         angle[:, 1], self._angle_sigma(est), self.params.particles, self.params,
+                                         angle[:, 1], spread, self.params.particles, self.params,
                                          self.rng)  # finite: the agents that inject see landmarks
         r, i = np.nonzero(inject)
         flat = new.reshape(STATE, -1)  # a view: `new` is a fresh array
-        at = rows[r] * self.params.particles + i
-        flat[X:Y + 1, at] = xy[:, r, i]
-        flat[VX:TILT + 1, at] = est.mean[r, VX:TILT + 1].T
+        flat[X:Y + 1, rows[r] * self.params.particles + i] = xy[:, r, i]
 
-    def _kidnapped(self, rows, polar, seen, est: Estimate) -> None:
-        """Teleported agents `rows` (R,): at rest, around where the landmarks say they are (or anywhere)."""
-        angle = est.mean[:, PAN:TILT + 1]
+    def _kidnapped(self, rows, polar, seen, angle, spread) -> None:
+        """Teleported agents `rows` (R,), their cameras at `angle` (R, 2) known to `spread` (R, 2): at
+        rest, around where the landmarks say they are (or anywhere)."""
         xy, mean, _ = sample_landmark_model("kfsf", polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                            angle[:, 1], self._angle_sigma(est), self.params.particles, self.params,
-                                            self.rng)
+                                            angle[:, 1], spread, self.params.particles, self.params, self.rng)
         found = np.isfinite(mean).all(axis=1)
         if found.any():
             self.state[X:Y + 1, rows[found]] = xy[:, found]
@@ -439,17 +432,29 @@ def _cholesky2(m: np.ndarray):
     return l11, l21, np.sqrt(np.maximum(m[..., 1, 1] - l21 * l21, 0.0))
 
 
+def _camera(state, w):
+    """The cameras of the particles of the state (6, A, N) with weights w (A, N): the weighted mean angles
+    (A, 2), pan's circular, and their spread (A, 2), pan's the circular standard deviation."""
+    pan = state[PAN].astype(np.float32)  # the circular mean to 1e-7 rad
+    c = np.einsum("an,an->a", np.cos(pan), w)
+    s = np.einsum("an,an->a", np.sin(pan), w)
+    tilt = np.einsum("an,an->a", state[TILT], w)
+    dt = state[TILT] - tilt[:, None]
+    spread = np.sqrt(np.column_stack([-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)),
+                                      np.einsum("an,an->a", w * dt, dt)]))
+    return np.column_stack([np.arctan2(s, c), tilt]), spread
+
+
 def _estimate(state, w) -> Estimate:
     """Weighted mean (pan: circular), covariance of x, y and the angles' spread of the particles of the
     state (6, A, N) with weights w (A, N)."""
-    mean = np.einsum("san,an->as", state, w)
-    pan = state[PAN].astype(np.float32)  # the circular mean to 1e-7 rad
-    c, s = np.einsum("san,an->sa", np.stack([np.cos(pan), np.sin(pan)]), w)
-    mean[:, PAN] = np.arctan2(s, c)
-    pan_std = np.sqrt(-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)))
-    dev = state[[X, Y, TILT]] - mean[:, [X, Y, TILT]].T[:, :, None]
-    second = np.einsum("ian,jan->aij", dev * w, dev)  # (A, 3, 3) weighted second moments
-    return Estimate(mean, second[:, :2, :2], pan_std, np.sqrt(second[:, 2, 2]))
+    angle, spread = _camera(state, w)
+    mean = np.column_stack([np.einsum("san,an->as", state[:PAN], w), angle])
+    dx, dy = state[X] - mean[:, X, None], state[Y] - mean[:, Y, None]
+    wx = w * dx
+    cxy = np.einsum("an,an->a", wx, dy)
+    cov = np.column_stack([np.einsum("an,an->a", wx, dx), cxy, cxy, np.einsum("an,an->a", w * dy, dy)])
+    return Estimate(mean, cov.reshape(-1, 2, 2), spread[:, 0], spread[:, 1])
 
 
 def _checked(name, value, shape, nan=False):

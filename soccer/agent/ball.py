@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from localization.geometry import polar_to_team
 from localization.kalman import inv2
+from localization.landmarks import sighting
 
 from ..protocol.constants import Noise
 from .motion import MotionModel
@@ -60,21 +60,16 @@ class BallTracker:
         self.P = F @ self.P @ F.T + Q
         self.age = self.age + dt
 
-    def observe(self, polar, seen, own_position, pan, tilt, own_cov=None) -> None:
+    def observe(self, polar, seen, own_position, pan, tilt, own_cov=None, angle_sigma=(0.0, 0.0)) -> np.ndarray:
         """Sightings of the ball (polar (A, 3), seen (A,)) by agents at own_position (A, 2) with their
-        camera at pan, tilt (A,); own_cov (A, 2, 2) is the uncertainty of own_position."""
-        if not np.any(seen):
-            return
-        rel = polar_to_team(np.where(seen[:, None], polar, 0.0), pan, tilt)[:, :2]
-        z = np.asarray(own_position, float) + rel
-        d = np.linalg.norm(rel, axis=1)
-        s_d, s_t, _ = self.sigma
-        # the sighting's covariance: range and bearing noise, plus where the agent itself is
-        u = rel / np.maximum(d, 1e-9)[:, None]
-        v = np.stack([-u[:, 1], u[:, 0]], axis=1)
-        R = (s_d * d)[:, None, None] ** 2 * u[:, :, None] * u[:, None, :] + (s_t * d)[:, None, None] ** 2 * v[:, :, None] * v[:, None, :]
-        R = R + (np.zeros((len(d), 2, 2)) if own_cov is None else own_cov) + 1e-6 * np.eye(2)
-        self.observe_position(z, seen, R)
+        camera at pan, tilt (A,); own_cov (A, 2, 2) is the uncertainty of own_position, angle_sigma
+        (pan's, tilt's (A,)) that of the camera. Returns the ball relative to each agent (A, 2) as
+        seen (zero where not)."""
+        rel, R = sighting(np.where(seen[:, None], polar, 0.0), pan, tilt, self.sigma, angle_sigma)
+        if own_cov is not None:
+            R = R + own_cov
+        self.observe_position(np.asarray(own_position, float) + rel[:, :2], seen, R + 1e-6 * np.eye(2))
+        return rel[:, :2]
 
     def observe_position(self, z, mask, R) -> None:
         """Positions z (A, 2) of the ball with covariance R (A, 2, 2) for the agents of `mask` (A,):

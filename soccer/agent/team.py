@@ -102,12 +102,12 @@ class WorldModel:
         self.ball.predict(self.model.cycle)
         k = self.k_ball
         self.ball_seen = p.seen[:, k]
-        self.ball.observe(p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov)
+        seen_rel = self.ball.observe(p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov,
+                                     (e.pan_std, e.tilt_std))
         heard = self._heard(p)
         take = ~self.ball_seen & (self.ball.age > HEARD_AFTER) & np.isfinite(heard[:, 0])
         self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
         # the ball as seen (more precise than a difference of two estimates), else as believed
-        seen_rel = polar_to_team(p.vision[:, k], self.pan, self.tilt)[:, :2]
         self.ball_rel = np.where(self.ball_seen[:, None], seen_rel, self.ball.position - self.pos)
         pan, tilt = self.pan[:, None], self.tilt[:, None]
         self.mates_rel = polar_to_team(p.vision[:, self.own_rows], pan, tilt)[..., :2]  # (A, 11, 2), NaN unseen

@@ -370,12 +370,12 @@ def fit_logs(paths) -> dict:
         report("xi_B", xi, xi_se, math.inf, tau)
         segments["ball_used"] = segs.n
         residuals["ball"] = _residual_summary(res)
-        if kick_pieces:
+        if segs.kicked.any():  # the fit may have dropped every kick segment as an outlier
             F_max, F_se, dof, n_top = _full_power(F, f_var, s2, dF, xi_se, segs.kicked, max(kick_noise))
             report("F_kmax", F_max, F_se, dof, tau)
             segments["ball_full_kick"] = n_top
         else:
-            notes.append("no ground kick: F_kmax not fitted")
+            notes.append("no usable ground kick: F_kmax not fitted")
     else:
         notes.append("no free ball segment: F_kmax and xi_B not fitted")
     paper = Coefficients()

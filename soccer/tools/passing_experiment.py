@@ -104,17 +104,18 @@ class _Agents:
         est = self.estimates()
         self.ball.predict(self.model.cycle)
         self.ball.observe(p.vision[:, self.k_ball], p.seen[:, self.k_ball], est["pos"], est["pan"], est["tilt"],
-                          est["cov"])
+                          est["cov"], (est["pan_std"], est["tilt_std"]))
 
     def estimates(self) -> dict:
         n = len(self.side)
         out = {"pos": np.zeros((n, 2)), "vel": np.zeros((n, 2)), "pan": np.zeros(n), "tilt": np.zeros(n),
-               "cov": np.zeros((n, 2, 2))}
+               "cov": np.zeros((n, 2, 2)), "pan_std": np.zeros(n), "tilt_std": np.zeros(n)}
         for idx, loc in zip(self.teams, self.loc):
             if loc is not None:
                 e = loc.estimate()
                 out["pos"][idx], out["vel"][idx], out["cov"][idx] = e.mean[:, 0:2], e.mean[:, 2:4], e.cov
                 out["pan"][idx], out["tilt"][idx] = e.mean[:, 4], e.mean[:, 5]
+                out["pan_std"][idx], out["tilt_std"][idx] = e.pan_std, e.tilt_std
         return out
 
 
