@@ -158,6 +158,7 @@ class PaperTeam:
     def act(self, percepts: Percepts) -> Actions:
         if percepts.info is not None:
             self.wm = WorldModel(percepts, self.rng, self.strategy)
+            self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
             self.places = formation_places(percepts)
             unum = np.array([g.unum for g in percepts.info])
             striker = unum == (10 if (unum == 10).any() else unum.max())
@@ -229,8 +230,11 @@ class PaperTeam:
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
             if mask[0]:
                 self.intents[int(i)] = intent
+        # the keeper catches a ball it is not kicking, and not its own kick of the cycle before: a catch
+        # puts the ball at rest before it (after this cycle's kick), and the next cycle clears it
         catch = keeper & known & (np.linalg.norm(wm.ball_rel, axis=1) <= wm.catch_reach) & \
-            wm.field.in_own_penalty_area(ball) & (p.playmode == "PlayOn")
+            wm.field.in_own_penalty_area(ball) & (p.playmode == "PlayOn") & ~kick_mask & ~self.kicked
+        self.kicked = kick_mask
         believed = np.where(known, np.arctan2(wm.ball_rel[:, 1], wm.ball_rel[:, 0]), np.nan)
         turn, wm.sweep = look_at_ball(wm.ball_seen, p.vision[:, wm.k_ball, 1], wm.pan, believed, wm.sweep)
         return Actions(drive=drive, drive_mask=np.ones(n, bool), kick=kick, kick_mask=kick_mask, beam=np.zeros((n, 3)),

@@ -138,3 +138,19 @@ def test_bad_settings_are_refused():
     g.reset()
     with pytest.raises(ValueError, match="first percepts must carry GameInfo"):
         PaperTeam(np.random.default_rng(0)).act(g.step(Actions.none(1)))
+
+
+def test_the_keeper_clears_the_ball_it_holds():
+    """A keeper with the ball at rest in front of it in its area (where a catch puts it) kicks it away
+    within 5 s, and never commands a catch with a kick (the catch would put the ball back)."""
+    g = game(1, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    place(g, [[-51.95, -19.37], [0.0, 30.0]], (-51.6, -19.37))
+    left = np.flatnonzero(g.world.side == 0)
+    p = g.percepts
+    for _ in range(25):
+        acts = team.act(p.take(left))
+        assert not (acts.catch & acts.kick_mask).any()
+        p = g.step(Actions.combine(g.n_agents, [(left, acts)]))
+    assert np.linalg.norm(g.world.ball_pos[:2] - [-51.6, -19.37]) > 3.0
