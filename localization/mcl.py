@@ -434,15 +434,22 @@ def _cholesky2(m: np.ndarray):
 
 def _camera(state, w):
     """The cameras of the particles of the state (6, A, N) with weights w (A, N): the weighted mean angles
-    (A, 2), pan's circular, and their spread (A, 2), pan's the circular standard deviation."""
-    pan = state[PAN].astype(np.float32)  # the circular mean to 1e-7 rad
-    c = np.einsum("an,an->a", np.cos(pan), w)
-    s = np.einsum("an,an->a", np.sin(pan), w)
+    (A, 2), pan's circular, and their spread (A, 2), pan's the circular standard deviation.
+
+    Pan's mean is taken about the heaviest particle's pan and kept within the camera's range [-pi, pi]:
+    a camera turned to its limit of +180 degrees is there, not at -180 (the same direction, but the
+    other end of its travel)."""
+    rows = np.arange(w.shape[0])
+    ref = state[PAN][rows, np.argmax(w, axis=1)]
+    d = state[PAN] - ref[:, None]
+    d = (d - TWO_PI * np.rint(d / TWO_PI)).astype(np.float32)  # small: float32 is exact to 1e-7 rad
+    c = np.einsum("an,an->a", np.cos(d), w)
+    s = np.einsum("an,an->a", np.sin(d), w)
     tilt = np.einsum("an,an->a", state[TILT], w)
     dt = state[TILT] - tilt[:, None]
     spread = np.sqrt(np.column_stack([-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)),
                                       np.einsum("an,an->a", w * dt, dt)]))
-    return np.column_stack([np.arctan2(s, c), tilt]), spread
+    return np.column_stack([np.clip(ref + np.arctan2(s, c), -math.pi, math.pi), tilt]), spread
 
 
 def _estimate(state, w) -> Estimate:

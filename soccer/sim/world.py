@@ -258,8 +258,8 @@ class World:
         lim = np.array([f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05])
         others = np.delete(self.player_pos[:, :2], i, axis=0)
         keep = [(self.ball_pos[:2], PLAYER_GAP)] + [(np.asarray(c, float), rad) for c, rad in keep_from]
-        target = np.asarray(target, float)
-        for radius in np.arange(0.0, 20.0, 0.25):
+        target = np.clip(np.asarray(target, float), -lim, lim)  # the nearest point inside the walls first
+        for radius in np.arange(0.0, 2.0 * float(np.hypot(*lim)), 0.25):  # out to the whole field if need be
             n = 1 if radius == 0 else max(8, int(2 * math.pi * radius / 0.25))
             a = np.linspace(0, 2 * math.pi, n, endpoint=False)
             p = np.clip(target + radius * np.stack([np.cos(a), np.sin(a)], axis=1), -lim, lim)  # (n, 2)

@@ -277,3 +277,14 @@ def test_the_estimate_of_pan_is_a_circular_mean():
     pf, _ = filter_at([0.0, 0.0])
     pf.particles[0, :, 4] = np.where(np.arange(100) % 2, math.pi - 0.01, -math.pi + 0.01)
     assert abs(abs(pf.estimate().mean[0, 4]) - math.pi) < 1e-9  # not 0, the linear mean
+
+
+@pytest.mark.parametrize("limit", [math.pi, -math.pi])
+@pytest.mark.parametrize("off", [0.0, 0.002])
+def test_a_camera_at_its_limit_is_estimated_at_that_limit(limit, off):
+    """+180 and -180 degrees are one direction but the two ends of the camera's travel: a cloud at one
+    end must not be estimated at the other (a sweep would then turn the wrong way, into the stop)."""
+    pf, _ = filter_at([0.0, 0.0])
+    pan = limit - np.sign(limit) * np.where(np.arange(100) % 3, 0.0, off)  # at the stop, or just off it
+    pf.particles[0, :, 4] = pan
+    assert pf.estimate().mean[0, 4] == pytest.approx(pan.mean(), abs=1e-6)

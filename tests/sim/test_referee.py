@@ -311,3 +311,19 @@ def test_no_offside_straight_from_a_kick_in():
             break
     assert any(e.kind == "touch" and e.detail == "left_2" for e in env.referee.events)
     assert not any(e.kind == "offside" for e in env.referee.events)
+
+
+def test_a_player_cleared_from_a_corner_towards_the_outside_finds_a_spot_in_the_field():
+    """Clearing a player who stands off the field beyond a corner's spot points outside the walls: it
+    goes to the nearest free spot inside them, out of the clear radius, even in a crowd."""
+    env = game(2, 11)
+    w = env.world
+    spot = np.array([-L / 2, -W / 2])
+    crowd = spot + np.array([[3.0 + 0.6 * (k % 4), 3.0 + 0.6 * (k // 4)] for k in range(11)])  # right's heap
+    w.teleport(list(range(2, 13)), crowd, "test")
+    w.teleport([0, 1], [spot + [-1.5, -1.5], spot + [-2.0, -0.8]], "test")  # left's, off the field
+    for i, target in ((0, spot + [-12.0, -13.0]), (1, spot + [-15.0, -8.0])):
+        w.place(i, target, "cleared", keep_from=[(spot, 9.15)])
+        p = w.player_pos[i, :2]
+        assert np.linalg.norm(p - spot) >= 9.15
+        assert np.all(np.abs(p) <= [L / 2 + env.config.field.border, W / 2 + env.config.field.border])

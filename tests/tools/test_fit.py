@@ -118,12 +118,15 @@ def test_fit_command_reports_errors(tmp_path, capsys):
     assert "no such log file" in capsys.readouterr().err
 
 
-def test_fit_works_on_a_whole_noisy_match(tmp_path):
+def test_fit_works_on_whole_noisy_matches(tmp_path):
     """Scripted players drive mostly at full power and kick flat at full power; all noise is on.
-    Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments."""
-    assert main(["match", "--half", "30", "--seed", "1", "--left", "chaser", "--right", "chaser", "--log",
-                 str(tmp_path / "m.parquet"), "--quiet"]) == 0
-    r = fit_logs([tmp_path / "m.parquet"])
+    Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments. Two
+    one-minute matches: in one of 22 chasers every kick may be touched again within its 0.1 s."""
+    logs = [tmp_path / f"m{seed}.parquet" for seed in (1, 2)]
+    for seed, log in zip((1, 2), logs):
+        assert main(["match", "--half", "30", "--seed", str(seed), "--left", "chaser", "--right", "chaser", "--log",
+                     str(log), "--quiet"]) == 0
+    r = fit_logs(logs)
     paper = Coefficients()
     assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
     for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
