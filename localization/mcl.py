@@ -138,7 +138,7 @@ def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: Fil
     return new
 
 
-_BIG, _SLICE = 1 << 20, 1 << 18  # particles x seen landmarks: beyond _BIG, measured in slices of _SLICE
+_BATCH = 1 << 15  # particles: a larger update runs over slices of agents (see ParticleFilter.update)
 
 
 def measurement_model(polar, seen, state, landmarks, params: FilterParams):
@@ -149,10 +149,6 @@ def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     count = seen.sum(axis=-1)
     _, a, n = state.shape
     m = max(int(count.max()), 1)
-    step = max(1, _SLICE // (n * m))
-    if a > step and a * n * m > _BIG:  # in slices of agents whose temporaries stay in the cache
-        return np.concatenate([measurement_model(polar[s:s + step], seen[s:s + step], state[:, s:s + step],
-                                                 landmarks[s:s + step], params)[0] for s in range(0, a, step)]), count
     s_d, s_t, s_p = params.vision_sigma
     # the seen landmarks of every agent first (stable), then only as many columns as the most seen
     order = np.argsort(~seen, axis=1, kind="stable")[:, :m]
@@ -366,9 +362,38 @@ class ParticleFilter:
             self._kidnapped(kidnapped, polar, seen, *camera)
 
     def update(self, force, polar, seen, pantilt=None, pantilt_mask=None, pan_tilt=None, teleported=None) -> None:
-        """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept."""
-        self.predict(force, pantilt, pantilt_mask)
-        self.correct(polar, seen, pan_tilt, teleported)
+        """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept.
+        A batch of more than _BATCH particles is updated in slices of agents of at most that many, whose
+        arrays stay in the cache (the same filter, another order of random draws)."""
+        a, n = self.n_agents, self.params.particles
+        step = max(1, _BATCH // n)
+        if a <= step:
+            self.predict(force, pantilt, pantilt_mask)
+            self.correct(polar, seen, pan_tilt, teleported)
+            return
+        inputs = [force, polar, seen, pantilt, pantilt_mask, pan_tilt, teleported]
+        shapes = [(a, 2), (a, *self.landmarks.shape[1:2], 3), self.landmarks.shape[:2], (a, 2), (a,), (a, 2), (a,)]
+        for name, value, shape in zip(("force", "polar", "seen", "pantilt", "pantilt_mask", "pan_tilt", "teleported"),
+                                      inputs, shapes):
+            if value is not None and np.shape(value) != shape:
+                raise ValueError(f"{name} must have shape {shape}, got {np.shape(value)}")
+        for lo in range(0, a, step):
+            rows = slice(lo, lo + step)
+            part = self._rows(rows)
+            part.update(*(None if v is None else np.asarray(v)[rows] for v in inputs))
+            self.state[:, rows], self.log_w[rows], self.injected[rows] = part.state, part.log_w, part.injected
+            self.log_w_slow[rows], self.log_w_fast[rows] = part.log_w_slow, part.log_w_fast
+        self._estimate = None
+
+    def _rows(self, rows: slice) -> "ParticleFilter":
+        """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""
+        part = ParticleFilter.__new__(ParticleFilter)
+        part.landmarks, part.params, part.motion, part.rng = self.landmarks[rows], self.params, self.motion, self.rng
+        part.state, part.log_w = self.state[:, rows].copy(), self.log_w[rows].copy()
+        part.log_w_slow, part.log_w_fast = self.log_w_slow[rows].copy(), self.log_w_fast[rows].copy()
+        part._box = (self._box[0][rows], self._box[1][rows])
+        part.injected, part._estimate = self.injected[rows].copy(), None
+        return part
 
     def _inject(self, new, rows, inject, strategy, polar, seen, angle, spread) -> None:
         """Move the particles `inject` (R, N) of agents `rows` (R,) in `new` to positions drawn from the

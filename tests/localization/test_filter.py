@@ -157,23 +157,38 @@ def test_the_measurement_model_is_the_table_1_gaussian_densities():
             assert lik[a, n] == pytest.approx(want, rel=1e-6, abs=1e-3)
 
 
-def test_large_batches_are_measured_in_slices_with_the_same_result(monkeypatch):
-    """Beyond a size the model runs over slices of agents (to stay in the cache): the same numbers."""
+def test_a_large_batch_is_updated_in_slices_each_as_its_own_filter(monkeypatch):
+    """Beyond _BATCH particles the update runs over slices of agents (to stay in the cache): each slice
+    ends exactly as a filter of only its agents would, drawing from the same stream in turn."""
     import localization.mcl as mcl
 
+    a, n, cycles = 7, PARAMS.particles, 6
+    monkeypatch.setattr(mcl, "_BATCH", 2 * n)  # two agents at a time: slices 0-1, 2-3, 4-5, 6
     rng = np.random.default_rng(8)
-    a, n = 7, 50
-    particles = np.zeros((a, n, STATE))
-    particles[..., :2] = rng.uniform(-20, 20, (a, n, 2))
-    seen = rng.random((a, 8)) < 0.6
-    polar = np.where(seen[..., None], rng.normal(0, 1, (a, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
-    landmarks = np.tile(LANDMARKS, (a, 1, 1))
-    whole, count = measurement_model(polar, seen, np.moveaxis(particles, -1, 0), landmarks, PARAMS)
-    monkeypatch.setattr(mcl, "_BIG", 10)
-    monkeypatch.setattr(mcl, "_SLICE", 2 * n * 8)  # two agents at a time
-    sliced, sliced_count = measurement_model(polar, seen, np.moveaxis(particles, -1, 0), landmarks, PARAMS)
-    assert np.array_equal(count, sliced_count)
-    assert np.array_equal(sliced, whole)  # every agent's sum is computed alike
+    start = np.zeros((STATE, a, n))
+    start[:2] = rng.uniform(-20, 20, (2, a, n))
+    inputs = []
+    for _ in range(cycles):
+        seen = rng.random((a, 8)) < 0.6
+        polar = np.where(seen[..., None], rng.normal(0, 1, (a, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
+        inputs.append((rng.uniform(-300, 300, (a, 2)), polar, seen, rng.uniform(-0.5, 0.5, (a, 2)),
+                       rng.random(a) < 0.5, np.where(rng.random((a, 2)) < 0.3, 0.0, np.nan), rng.random(a) < 0.1))
+    motion = MotionModel(ball_mass=0.43)
+    whole = ParticleFilter(np.tile(LANDMARKS, (a, 1, 1)), PARAMS, motion, np.random.default_rng(9))
+    whole.state[:] = start
+    parts, shared = [], np.random.default_rng(9)
+    for lo in range(0, a, 2):
+        f = ParticleFilter(np.tile(LANDMARKS, (len(range(lo, min(lo + 2, a))), 1, 1)), PARAMS, motion, shared)
+        f.state[:] = start[:, lo:lo + 2]
+        parts.append(f)
+    for x in inputs:
+        whole.update(*x)
+        for k, f in enumerate(parts):
+            f.update(*(v[2 * k:2 * k + 2] for v in x))
+    for name in ("state", "log_w", "log_w_slow", "log_w_fast", "injected"):
+        together = np.concatenate([getattr(f, name) for f in parts], axis=1 if name == "state" else 0)
+        assert np.array_equal(getattr(whole, name), together, equal_nan=True), name
+    assert whole.injected.sum() > 0  # the slices inject too
 
 
 # ---------------------------------------------------------------- the filter's edges
