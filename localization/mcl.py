@@ -147,7 +147,7 @@ def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     the distance (sigma 0.000965 d), theta and phi (theta's error wrapped to [-pi, pi]); and the number
     seen (A,)."""
     count = seen.sum(axis=-1)
-    _, a, n = state.shape
+    a = state.shape[1]
     m = max(int(count.max()), 1)
     s_d, s_t, s_p = params.vision_sigma
     # the seen landmarks of every agent first (stable), then only as many columns as the most seen
@@ -196,7 +196,7 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
     with the given strategy, the camera at pan, tilt (A,) known to angle_sigma (A, 2); NaN for agents
     that see none. Also returns the strategy's mean (A, 2) and covariance (A, 2, 2)."""
     pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
-    a, k = seen.shape
+    a = len(seen)
     rows = np.arange(a)
     if strategy == "kfsf":
         mean, P = fuse(pos, cov, seen)
