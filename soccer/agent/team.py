@@ -80,12 +80,12 @@ class WorldModel:
         objects = first.objects
         self.k_ball = objects.index("ball")
         info = first.info
-        side = int(info[0].side)
-        own, opp = ("left_", "right_") if side == 0 else ("right_", "left_")
-        self.own_rows = np.array([k for k, name in enumerate(objects) if name.startswith(own)], dtype=int)
-        self.opp_rows = np.array([k for k, name in enumerate(objects) if name.startswith(opp)], dtype=int)
+        # the agents may be of one team or of both (a stack stepping both teams: see PaperTeam.join)
+        self.side = np.array([int(g.side) for g in info])
+        self.players = np.array([k for k, name in enumerate(objects) if name.startswith(("left_", "right_"))], dtype=int)
+        player_side = np.array([0 if objects[k].startswith("left_") else 1 for k in self.players], dtype=int)
+        self.mate = self.side[:, None] == player_side[None, :]  # (A, P): which players are each agent's team-mates
         self.unum = np.array([g.unum for g in info])
-        self.side = side
         g = info[0]
         self.field = Field(length=g.field_length, width=g.field_width, goal_width=g.goal_width, goal_depth=g.goal_depth,
                            goal_height=g.goal_height)
@@ -109,10 +109,11 @@ class WorldModel:
         self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
         # the ball as seen (more precise than a difference of two estimates), else as believed
         self.ball_rel = np.where(self.ball_seen[:, None], seen_rel, self.ball.position - self.pos)
-        pan, tilt = self.pan[:, None], self.tilt[:, None]
-        self.mates_rel = polar_to_team(p.vision[:, self.own_rows], pan, tilt)[..., :2]  # (A, 11, 2), NaN unseen
-        self.opps_rel = polar_to_team(p.vision[:, self.opp_rows], pan, tilt)[..., :2]
-        self.mates_seen, self.opps_seen = p.seen[:, self.own_rows], p.seen[:, self.opp_rows]
+        # every player it sees (A, P, 2), as team-mates and as opponents (NaN for the others)
+        rel = polar_to_team(p.vision[:, self.players], self.pan[:, None], self.tilt[:, None])[..., :2]
+        seen, mate = p.seen[:, self.players], self.mate[..., None]
+        self.mates_rel, self.opps_rel = np.where(mate, rel, np.nan), np.where(mate, np.nan, rel)
+        self.mates_seen, self.opps_seen = seen & self.mate, seen & ~self.mate
 
     @staticmethod
     def _heard(p: Percepts) -> np.ndarray:
@@ -138,7 +139,10 @@ class WorldModel:
 class PaperTeam:
     """The layered agent for a team. `classifier`: a fitted `decision` model with classes MISS and
     SUCCESS that scores the pass attributes (None: pass to a random team-mate); `strategy`: the
-    localization's SampleLandmarkModel ("kfsf", "average", "closest", "random", or None for MCL)."""
+    localization's SampleLandmarkModel ("kfsf", "average", "closest", "random", or None for MCL).
+
+    It acts for whichever agents it is given, of one team or both: `join` makes one stack of two
+    teams, each side passing with its own classifier and threshold, stepped together."""
 
     def __init__(self, rng: np.random.Generator, classifier: NaiveBayes | None = None, strategy: str | None = "kfsf",
                  pass_threshold: float = PASS_THRESHOLD) -> None:
@@ -147,9 +151,20 @@ class PaperTeam:
         if not 0.0 <= pass_threshold <= 1.0:
             raise ValueError(f"pass_threshold must be in [0, 1], got {pass_threshold}")
         self.rng, self.classifier, self.strategy, self.pass_threshold = rng, classifier, strategy, pass_threshold
+        self.passing = ((classifier, pass_threshold),) * 2  # (classifier, threshold) of the left and right agents
         self.wm: WorldModel | None = None
         self.intents: dict[int, str] = {}
         self.cycle = 0
+
+    def join(self, right) -> "PaperTeam | None":
+        """One stack playing the agents of both teams: this team's on the left, `right`'s on the right,
+        each side passing as its team does, all 22 localized and decided together (on this team's
+        random stream). None if `right` is no PaperTeam or localizes with another strategy."""
+        if not isinstance(right, PaperTeam) or right.strategy != self.strategy:
+            return None
+        both = PaperTeam(self.rng, self.classifier, self.strategy, self.pass_threshold)
+        both.passing = ((self.classifier, self.pass_threshold), (right.classifier, right.pass_threshold))
+        return both
 
     @property
     def localizer(self) -> Localizer | None:
@@ -160,9 +175,11 @@ class PaperTeam:
             self.wm = WorldModel(percepts, self.rng, self.strategy)
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
             self.places = formation_places(percepts)
-            unum = np.array([g.unum for g in percepts.info])
-            striker = unum == (10 if (unum == 10).any() else unum.max())
-            self.places[striker & (unum > 1)] = (-1.0, 0.0)  # beside the ball, ready for a kick-off of ours
+            unum, side = self.wm.unum, self.wm.side
+            for s in np.unique(side):  # beside the ball, ready for a kick-off of ours: each team's striker
+                mine = side == s
+                striker = mine & (unum == (10 if (unum[mine] == 10).any() else unum[mine].max())) & (unum > 1)
+                self.places[striker] = (-1.0, 0.0)
             self.wm.update(percepts)
         elif self.wm is None:
             raise ValueError("the first percepts must carry GameInfo (the percept right after init)")
@@ -196,8 +213,8 @@ class PaperTeam:
         first = known & (~sooner.any(axis=1) | (np.linalg.norm(wm.ball_rel, axis=1) < DECIDE))
         first &= ~keeper | wm.field.in_own_penalty_area(point)
         _, side = mode_kind(p.playmode)
-        if side is not None and int(side) != wm.side:
-            first[:] = False  # their set piece: keep away (the referee clears the circle)
+        if side is not None:
+            first &= wm.side == int(side)  # their set piece: keep away (the referee clears the circle)
         # the shape around the ball; defenders mark in their own half; the keeper guards the goal
         defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
         shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
@@ -275,24 +292,25 @@ class PaperTeam:
         return kick(goal, power), "dribble"
 
     def _receiver(self, i: int, mates: np.ndarray) -> int | None:
-        """The team-mate (row of own_rows) agent i passes to, or None: eq. (56) with the classifier,
+        """The team-mate (column of `wm.players`) agent i passes to, or None: eq. (56) with the classifier,
         if its worst case clears the threshold; a random usable one for the random team."""
         if not mates.any():
             return None
-        if self.classifier is None:
-            return int(self.rng.choice(np.flatnonzero(mates)))
         wm = self.wm
+        classifier, threshold = self.passing[wm.side[i]]
+        if classifier is None:
+            return int(self.rng.choice(np.flatnonzero(mates)))
         f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i][None], wm.opps_rel[i][None])[0]  # (T, O, 5)
         ok = np.isfinite(f).all(axis=-1)
         prob = np.full(ok.shape, np.inf)  # opponents unseen do not count
-        k = list(self.classifier.classes_).index("SUCCESS")
+        k = list(classifier.classes_).index("SUCCESS")
         if ok.any():
-            prob[ok] = self.classifier.predict_proba(f[ok])[:, k]
+            prob[ok] = classifier.predict_proba(f[ok])[:, k]
         receiver = int(choose_receiver(prob[None], mates[None], wm.opps_seen[i][None])[0])
         if receiver < 0:
             return None
         worst = prob[receiver][wm.opps_seen[i]]
-        return receiver if (worst.min() if len(worst) else 1.0) >= self.pass_threshold else None
+        return receiver if (worst.min() if len(worst) else 1.0) >= threshold else None
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -95,11 +95,9 @@ def _record(recording: Recording, game: Game, teams) -> None:
     t = w.time
     recording.game(t, w.player_pos, w.side, w.ball_pos, game.playmode, game.score)
     clouds = []
-    for idx, policy in zip(teams.members, teams.policies):
-        loc = getattr(policy, "localizer", None)
-        if loc is not None and len(idx):
-            e = loc.estimate()
-            clouds.append((loc.filter.particles, loc.filter.weights, e.mean[:, :2], e.cov, idx))
+    for idx, loc in teams.localizers():
+        e = loc.estimate()
+        clouds.append((loc.filter.particles, loc.filter.weights, e.mean[:, :2], e.cov, idx))
     if clouds:
         idx = np.concatenate([c[4] for c in clouds])
         sign = w.team_sign[idx]
@@ -111,11 +109,9 @@ def localization_errors(game: Game, teams) -> np.ndarray:
     """The distance (A,) between every localizing agent's estimate and where it is (NaN for the others)."""
     w = game.world
     out = np.full(game.n_agents, np.nan)
-    for idx, policy in zip(teams.members, teams.policies):
-        loc = getattr(policy, "localizer", None)
-        if loc is not None and len(idx):
-            truth = w.player_pos[idx, :2] * w.team_sign[idx, None]
-            out[idx] = np.linalg.norm(loc.position - truth, axis=1)
+    for idx, loc in teams.localizers():
+        truth = w.player_pos[idx, :2] * w.team_sign[idx, None]
+        out[idx] = np.linalg.norm(loc.position - truth, axis=1)
     return out
 
 
@@ -207,8 +203,7 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
             errors.append(localization_errors(game, teams))
             if recording is not None:
                 _record(recording, game, teams)
-            intents = {int(idx[i]): what for idx, policy in zip(teams.members, teams.policies)
-                       for i, what in getattr(policy, "intents", {}).items()}
+            intents = teams.intents
             kicks_before = game.world.kick_until.copy()
             percepts = game.step(actions)
             tally.cycle(game.playmode, intents, game.world.kick_until > kicks_before)  # a new kick (a reset zeroes)

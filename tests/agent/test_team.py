@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from decision.naive_bayes import GaussianNaiveBayes
+from soccer.agent.chaser import Chasers
 from soccer.agent.team import PaperTeam
+from soccer.agent.teams import TwoTeams
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
 from soccer.sim.config import GameConfig
@@ -154,3 +156,46 @@ def test_the_keeper_clears_the_ball_it_holds():
         assert not (acts.catch & acts.kick_mask).any()
         p = g.step(Actions.combine(g.n_agents, [(left, acts)]))
     assert np.linalg.norm(g.world.ball_pos[:2] - [-51.6, -19.37]) > 3.0
+
+
+def _gnb(wide: bool):
+    """A Gaussian classifier for which a pass is safe when the angle alpha at the ball between
+    team-mate and opponent is wide (`wide`), or when it is narrow."""
+    rng = np.random.default_rng(1)
+    n = 600
+    X = np.column_stack([rng.uniform(0.4, 2, n), rng.uniform(2, 20, n), rng.uniform(2, 20, n),
+                         rng.uniform(0, math.pi, n), rng.uniform(0, math.pi, n)])
+    return GaussianNaiveBayes(5).fit(X, np.where((X[:, 4] > 0.3) == wide, "SUCCESS", "MISS"))
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(side):
+    """The eq. (56) scene of the pass test, for either team (mirrored for the right), played by one
+    stack for both teams. The passing team's classifier finds wide angles safe, the other team's
+    narrow ones: the passer passes by its own, to the team-mate away from the opponent."""
+    wide, narrow = _gnb(True), _gnb(False)
+    scene = np.array([[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]])
+    if side == "left":
+        g, joint = game(4, 1), PaperTeam(np.random.default_rng(0), wide).join(PaperTeam(np.random.default_rng(5), narrow))
+        players, passer, sign = scene, 1, 1.0
+    else:  # the same scene seen from the right: global (x, y) -> (-x, -y); the opponent comes first
+        g, joint = game(1, 4), PaperTeam(np.random.default_rng(0), narrow).join(PaperTeam(np.random.default_rng(5), wide))
+        players, passer, sign = -scene[[4, 0, 1, 2, 3]], 2, -1.0
+    joint.act(g.reset())
+    place(g, players, (0.0, 0.0))
+    p = g.percepts
+    passes = []
+    for _ in range(15):
+        acts = joint.act(p)
+        passes += [k for k, v in joint.intents.items() if v == "pass"]
+        p = g.step(acts)
+    assert passes and set(passes) == {passer}
+    assert sign * g.world.ball_vel[1] > 0.5  # towards the team-mate at +9 m across, in its team's frame
+
+
+def test_two_paper_teams_are_stepped_as_one_stack_and_others_are_not():
+    fnb, rng = classifier("fnb"), np.random.default_rng(0)
+    assert TwoTeams(PaperTeam(rng, fnb), PaperTeam(rng, None)).joint is not None
+    assert TwoTeams(PaperTeam(rng, fnb), PaperTeam(rng, fnb, strategy="average")).joint is None
+    assert TwoTeams(PaperTeam(rng, fnb), Chasers(rng)).joint is None
+    assert TwoTeams(Chasers(rng), PaperTeam(rng, fnb)).joint is None
