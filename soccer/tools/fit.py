@@ -14,10 +14,13 @@ full-power drives (the densest 2 % window of drive forces), F_kmax that of the f
 kicks: a log without full-power drives or kicks gives less, said in `notes`.
 
 Uncertainty. Each coefficient comes with a 95 % interval (`*_ci`) made of two parts, both reported:
-- statistical (`*_se`): the least-squares standard error (the drag's from the profile's curvature,
-  the force's from the linear fits and the drag's), widened for the forces by the effectors' noise
-  the log's metadata states (each drive or kick command is drawn once with it), and by the spread of
-  the full-power forces when that is larger (then with Student's t for their number);
+- statistical (`*_se`): the least-squares standard error. The drag's is, from CLUSTERS segments on,
+  the sandwich estimate clustered by segment (what a segment shares, its command's noise or a light
+  contact, does not average out over its steps), at least the independent-residuals one from the
+  profile's curvature (measured on 30 s chaser matches: 13 to 37 times that one).
+  The force's adds the linear fits' errors and the effectors' noise the log's metadata states (each
+  drive or kick command is drawn once with it), or the spread of the full-power forces when that is
+  larger (then with Student's t for their number), to the drag's error, which every segment shares;
 - systematic (`*_systematic`): the world integrates the paper's models with semi-implicit Euler steps
   of h = dt / substeps, whose decay per step 1 / (1 + h / tau) differs from the model's
   exp(-h / tau) by a time constant of h / 2 too long; fitting the continuous model to it can be off by
@@ -42,6 +45,7 @@ MIN_AGENT_STEPS = 10
 MIN_FREE_STEPS = 20
 FULL_POWER_WINDOW = 0.01  # full-power forces agree within +-1 % (the noise is 0.4-0.5 %)
 OUTLIER_RMS = 0.005  # m: a segment fitting worse than this had a contact in it
+CLUSTERS = 20  # segments from which the drag's standard error is clustered by segment
 KICK_DIRECTION_TOLERANCE = 0.1  # rad between a kick's force and its kicker's line to the ball
 MIN_ROWS = 3 * MIN_AGENT_STEPS
 
@@ -222,10 +226,22 @@ def _profile(segs: _Segments, kick_time: float, xi0: float):
     dof = max(n_obs - n_par, 1)
     sigma2 = rss / dof
     step = 1e-4 * xi
-    curv = (_solve(segs, xi + step, kick_time)[1] - 2 * rss + _solve(segs, xi - step, kick_time)[1]) / step**2
-    xi_se = math.sqrt(2 * sigma2 / curv) if curv > 0 else math.nan
-    F_plus = _solve(segs, xi + step, kick_time)[0]
-    F_minus = _solve(segs, xi - step, kick_time)[0]
+    F_plus, rss_plus, _, res_plus = _solve(segs, xi + step, kick_time)
+    F_minus, rss_minus, _, res_minus = _solve(segs, xi - step, kick_time)
+    curv = (rss_plus - 2 * rss + rss_minus) / step**2
+    xi_var = 2 * sigma2 / curv if curv > 0 else math.nan  # independent residuals
+    if segs.n >= CLUSTERS and curv > 0:
+        # the sandwich variance clustered by segment, robust to what a segment's steps share (its
+        # command's force noise, a light contact): the per-segment slopes of the RSS (centred: they
+        # add up to zero at the optimum but for its tolerance), squared and summed, over the
+        # curvature squared; never below the independent-residuals variance
+        def seg_rss(r):
+            return np.bincount(segs.seg, weights=np.sum(r * r, axis=1), minlength=segs.n)
+
+        slope = (seg_rss(res_plus) - seg_rss(res_minus)) / (2 * step)
+        slope -= slope.mean()
+        xi_var = max(xi_var, float(np.sum(slope * slope)) * segs.n / (segs.n - 1) / curv**2)
+    xi_se = math.sqrt(xi_var)
     dF = (F_plus - F_minus) / (2 * step)
     return xi, xi_se, F, f_var, sigma2, dF, res, segs
 
@@ -245,12 +261,12 @@ def _full_power(F, f_var, sigma2, dF, xi_se, usable, noise: float):
     top = idx[np.abs(m - centre) <= FULL_POWER_WINDOW * centre]
     u = F[top] / mag[top, None]
     d_mag = np.sum(u * dF[top], axis=1)  # d|F| / dxi
-    var = sigma2 * f_var[top] + (d_mag * xi_se) ** 2 + (noise * mag[top]) ** 2
     n = len(top)
-    se, dof = math.sqrt(var.sum()) / n, math.inf
-    if n > 1 and float(mag[top].std(ddof=1)) / math.sqrt(n) > se:
-        se, dof = float(mag[top].std(ddof=1)) / math.sqrt(n), n - 1
-    return float(mag[top].mean()), se, dof, n
+    # each segment's own error (its fit and its command's noise), and the drag's, which all share
+    own, dof = math.sqrt(np.sum(sigma2 * f_var[top] + (noise * mag[top]) ** 2)) / n, math.inf
+    if n > 1 and float(mag[top].std(ddof=1)) / math.sqrt(n) > own:
+        own, dof = float(mag[top].std(ddof=1)) / math.sqrt(n), n - 1
+    return float(mag[top].mean()), math.hypot(own, float(np.mean(d_mag)) * xi_se), dof, n
 
 
 def _interval(value: float, se: float, dof: float, systematic: float) -> list[float]:

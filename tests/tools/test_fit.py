@@ -1,6 +1,7 @@
 """The coefficient refit: known coefficients from a synthetic log, the paper's from the world's
 noise-free scenarios, and clear refusals."""
 
+import dataclasses
 import json
 import math
 
@@ -21,16 +22,20 @@ from soccer.tools.trajectory import COLUMNS, TrajectoryWriter
 TRUE = Coefficients(F_dmax=250.0, xi_A=150.0, F_kmax=40.0, xi_B=0.3)
 
 
-def synthetic_log(path, rng, dt=0.01, meta_dt=None):
+def synthetic_log(path, rng, dt=0.01, meta_dt=None, xi_jitter=0.0):
     """An agent under piecewise-constant drives (most at full power, some at 60 %, a teleport in
     between) and a ball kicked twice (full and half power) by a kicker standing behind it, from the
-    analytic models."""
+    analytic models. With `xi_jitter`, each drive's segment has its own agent drag, drawn with this
+    relative standard deviation about the true one (what a segment's steps share)."""
     model = MotionModel(ball_mass=0.42, coefficients=TRUE, agent_mass=80.0, step=dt, cycle=20 * dt)
     n = 1200
     t = np.arange(n) * dt
     agent = np.zeros((n, 2, 2))  # position, velocity
     p, v = np.zeros(2), np.zeros(2)
     for c in range(n // 20):
+        if xi_jitter:
+            jittered = dataclasses.replace(TRUE, xi_A=TRUE.xi_A * (1 + xi_jitter * rng.standard_normal()))
+            model = MotionModel(ball_mass=0.42, coefficients=jittered, agent_mass=80.0, step=dt, cycle=20 * dt)
         D = 100.0 if rng.random() < 0.7 else 60.0
         ang = rng.uniform(-np.pi, np.pi)
         F = model.drive_force(D) * np.array([np.cos(ang), np.sin(ang)])
@@ -70,6 +75,17 @@ def test_fit_recovers_known_coefficients_from_a_synthetic_log(tmp_path):
         assert r[name + "_se"] >= 0
     assert r["segments"]["ball_kick"] == 2 and r["segments"]["ball_full_kick"] == 1
     assert r["residuals"]["agent"]["rms"] < 1e-6
+
+
+def test_the_drags_standard_error_counts_what_each_segment_shares(tmp_path):
+    """Every drive segment with its own drag (2 % about the true one): the residuals of a segment
+    then share its error, and only a standard error clustered by segment covers the truth. Of 10
+    logs, the +-1.96 SE interval of xi_A misses in fewer than the binomial's 5 % quantile allows."""
+    hits = []
+    for seed in range(10):
+        r = fit_logs([synthetic_log(tmp_path / f"j{seed}.parquet", np.random.default_rng(seed), xi_jitter=0.02)])
+        hits.append(abs(r["xi_A"] - TRUE.xi_A) <= 1.959963984540054 * r["xi_A_se"])
+    assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits
 
 
 def test_fit_of_the_noise_free_scenarios_is_within_1_percent_of_the_paper(tmp_path, capsys):
