@@ -4,7 +4,8 @@ for a batch of agents at once (Probabilistic Robotics, Tables 8.2 and 8.3).
 Particles are arrays (A, N, 6): agents x particles x state, the state being x, y (m) and vx, vy (m/s)
 in the agent's team frame, and the camera's pan and tilt (rad): the paper's pose [x, y, pan, tilt]
 plus the velocity its motion model needs. The filter stores them state-major, `state` (6, A, N), of
-which `particles` is a view, and the models take that layout. Log-weights are (A, N). Numpy only: the agent's motion
+which `particles` is a view, and the models take that layout; in float32 (micrometres at field
+scale and 1e-7 rad, far below the noise, and twice as fast as float64). Log-weights are (A, N). Numpy only: the agent's motion
 model (eqs. 7-11) is handed in by the caller, as an object with `agent_position(t, p0, v0, force)`,
 `agent_velocity(t, v0, force)` and `cycle` (soccer.agent.motion.MotionModel is one).
 
@@ -118,22 +119,27 @@ def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: Fil
     """The state (6, A, N) one cycle later: positions and velocities by the agent's motion model (eqs.
     10-11) under the commanded drive force (A, 2) N with its multiplicative noise drawn per particle,
     from a velocity given an unmodelled impulse; pan and tilt by the commanded (A, 2) rad, clamped as
-    the effector clamps them, plus its noise, for the agents of `pantilt_mask` (A,)."""
+    the effector clamps them, plus its noise, for the agents of `pantilt_mask` (A,).
+
+    Eqs. (10)-(11) are linear in the start position, the start velocity and the force: the model is
+    evaluated once for the four coefficients of a cycle, which then move every particle (float32)."""
     _, a, n = state.shape
-    z = gaussian(rng, (4, a, n))  # noise needs no more precision
-    f = np.asarray(force, float).T[:, :, None] * (1.0 + params.drive_noise * z[0:2])
-    t = motion.cycle
-    vel = state[VX:VY + 1] + params.impulse_noise * z[2:4]
-    new = np.empty_like(state)
-    new[X:Y + 1] = motion.agent_position(t, state[X:Y + 1], vel, f)
-    new[VX:VY + 1] = motion.agent_velocity(t, vel, f)
-    new[PAN:TILT + 1] = state[PAN:TILT + 1]  # agents that sent no pantilt keep their angles
     on = np.flatnonzero(pantilt_mask)
+    z = gaussian(rng, (6 if len(on) else 4, a, n))  # drive, impulse (and pantilt) noise
+    t, f32 = motion.cycle, np.float32
+    by_v, by_f = (f32(motion.agent_position(t, 0.0, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
+    keep_v, add_f = (f32(motion.agent_velocity(t, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
+    f = np.asarray(force, f32).T[:, :, None] * (f32(1.0) + f32(params.drive_noise) * z[0:2])
+    vel = state[VX:VY + 1] + f32(params.impulse_noise) * z[2:4]
+    new = np.empty_like(state)
+    new[X:Y + 1] = state[X:Y + 1] + by_v * vel + by_f * f
+    new[VX:VY + 1] = keep_v * vel + add_f * f
+    new[PAN:TILT + 1] = state[PAN:TILT + 1]  # agents that sent no pantilt keep their angles
     if len(on):
-        limit = np.array(params.pantilt_step)[:, None]
-        step = np.clip(np.asarray(pantilt, float)[on].T, -limit, limit)[:, :, None]
-        lim = np.array(params.pantilt_limit)[:, None, None]
-        moved = state[PAN:TILT + 1, on] + step + params.pantilt_noise * gaussian(rng, (2, len(on), n))
+        limit = np.array(params.pantilt_step, f32)[:, None]
+        step = np.clip(np.asarray(pantilt, f32)[on].T, -limit, limit)[:, :, None]
+        lim = np.array(params.pantilt_limit, f32)[:, None, None]
+        moved = state[PAN:TILT + 1, on] + step + f32(params.pantilt_noise) * z[4:6, on]
         new[PAN:TILT + 1, on] = np.minimum(np.maximum(moved, -lim), lim)
     return new
 
@@ -154,12 +160,11 @@ def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     order = np.argsort(~seen, axis=1, kind="stable")[:, :m]
     rows = np.arange(a)[:, None]
     mask = seen[rows, order]  # (A, M)
-    # float32 inside: micrometres at field scale and 1e-7 rad are far below the noise, and it is
-    # two to three times faster; the sums are float64. Arrays (A, M, N): landmarks x particles.
+    # float32, as the state: the sums are float64. Arrays (A, M, N): landmarks x particles.
     f32 = np.float32
     lm = landmarks[rows, order].astype(f32)[..., None]  # (A, M, 3, 1)
     obs = np.where(mask[..., None], polar[rows, order], 0.0).astype(f32)[..., None]  # (A, M, 3, 1)
-    q = state[[X, Y, PAN, TILT]].astype(f32)[:, :, None, :]  # (4, A, 1, N)
+    q = state[[X, Y, PAN, TILT]][:, :, None, :]  # (4, A, 1, N)
     # the landmarks as the particles would see them (the geometry of localization.geometry)
     dx = lm[:, :, 0] - q[0]
     dy = lm[:, :, 1] - q[1]
@@ -191,10 +196,11 @@ def agent_state_model(pan_tilt, state, params: FilterParams):
     return np.where(reported.T[:, :, None], -0.5 * out * out, 0.0).sum(axis=0)
 
 
-def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sigma, size, params, rng):
-    """Positions (2, A, size), state-major like the models', drawn from the landmarks seen by each agent
-    with the given strategy, the camera at pan, tilt (A,) known to angle_sigma (A, 2); NaN for agents
-    that see none. Also returns the strategy's mean (A, 2) and covariance (A, 2, 2)."""
+def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sigma, draws, params, rng):
+    """Positions (2, D), state-major like the models', drawn for the agents `draws` (D,) (one index
+    per draw) from the landmarks each agent sees, with the given strategy, the camera at pan, tilt (A,)
+    known to angle_sigma (A, 2); NaN for agents that see none. Also returns the strategy's mean (A, 2)
+    and covariance (A, 2, 2)."""
     pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
     a = len(seen)
     rows = np.arange(a)
@@ -214,12 +220,10 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
         mean, P = pos[rows, j], cov[rows, j]
     else:
         raise ValueError(f"unknown strategy {strategy!r}; the strategies are {', '.join(STRATEGIES)}")
-    ok = seen.any(axis=1)
-    l11, l21, l22 = (c[:, None] for c in _cholesky2(np.where(ok[:, None, None], P, _EYE)))
-    z = gaussian(rng, (2, a, size))
-    out = np.stack([mean[:, 0, None] + l11 * z[0], mean[:, 1, None] + l21 * z[0] + l22 * z[1]])
-    out[:, ~ok] = np.nan
-    return out, mean, P
+    l11, l21, l22 = (c[draws] for c in _cholesky2(np.where(seen.any(axis=1)[:, None, None], P, _EYE)))
+    z = gaussian(rng, (2, len(draws)))
+    m = mean[draws]  # NaN for the agents that see none
+    return np.stack([m[:, 0] + l11 * z[0], m[:, 1] + l21 * z[0] + l22 * z[1]]), mean, P
 
 
 # ---------------------------------------------------------------------- the filter
@@ -233,7 +237,7 @@ class ParticleFilter:
             raise ValueError(f"landmarks must have shape (A, K, 3), got {self.landmarks.shape}")
         self.params, self.motion, self.rng = params, motion, rng
         a = self.landmarks.shape[0]
-        self.state = np.zeros((STATE, a, params.particles))  # state-major: see the models
+        self.state = np.zeros((STATE, a, params.particles), np.float32)  # state-major: see the models
         self.log_w = np.zeros((a, params.particles))
         self.log_w_slow = np.full(a, np.nan)  # Algorithm 3's long- and short-term likelihood averages
         self.log_w_fast = np.full(a, np.nan)
@@ -258,7 +262,7 @@ class ParticleFilter:
         standard deviation `spread` (m), at the given velocities (M, 2) and camera angles (M, 2)."""
         idx = np.arange(self.n_agents)[agents]
         m, n = len(idx), self.params.particles
-        p = np.zeros((STATE, m, n))
+        p = np.zeros((STATE, m, n), np.float32)
         p[X:Y + 1] = np.asarray(position, float).T[:, :, None] + spread * self.rng.standard_normal((2, m, n))
         if velocity is not None:
             p[VX:VY + 1] = np.asarray(velocity, float).T[:, :, None]
@@ -323,7 +327,7 @@ class ParticleFilter:
         self.log_w_fast[upd] = _average(self.log_w_fast[upd], log_w_avg[upd], p.alpha_fast)
         # lines 13-15: normalise
         normalised = log_w - logsumexp(np.where(degenerate[:, None], 0.0, log_w), axis=1, keepdims=True)
-        weights = np.where(degenerate[:, None], 1.0 / p.particles, np.exp(normalised))
+        weights = np.where(degenerate[:, None], 1.0 / p.particles, weight_exp(normalised))
 
         # lines 16-24: resample, injecting with probability max(0, 1 - w_fast / w_slow)
         if p.strategy is None:
@@ -399,18 +403,21 @@ class ParticleFilter:
         """Move the particles `inject` (R, N) of agents `rows` (R,) in `new` to positions drawn from the
         landmarks, seen by cameras at `angle` (R, 2) known to `spread` (R, 2) (the posterior's). They keep
         the velocity and the angles of the particles they replace: draws from the posterior."""
-        xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                         angle[:, 1], spread, self.params.particles, self.params,
-                                         self.rng)  # finite: the agents that inject see landmarks
         r, i = np.nonzero(inject)
+        xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
+                                         angle[:, 1], spread, r, self.params,
+                                         self.rng)  # finite: the agents that inject see landmarks
         flat = new.reshape(STATE, -1)  # a view: `new` is a fresh array
-        flat[X:Y + 1, rows[r] * self.params.particles + i] = xy[:, r, i]
+        flat[X:Y + 1, rows[r] * self.params.particles + i] = xy
 
     def _kidnapped(self, rows, polar, seen, angle, spread) -> None:
         """Teleported agents `rows` (R,), their cameras at `angle` (R, 2) known to `spread` (R, 2): at
         rest, around where the landmarks say they are (or anywhere)."""
+        n = self.params.particles
         xy, mean, _ = sample_landmark_model("kfsf", polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                            angle[:, 1], spread, self.params.particles, self.params, self.rng)
+                                            angle[:, 1], spread, np.repeat(np.arange(len(rows)), n), self.params,
+                                            self.rng)
+        xy = xy.reshape(2, len(rows), n)
         found = np.isfinite(mean).all(axis=1)
         if found.any():
             self.state[X:Y + 1, rows[found]] = xy[:, found]
@@ -424,7 +431,7 @@ class ParticleFilter:
     @property
     def weights(self) -> np.ndarray:
         """Normalised weights (A, N)."""
-        return np.exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
+        return weight_exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
 
     def estimate(self) -> Estimate:
         """The estimate of the current particles (computed once per update). Do not modify it."""
@@ -433,11 +440,22 @@ class ParticleFilter:
         return self._estimate
 
 
+UNDERFLOW = -100.0  # log-weights (relative to the heaviest) below this count as zero weight
+
+
+def weight_exp(x: np.ndarray) -> np.ndarray:
+    """exp(x) of log-weights at most 0, exactly 0 below UNDERFLOW: together such weights are below
+    1e-39 of the heaviest's (for up to 1e4 particles), and exp's underflow to subnormal numbers, and
+    arithmetic on them, run ten times slower than on normal ones."""
+    return np.exp(x, out=np.zeros_like(x), where=x > UNDERFLOW)
+
+
 def logsumexp(x: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
-    """log(sum(exp(x))) along an axis without overflow; -inf where every entry is -inf."""
+    """log(sum(exp(x))) along an axis without overflow (terms below e^UNDERFLOW of the largest left
+    out: see weight_exp); -inf where every entry is -inf."""
     m = np.max(x, axis=axis, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
-    total = np.sum(np.exp(x - m), axis=axis, keepdims=True)  # at least 1 unless every entry is -inf
+    total = np.sum(weight_exp(x - m), axis=axis, keepdims=True)  # at least 1 unless every entry is -inf
     out = m + np.log(total, out=np.full_like(total, -np.inf), where=total > 0)
     return out if keepdims else np.squeeze(out, axis=axis)
 
@@ -467,7 +485,7 @@ def _camera(state, w):
     rows = np.arange(w.shape[0])
     ref = state[PAN][rows, np.argmax(w, axis=1)]
     d = state[PAN] - ref[:, None]
-    d = (d - TWO_PI * np.rint(d / TWO_PI)).astype(np.float32)  # small: float32 is exact to 1e-7 rad
+    d = d - TWO_PI * np.rint(d / TWO_PI)  # float32, as the state
     c = np.einsum("an,an->a", np.cos(d), w)
     s = np.einsum("an,an->a", np.sin(d), w)
     tilt = np.einsum("an,an->a", state[TILT], w)
