@@ -174,7 +174,7 @@ def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     r_d = (obs[:, :, 0] / d - f32(1.0)) * f32(1.0 / s_d)  # (observed - d) / (s_d d)
     e_t = obs[:, :, 1] + q[2] - np.arctan2(dy, dx)
     r_t = (e_t - f32(TWO_PI) * np.rint(e_t * f32(1.0 / TWO_PI))) * f32(1.0 / s_t)  # wrapped to [-pi, pi]
-    r_p = (obs[:, :, 2] + q[3] - np.arctan2(dz, np.sqrt(h2))) * f32(1.0 / s_p)
+    r_p = (obs[:, :, 2] + q[3] - np.arcsin(dz / d)) * f32(1.0 / s_p)  # the elevation, atan2(dz, h)
     log_p = f32(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p) - np.log(d)
     constant = -(math.log(s_d * s_t * s_p) + 1.5 * _LOG_2PI) * count
     # the sum over seen landmarks as a product: (A, 1, M) @ (A, M, N)

@@ -123,8 +123,12 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     first = np.argmax(ok, axis=0)
     found = ok.any(axis=0)
     idx = np.arange(pos.shape[0]) if pos.ndim > 1 else 0
-    point = np.where(found[..., None], path[first, idx], model.rest_point(ball, ball_vel))
-    when = np.where(found, times[first], model.time_to_reach(pos, vel, model.rest_point(ball, ball_vel)))
+    rest = model.rest_point(ball, ball_vel)
+    point = np.where(found[..., None], path[first, idx], rest)
+    when = np.where(found, times[first], np.nan)
+    late = ~found
+    if late.any():  # the time to the rest point, for those only (Newton's method is the dear part)
+        when[late] = model.time_to_reach(pos[late], vel[late], rest[late])
     return point, when
 
 

@@ -119,8 +119,10 @@ class WorldModel:
     def _heard(p: Percepts) -> np.ndarray:
         """The ball's position (A, 2) a team-mate said, NaN where none did."""
         out = np.full((len(p), 2), np.nan)
-        for i, text in enumerate(p.hear_message[:, OWN]):
-            if text.startswith("b") and not p.hear_self[i, OWN]:
+        texts = p.hear_message[:, OWN]
+        for i in np.flatnonzero((texts != "") & ~p.hear_self[:, OWN]):
+            text = texts[i]
+            if text.startswith("b"):
                 try:
                     x, y = (float(v) for v in text[1:].split(","))
                 except ValueError:
@@ -131,9 +133,12 @@ class WorldModel:
 
     def say(self, cycle: int) -> np.ndarray:
         """What each agent says (A,): the ball's position when it sees it, every SAY_EVERY cycles."""
-        b = self.ball.position
-        speak = self.ball_seen & (cycle % SAY_EVERY == 0)
-        return np.array([f"b{x:.1f},{y:.1f}" if s else "" for s, (x, y) in zip(speak, np.nan_to_num(b))], dtype=object)
+        out = np.full(len(self.ball_seen), "", dtype=object)
+        if cycle % SAY_EVERY == 0:
+            for i in np.flatnonzero(self.ball_seen):
+                x, y = np.nan_to_num(self.ball.position[i])
+                out[i] = f"b{x:.1f},{y:.1f}"
+        return out
 
 
 class PaperTeam:
@@ -300,18 +305,19 @@ class PaperTeam:
         classifier, threshold = self.passing[wm.side[i]]
         if classifier is None:
             return int(self.rng.choice(np.flatnonzero(mates)))
-        f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i][None], wm.opps_rel[i][None])[0]  # (T, O, 5)
+        # the usable team-mates against the opponents it sees (the others do not count)
+        cand, opps = np.flatnonzero(mates), np.flatnonzero(wm.opps_seen[i])
+        if not len(opps):
+            return int(cand[0])  # no opponent in sight: every pass is safe
+        f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i, cand][None], wm.opps_rel[i, opps][None])[0]  # (T, O, 5)
         ok = np.isfinite(f).all(axis=-1)
-        prob = np.full(ok.shape, np.inf)  # opponents unseen do not count
+        prob = np.full(ok.shape, np.inf)  # (a degenerate attribute: that opponent does not count)
         k = list(classifier.classes_).index("SUCCESS")
         if ok.any():
             prob[ok] = classifier.predict_proba(f[ok])[:, k]
-        receiver = int(choose_receiver(prob[None], mates[None], wm.opps_seen[i][None])[0])
-        if receiver < 0:
-            return None
-        worst = prob[receiver][wm.opps_seen[i]]
-        return receiver if (worst.min() if len(worst) else 1.0) >= threshold else None
-
+        best = int(choose_receiver(prob[None])[0])
+        worst = prob[best].min()
+        return int(cand[best]) if (1.0 if np.isinf(worst) else worst) >= threshold else None
 
 def _unit(v: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v, axis=-1, keepdims=True)
