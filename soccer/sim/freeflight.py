@@ -103,9 +103,6 @@ class FreeFlight:
         self.steps = 0  # server steps with every body in closed form
         self.cluster_steps = 0  # ... with some bodies in a cluster model
 
-    def cluster_data(self) -> list[mujoco.MjData]:
-        return [c.data for c in self.clusters.values()]
-
     # ------------------------------------------------------------------ state
     def ball_on_ground(self) -> bool:
         d = self.world.data
@@ -230,7 +227,7 @@ class FreeFlight:
                 mujoco.mj_step(m, cd, nstep=sub)
                 qs[j], vs[j] = cd.qpos, cd.qvel
             if cd.warning.number.any():
-                w.check_warnings()  # MuJoCo gave up (and reset the cluster): nothing of it is kept
+                w.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
             # the proof holds only if every involved body kept to its bound
             play_q, play_v = qs[:n, pq], vs[:n, pv]
             moved = np.sqrt(((play_q - d.qpos[s.player_qpos[players]]) ** 2).sum(axis=2)).max(axis=0)

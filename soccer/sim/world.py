@@ -548,12 +548,12 @@ class World:
         d.xfrc_applied[ball, :3] = 0.0
         self.check_warnings()
 
-    def check_warnings(self) -> None:
+    def check_warnings(self, *clusters: mujoco.MjData) -> None:
         """Raise PhysicsError if MuJoCo warned since the reset (it then resets the state itself, so
-        going on would be silently wrong), in the world's data or a cluster model's, or the state is
-        not finite."""
+        going on would be silently wrong), in the world's data or in the given cluster models' (each
+        checked right after it stepped), or the state is not finite."""
         d = self.data
-        for data in (d, *self.free_flight.cluster_data()) if self.free_flight else (d,):
+        for data in (d, *clusters):
             number = data.warning.number
             if number.any():
                 i = int(np.flatnonzero(number)[0])

@@ -14,7 +14,7 @@ from soccer.seeding import stream
 from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
-from soccer.sim.world import World
+from soccer.sim.world import PhysicsError, World
 
 from conftest import make_world
 
@@ -173,3 +173,16 @@ def test_a_scripted_match_stays_sound_on_both_physics():
         if physics == "event":
             ff, n = game.world.free_flight, game.world.step_index
             assert (ff.steps + ff.cluster_steps) / n > 0.9
+
+
+@pytest.mark.parametrize("physics", ["mujoco", "event"])
+def test_a_diverging_state_stops_the_world_with_a_physics_error(physics):
+    """A player pushed into the ball at a speed MuJoCo cannot integrate: MuJoCo warns and resets (the
+    world's data or, event-driven, the cluster model it went to), and the world raises PhysicsError
+    rather than going on from a reset state."""
+    w = make_world(noise=Noise.off(), physics=physics)
+    w.set_ball((0.0, 0.0, R))
+    w.teleport([0], [(-0.5, 0.0)], "test")
+    w.data.qvel[w.scene.player_dof[0]] = (1e30, 0.0)
+    with pytest.raises(PhysicsError, match="MuJoCo|not finite"):
+        w.step(20)
