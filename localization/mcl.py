@@ -246,6 +246,7 @@ class ParticleFilter:
         self._box = (lo, hi)  # where an agent may be when nothing else is known: the landmarks' rectangle
         self.injected = np.zeros(a, dtype=np.int64)  # particles injected by the last update, per agent
         self._estimate: Estimate | None = None  # of the current particles and weights
+        self._weights: np.ndarray | None = None  # the normalised weights of log_w, once computed
 
     @property
     def particles(self) -> np.ndarray:
@@ -271,7 +272,7 @@ class ParticleFilter:
         self.state[:, idx] = p
         self.log_w[idx] = 0.0
         self.log_w_slow[idx] = self.log_w_fast[idx] = np.nan
-        self._estimate = None
+        self._estimate = self._weights = None
 
     def initialise_uniform(self, agents, pan_tilt=None) -> None:
         """Spread the clouds of `agents` uniformly over the landmarks' rectangle (global localization)."""
@@ -359,9 +360,10 @@ class ParticleFilter:
         kidnapped = np.flatnonzero(teleported)
         if len(kidnapped):
             camera = _camera(self.state[:, kidnapped], weights[kidnapped])
-        self.log_w = np.where(resample[:, None] | degenerate[:, None], 0.0, normalised)
+        fresh_w = resample[:, None] | degenerate[:, None]
+        self.log_w = np.where(fresh_w, 0.0, normalised)
         self.state = new
-        self._estimate = None
+        self._estimate, self._weights = None, np.where(fresh_w, 1.0 / p.particles, weights)
         if len(kidnapped):
             self._kidnapped(kidnapped, polar, seen, *camera)
 
@@ -387,7 +389,7 @@ class ParticleFilter:
             part.update(*(None if v is None else np.asarray(v)[rows] for v in inputs))
             self.state[:, rows], self.log_w[rows], self.injected[rows] = part.state, part.log_w, part.injected
             self.log_w_slow[rows], self.log_w_fast[rows] = part.log_w_slow, part.log_w_fast
-        self._estimate = None
+        self._estimate = self._weights = None
 
     def _rows(self, rows: slice) -> "ParticleFilter":
         """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""
@@ -396,7 +398,7 @@ class ParticleFilter:
         part.state, part.log_w = self.state[:, rows].copy(), self.log_w[rows].copy()
         part.log_w_slow, part.log_w_fast = self.log_w_slow[rows].copy(), self.log_w_fast[rows].copy()
         part._box = (self._box[0][rows], self._box[1][rows])
-        part.injected, part._estimate = self.injected[rows].copy(), None
+        part.injected, part._estimate, part._weights = self.injected[rows].copy(), None, None
         return part
 
     def _inject(self, new, rows, inject, strategy, polar, seen, angle, spread) -> None:
@@ -423,15 +425,17 @@ class ParticleFilter:
             self.state[X:Y + 1, rows[found]] = xy[:, found]
             self.state[VX:VY + 1, rows[found]] = 0.0
             self.log_w[rows[found]] = 0.0
-            self._estimate = None
+            self._estimate = self._weights = None
         if not found.all():
             self.initialise_uniform(rows[~found], pan_tilt=angle[~found])
 
     # ------------------------------------------------------------------ output
     @property
     def weights(self) -> np.ndarray:
-        """Normalised weights (A, N)."""
-        return weight_exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
+        """Normalised weights (A, N) (computed once per update). Do not modify them."""
+        if self._weights is None:
+            self._weights = weight_exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
+        return self._weights
 
     def estimate(self) -> Estimate:
         """The estimate of the current particles (computed once per update). Do not modify it."""
@@ -482,29 +486,34 @@ def _camera(state, w):
     Pan's mean is taken about the heaviest particle's pan and kept within the camera's range [-pi, pi]:
     a camera turned to its limit of +180 degrees is there, not at -180 (the same direction, but the
     other end of its travel)."""
-    rows = np.arange(w.shape[0])
-    ref = state[PAN][rows, np.argmax(w, axis=1)]
-    d = state[PAN] - ref[:, None]
-    d = d - TWO_PI * np.rint(d / TWO_PI)  # float32, as the state
-    c = np.einsum("an,an->a", np.cos(d), w)
-    s = np.einsum("an,an->a", np.sin(d), w)
-    tilt = np.einsum("an,an->a", state[TILT], w)
-    dt = state[TILT] - tilt[:, None]
-    spread = np.sqrt(np.column_stack([-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)),
-                                      np.einsum("an,an->a", w * dt, dt)]))
-    return np.column_stack([np.clip(ref + np.arctan2(s, c), -math.pi, math.pi), tilt]), spread
+    pan, tilt = state[PAN], state[TILT]
+    ref = np.take_along_axis(pan, np.argmax(w, axis=1)[:, None], axis=1)  # (A, 1)
+    d = pan - ref
+    d -= TWO_PI * np.rint(d * (1.0 / TWO_PI))  # float32, as the state
+    c, s, t = np.einsum("kan,an->ka", np.stack([np.cos(d), np.sin(d), tilt]), w)
+    dt = tilt - t[:, None]
+    angle, spread = np.empty((len(w), 2)), np.empty((len(w), 2))
+    angle[:, 0] = np.clip(ref[:, 0] + np.arctan2(s, c), -math.pi, math.pi)
+    angle[:, 1] = t
+    spread[:, 0] = np.sqrt(-2.0 * np.log(np.clip(np.sqrt(c * c + s * s), 1e-300, 1.0)))
+    spread[:, 1] = np.sqrt(np.einsum("an,an->a", w * dt, dt))
+    return angle, spread
 
 
 def _estimate(state, w) -> Estimate:
     """Weighted mean (pan: circular), covariance of x, y and the angles' spread of the particles of the
     state (6, A, N) with weights w (A, N)."""
     angle, spread = _camera(state, w)
-    mean = np.column_stack([np.einsum("san,an->as", state[:PAN], w), angle])
+    mean = np.empty((len(w), STATE))
+    mean[:, :PAN] = np.einsum("san,an->as", state[:PAN], w)
+    mean[:, PAN:] = angle
     dx, dy = state[X] - mean[:, X, None], state[Y] - mean[:, Y, None]
     wx = w * dx
-    cxy = np.einsum("an,an->a", wx, dy)
-    cov = np.column_stack([np.einsum("an,an->a", wx, dx), cxy, cxy, np.einsum("an,an->a", w * dy, dy)])
-    return Estimate(mean, cov.reshape(-1, 2, 2), spread[:, 0], spread[:, 1])
+    cov = np.empty((len(w), 2, 2))
+    cov[:, 0, 0] = np.einsum("an,an->a", wx, dx)
+    cov[:, 0, 1] = cov[:, 1, 0] = np.einsum("an,an->a", wx, dy)
+    cov[:, 1, 1] = np.einsum("an,an->a", w * dy, dy)
+    return Estimate(mean, cov, spread[:, 0], spread[:, 1])
 
 
 def _checked(name, value, shape, nan=False):

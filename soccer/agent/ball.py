@@ -81,7 +81,8 @@ class BallTracker:
         innov = z - self.x[:, :2]
         S = self.P[:, :2, :2] + R
         Sinv = inv2(np.where(seen[:, None, None], S, np.eye(2)))
-        chi2 = np.einsum("ai,aij,aj->a", np.nan_to_num(innov), Sinv, np.nan_to_num(innov))
+        v = np.nan_to_num(innov)
+        chi2 = np.einsum("ai,ai->a", v, np.einsum("aij,aj->ai", Sinv, v))  # (einsum of three is far slower)
         restart = fresh | (seen & (chi2 > MANOEUVRE_CHI2))
         update = seen & ~restart
         if update.any():
