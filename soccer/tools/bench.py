@@ -291,10 +291,11 @@ class _Timers:
             setattr(owner, name, fn)
 
 
-def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: str = "gnb") -> dict:
+def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: str = "gnb", rounds: int = 3) -> dict:
     """Simulated seconds per wall second of a whole 11 v 11 match with every agent's stack, without
-    and with its recording, and of the world alone replaying the same commands (the same game, as
-    the same seed and commands give the same game); and the cost of one 0.2 s cycle by layer."""
+    recording (the median of `rounds` plays of the same game: the same seed and commands give the
+    same game) and with it, and of the world alone replaying the same commands (median of `rounds`);
+    and the cost of one 0.2 s cycle by layer."""
     import tempfile
 
     from ..agent import team
@@ -325,22 +326,32 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         plain = run_match(config, left, right, progress=False)
     finally:
         Game.step = original_step
+    speeds = [plain["sim_seconds_per_wall_second"]]
+    for r in range(1, rounds):
+        print(f"  the same match again ({r + 1}/{rounds}) ...", file=sys.stderr)
+        again = run_match(config, left, right, progress=False)
+        if again["score"] != plain["score"] or again["sim_time"] != plain["sim_time"]:
+            raise RuntimeError("the same match played twice differed: the game is not deterministic")
+        speeds.append(again["sim_seconds_per_wall_second"])
     with tempfile.TemporaryDirectory() as tmp:
         print("  the same match with its recording, timed by layer ...", file=sys.stderr)
         with _Timers(layers) as timers:
             recorded = run_match(config, left, right, rrd=Path(tmp) / "bench.rrd", progress=False)
     print("  the world alone, replaying the commands ...", file=sys.stderr)
-    game = Game(config, Roster.full())
-    game.reset()
-    start = time.perf_counter()
-    for a in commands:
-        game.step(a)
-    world = game.world.time / (time.perf_counter() - start)
+    world = []
+    for _ in range(rounds):
+        game = Game(config, Roster.full())
+        game.reset()
+        start = time.perf_counter()
+        for a in commands:
+            game.step(a)
+        world.append(game.world.time / (time.perf_counter() - start))
     cycles = len(commands)
     return {
-        "sim_seconds_per_wall_second": plain["sim_seconds_per_wall_second"],
+        "sim_seconds_per_wall_second": float(np.median(speeds)),
+        "sim_seconds_per_wall_second_rounds": speeds,
         "with_recording_sim_seconds_per_wall_second": recorded["sim_seconds_per_wall_second"],
-        "world_alone_sim_seconds_per_wall_second": world,
+        "world_alone_sim_seconds_per_wall_second": float(np.median(world)),
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
         "match": {"left": left, "right": right, "half": half, "score": plain["score"], "sim_seconds": plain["sim_time"]},
