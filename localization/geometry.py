@@ -11,6 +11,28 @@ from __future__ import annotations
 import numpy as np
 
 
+def dot(u, v) -> np.ndarray:
+    """Dot products over the last axis of vectors (..., 2 or 3), written out: the same numbers as
+    np.sum(u * v, axis=-1), whose reduction over so short an axis is several times slower."""
+    u, v = np.asarray(u, float), np.asarray(v, float)
+    out = u[..., 0] * v[..., 0]
+    for k in range(1, max(u.shape[-1], v.shape[-1])):
+        out = out + u[..., k] * v[..., k]
+    return out
+
+
+def norm(v) -> np.ndarray:
+    """Euclidean lengths over the last axis (the same numbers as np.linalg.norm(v, axis=-1))."""
+    return np.sqrt(dot(v, v))
+
+
+def unit(v) -> np.ndarray:
+    """Unit vectors along v (..., 2 or 3); zero for (near) zero vectors."""
+    v = np.asarray(v, float)
+    n = norm(v)[..., None]
+    return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
+
+
 def wrap(a):
     """Angles to (-pi, pi]."""
     return np.pi - np.mod(np.pi - np.asarray(a, float), 2 * np.pi)

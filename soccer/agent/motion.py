@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from localization.geometry import dot, norm
+
 from ..protocol.constants import DT, G, KICK_MARGIN, KICK_STEPS, RESTITUTION, STEPS_PER_PERCEPT, Coefficients
 from ..protocol.percepts import GameInfo
 
@@ -100,8 +102,8 @@ class MotionModel:
         straight at it: eq. (11) along the line covers the distance by then (time_to_reach <= t,
         without inverting eq. 11)."""
         delta = np.asarray(target, float) - p0
-        dist = np.sqrt(np.sum(delta * delta, axis=-1))
-        v = np.minimum(np.sum(np.asarray(v0, float) * delta, axis=-1) / np.maximum(dist, 1e-12), self.v_AT)
+        dist = norm(delta)
+        v = np.minimum(dot(v0, delta) / np.maximum(dist, 1e-12), self.v_AT)
         a, tau = self.v_AT, self.tau_A
         return a * t + tau * (v - a) * (1 - np.exp(-np.asarray(t, float) / tau)) >= dist
 
@@ -112,9 +114,9 @@ class MotionModel:
         the root: it converges from above, to 1e-13 s in 8 steps over the field."""
         p0, v0, target = np.asarray(p0, float), np.asarray(v0, float), np.asarray(target, float)
         delta = target - p0
-        dist = np.linalg.norm(delta, axis=-1)
+        dist = norm(delta)
         u = delta / np.maximum(dist, 1e-12)[..., None]
-        v = np.minimum(np.sum(v0 * u, axis=-1), self.v_AT)  # faster than top speed: as at top speed
+        v = np.minimum(dot(v0, u), self.v_AT)  # faster than top speed: as at top speed
         a, tau = self.v_AT, self.tau_A
         t = (dist + tau * (a - v)) / a
         for _ in range(8):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from decision.fuzzy import Partition
+from localization.geometry import dot, norm
 
 FEATURES = ("d_AB", "d_AT", "d_AO", "theta", "alpha")
 DISTANCE = ("short", "medium", "long")
@@ -33,8 +34,7 @@ HAND_PARTITIONS = (
 def _angle(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """The angle in [0, pi] between vectors u and v (..., 2)."""
     cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-    dot = np.sum(u * v, axis=-1)
-    return np.abs(np.arctan2(cross, dot))
+    return np.abs(np.arctan2(cross, dot(u, v)))
 
 
 def pass_features(ball, mates, opponents) -> np.ndarray:
@@ -44,9 +44,9 @@ def pass_features(ball, mates, opponents) -> np.ndarray:
     t = np.asarray(mates, float)[:, :, None, :]  # (A, T, 1, 2)
     o = np.asarray(opponents, float)[:, None, :, :]  # (A, 1, O, 2)
     shape = np.broadcast_shapes(ball.shape[:-1], t.shape[:-1], o.shape[:-1])
-    d_ab = np.broadcast_to(np.linalg.norm(ball, axis=-1), shape)
-    d_at = np.broadcast_to(np.linalg.norm(t, axis=-1), shape)
-    d_ao = np.broadcast_to(np.linalg.norm(o, axis=-1), shape)
+    d_ab = np.broadcast_to(norm(ball), shape)
+    d_at = np.broadcast_to(norm(t), shape)
+    d_ao = np.broadcast_to(norm(o), shape)
     theta = np.broadcast_to(_angle(ball, t - ball), shape)
     alpha = _angle(t - ball, o - ball)
     return np.stack([d_ab, d_at, d_ao, theta, alpha], axis=-1)

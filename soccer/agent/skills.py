@@ -21,14 +21,11 @@ import math
 
 import numpy as np
 
+from localization.geometry import dot, norm, unit
+
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from .motion import MotionModel
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
 
 
 def _drive(percent_xy: np.ndarray) -> np.ndarray:
@@ -42,7 +39,7 @@ def goto_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
     pos, vel, target = (np.asarray(a, float) for a in (pos, vel, target))
     need = target - (pos + model.tau_A * vel)  # what the coast alone leaves to do (eq. 40)
     force = model.coefficients.xi_A * need / model.cycle  # the force for one cycle that ends the coast on target
-    F = np.linalg.norm(force, axis=-1, keepdims=True)
+    F = norm(force)[..., None]
     scale = np.minimum(1.0, model.coefficients.F_dmax / np.maximum(F, 1e-300))
     return _drive(force * scale / model.coefficients.F_dmax * 100.0)
 
@@ -62,10 +59,9 @@ def dribble_kick_power(model: MotionModel, agent_vel, ball_vel, direction, cycle
     after `cycles` percept cycles while the agent runs at full drive along it: the displacement of
     eq. (11) over that time equals the ball's of eqs. (18), (27) and (29), keeping the ball's own
     speed (eq. 41 drops it)."""
-    u = _unit(np.asarray(direction, float))
+    u = unit(np.asarray(direction, float))
     t = cycles * model.cycle
-    v_a = np.sum(np.asarray(agent_vel, float) * u, axis=-1)
-    v_b = np.sum(np.asarray(ball_vel, float) * u, axis=-1)
+    v_a, v_b = dot(agent_vel, u), dot(ball_vel, u)
     x_agent = model.v_AT * t + model.tau_A * (v_a - model.v_AT) * (1 - math.exp(-t / model.tau_A))
     force = model.kick_force_for_displacement(x_agent, t, v_b)
     return np.clip(force / model.coefficients.F_kmax * 100.0, 1.0, 100.0)
@@ -79,7 +75,7 @@ def kick_power_for(model: MotionModel, distance, arrive_speed=0.0):
 def behind_ball(model: MotionModel, ball, target, gap: float = 0.02):
     """Where to stand to kick the ball towards `target`: on the line, just out of contact."""
     ball, target = np.asarray(ball, float), np.asarray(target, float)
-    return ball - _unit(target - ball) * (model.agent_radius + model.ball_radius + gap)
+    return ball - unit(target - ball) * (model.agent_radius + model.ball_radius + gap)
 
 
 def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)) -> Actions:
@@ -94,17 +90,17 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float 
 def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
     """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
-    u = _unit(target - ball)
+    u = unit(target - ball)
     to_ball = ball - pos
-    dist = np.linalg.norm(to_ball, axis=-1)
-    cos = np.sum(_unit(to_ball) * u, axis=-1)
+    dist = norm(to_ball)
+    cos = dot(unit(to_ball), u)
     # the kick reach is centre to centre in 3-D, and the ball's centre is lower than the agent's
     centres = np.hypot(dist, model.agent_radius - model.ball_radius)
     kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
     spot = behind_ball(model, ball, target)
-    in_front = np.sum((pos - ball) * u, axis=-1) > -0.1
+    in_front = dot(pos - ball, u) > -0.1
     side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
-    side = np.where((np.sum((pos - ball) * side, axis=-1) >= 0)[..., None], side, -side)
+    side = np.where((dot(pos - ball, side) >= 0)[..., None], side, -side)
     detour = ball + side * 0.6 - u * 0.3
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
     drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from decision.naive_bayes import NaiveBayes
-from localization.geometry import polar_to_team
+from localization.geometry import norm, polar_to_team, unit
 
 from ..protocol.actions import Actions
 from ..protocol.field import Field
@@ -135,9 +135,9 @@ class WorldModel:
         """What each agent says (A,): the ball's position when it sees it, every SAY_EVERY cycles."""
         out = np.full(len(self.ball_seen), "", dtype=object)
         if cycle % SAY_EVERY == 0:
+            b = np.nan_to_num(self.ball.position)
             for i in np.flatnonzero(self.ball_seen):
-                x, y = np.nan_to_num(self.ball.position[i])
-                out[i] = f"b{x:.1f},{y:.1f}"
+                out[i] = f"b{b[i, 0]:.1f},{b[i, 1]:.1f}"
         return out
 
 
@@ -215,7 +215,7 @@ class PaperTeam:
         point, when = intercept(m, pos, vel, ball, bvel, step=INTERCEPT_STEP)
         mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
         sooner = m.can_reach(mates, np.zeros_like(mates), point[:, None], (when - FIRST_MARGIN)[:, None])
-        first = known & (~sooner.any(axis=1) | (np.linalg.norm(wm.ball_rel, axis=1) < DECIDE))
+        first = known & (~sooner.any(axis=1) | (norm(wm.ball_rel) < DECIDE))
         first &= ~keeper | wm.field.in_own_penalty_area(point)
         _, side = mode_kind(p.playmode)
         if side is not None:
@@ -231,13 +231,13 @@ class PaperTeam:
         target = np.where(known[:, None], target, self.places)
         defender &= known & (ball[:, 0] < 0)
         opp = pos[:, None] + wm.opps_rel
-        near = np.where(wm.opps_seen, np.linalg.norm(np.nan_to_num(opp) - self.places[:, None], axis=2), np.inf)
+        near = np.where(wm.opps_seen, norm(np.nan_to_num(opp) - self.places[:, None]), np.inf)
         k = near.argmin(axis=1)
         marked = opp[np.arange(n), k]
         mark = defender & np.isfinite(near.min(axis=1)) & (near.min(axis=1) < 15.0)
-        goal_side = marked + MARK_GAP * _unit(own_goal - marked)
+        goal_side = marked + MARK_GAP * unit(own_goal - marked)
         target = np.where(mark[:, None], goal_side, target)
-        guard = own_goal + 1.0 * _unit(np.nan_to_num(ball) - own_goal)
+        guard = own_goal + 1.0 * unit(np.nan_to_num(ball) - own_goal)
         guard[:, 1] = np.clip(guard[:, 1], -wm.field.goal_width / 2, wm.field.goal_width / 2)
         target = np.where(keeper[:, None], guard, target)
         target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
@@ -246,7 +246,7 @@ class PaperTeam:
         drive = np.where(first[:, None], goto_drive(m, pos, vel, point), drive)
         kick = np.zeros((n, 2))
         kick_mask = np.zeros(n, bool)
-        close = first & (np.linalg.norm(wm.ball_rel, axis=1) < DECIDE)
+        close = first & (norm(wm.ball_rel) < DECIDE)
         for i in np.flatnonzero(close):
             (d, k, mask), intent = self._with_ball(i, keeper[i])
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
@@ -254,7 +254,7 @@ class PaperTeam:
                 self.intents[int(i)] = intent
         # the keeper catches a ball it is not kicking, and not its own kick of the cycle before: a catch
         # puts the ball at rest before it (after this cycle's kick), and the next cycle clears it
-        catch = keeper & known & (np.linalg.norm(wm.ball_rel, axis=1) <= wm.catch_reach) & \
+        catch = keeper & known & (norm(wm.ball_rel) <= wm.catch_reach) & \
             wm.field.in_own_penalty_area(ball) & (p.playmode == "PlayOn") & ~kick_mask & ~self.kicked
         self.kicked = kick_mask
         believed = np.where(known, np.arctan2(wm.ball_rel[:, 1], wm.ball_rel[:, 0]), np.nan)
@@ -272,7 +272,7 @@ class PaperTeam:
         here, v = np.zeros((1, 2)), wm.vel[i][None]
         goal = np.array([hl, 0.0]) - wm.pos[i]
         opps = wm.opps_rel[i][wm.opps_seen[i]]
-        pressed = len(opps) and np.linalg.norm(opps - b, axis=1).min() < PRESSED
+        pressed = len(opps) and norm(opps - b).min() < PRESSED
         align = ALIGN_PRESSED if pressed else ALIGN
 
         def kick(target, power):
@@ -280,12 +280,12 @@ class PaperTeam:
 
         if not keeper and np.linalg.norm(goal - b) < SHOOT_RANGE and _open(b, goal, opps):
             return kick(goal, 100.0), "shot"
-        free = not len(opps) or np.linalg.norm(opps - b, axis=1).min() > FREE
+        free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
             ball_vel = np.nan_to_num(wm.ball.velocity[i])
             power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))
             return kick(goal, power), "dribble"
-        mates = wm.mates_seen[i] & (np.linalg.norm(np.nan_to_num(wm.mates_rel[i]) - b, axis=1) >= PASS_MIN)
+        mates = wm.mates_seen[i] & (norm(np.nan_to_num(wm.mates_rel[i]) - b) >= PASS_MIN)
         receiver = self._receiver(i, mates)
         if receiver is not None:
             t = wm.mates_rel[i, receiver]
@@ -319,16 +319,11 @@ class PaperTeam:
         worst = prob[best].min()
         return int(cand[best]) if (1.0 if np.isinf(worst) else worst) >= threshold else None
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
-
-
 def _open(ball: np.ndarray, goal: np.ndarray, opponents: np.ndarray) -> bool:
     """No opponent (relative vectors (K, 2)) within OPEN_LANE of the segment from ball to goal."""
     if not len(opponents):
         return True
     d = goal - ball
     s = np.clip(((opponents - ball) @ d) / max(d @ d, 1e-12), 0.0, 1.0)
-    gap = np.linalg.norm(opponents - (ball + s[:, None] * d), axis=1)
+    gap = norm(opponents - (ball + s[:, None] * d))
     return bool((gap > OPEN_LANE).all())
