@@ -5,7 +5,8 @@ Particles are arrays (A, N, 6): agents x particles x state, the state being x, y
 in the agent's team frame, and the camera's pan and tilt (rad): the paper's pose [x, y, pan, tilt]
 plus the velocity its motion model needs. The filter stores them state-major, `state` (6, A, N), of
 which `particles` is a view, and the models take that layout; in float32 (micrometres at field
-scale and 1e-7 rad, far below the noise, and twice as fast as float64). Log-weights are (A, N). Numpy only: the agent's motion
+scale and 1e-7 rad, far below the noise; an update of 22 x 1,000 particles took 3.5 ms against 4.2 in
+float64). Log-weights are (A, N). Numpy only: the agent's motion
 model (eqs. 7-11) is handed in by the caller, as an object with `agent_position(t, p0, v0, force)`,
 `agent_velocity(t, v0, force)` and `cycle` (soccer.agent.motion.MotionModel is one).
 

@@ -319,6 +319,7 @@ class PaperTeam:
         worst = prob[best].min()
         return int(cand[best]) if (1.0 if np.isinf(worst) else worst) >= threshold else None
 
+
 def _open(ball: np.ndarray, goal: np.ndarray, opponents: np.ndarray) -> bool:
     """No opponent (relative vectors (K, 2)) within OPEN_LANE of the segment from ball to goal."""
     if not len(opponents):

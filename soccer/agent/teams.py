@@ -34,13 +34,11 @@ class TwoTeams:
         join = getattr(left, "join", None)
         self.joint = join(right) if join is not None else None
         self.members: tuple[np.ndarray, np.ndarray] | None = None
-        self._n = 0
 
     def act(self, percepts: Percepts) -> Actions:
         if percepts.info is not None:
             side = np.array([int(g.side) for g in percepts.info])
             self.members = (np.flatnonzero(side == 0), np.flatnonzero(side == 1))
-            self._n = len(percepts)
         if self.members is None:
             raise ValueError("the first percepts must carry GameInfo (the percept right after init)")
         if self.joint is not None:
@@ -51,7 +49,7 @@ class TwoTeams:
     def _acting(self):
         """(agent indices, policy) of whoever acts."""
         if self.joint is not None:
-            return [(np.arange(self._n), self.joint)]
+            return [(np.arange(sum(map(len, self.members or ()))), self.joint)]
         return list(zip(self.members or (), self.policies))
 
     def localizers(self) -> list:
