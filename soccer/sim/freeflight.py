@@ -14,12 +14,19 @@ with MuJoCo's own collision pass on a copy of the model whose geom margins are i
 each body can move under its forces: |v| T + |a| T^2 / 2 (drag only slows it; in MuJoCo 4 a pair's
 margin is the sum of its geoms'). A body in no contact of the copy cannot touch anything within T
 while every body keeps to its bound. The ball's contact with the ground is allowed while it slides.
+Of the pairs of moving bodies the copy finds, those that move apart or past each other are dropped
+when neither is in another pair: with x(t) - x0 = (t - b) v_T + b v0, b = tau (1 - exp(-t / tau)),
+their distance cannot shrink by more than the components of v_T and v0 toward each other allow (a
+kicked ball and its kicker, two players running side by side). (The tighter bound |v0| b + |a| tau
+(T - b) for the margins doubled the share of steps in closed form in scripted matches but made them
+slower: more stretches, each with its proof, and more of them cut short.)
 
 `FreeFlight.step(n, involved)` then moves the uninvolved bodies in closed form and steps the involved
-ones (and the ball) in MuJoCo, in a model of the field with only as many players as are involved.
-Contacts among them can push them beyond their bounds, so their paths are checked afterwards: if one
-went further than its bound, the proof does not hold and nothing is kept (the caller retries a
-shorter stretch, down to one MuJoCo step of the whole world).
+ones (and the ball) in MuJoCo, in a model of the field with only as many players as are involved
+(and the ball far away when it is not involved). Contacts among them can push them beyond their
+bounds, so their paths are checked afterwards: the proof holds, and the steps are kept, up to where a
+body first went further than its bound. If that was in the first step, nothing is kept and the caller
+tries a shorter stretch, down to one MuJoCo step of the whole world.
 """
 
 from __future__ import annotations
@@ -39,12 +46,13 @@ SLACK = 1e-4  # m added to every bound: a ball resting on the ground still settl
 GROUND_HEIGHT = 1e-3  # m: the ball slides on the ground when its centre is this close to its radius ...
 GROUND_SPEED = 1e-3  # m/s ... and it moves up or down slower than this
 G = 9.81
+BALL_AWAY = (-1e4, -1e4, 1e3, 1.0, 0.0, 0.0, 0.0)  # where a cluster's ball waits while the ball moves in closed form
 
 
 @functools.lru_cache(maxsize=64)
 def _cluster_scene(config: GameConfig, k: int, goals: bool):
     """The compiled model of a cluster (shared by every world of this config: it is never changed)."""
-    return build_scene(config, Roster.full(min(k, 11), max(0, k - 11)), goals=goals)
+    return build_scene(config, Roster.full(min(k, 11), max(0, k - 11)), goals=goals, bare=True)
 
 
 class _Cluster:
@@ -70,50 +78,91 @@ class _Cluster:
         return self.qpos, self.qvel
 
 
+def _while_both_free(b, apart, bodies: int) -> np.ndarray:
+    """The pairs of `apart` (contact pairs of bodies b (C, 2), -1 for statics) that stay apart:
+    those whose two bodies are both outside every other pair (a body in a cluster does not move
+    freely)."""
+    while True:
+        involved = np.zeros(bodies + 1, dtype=bool)  # the last row: statics
+        involved[b[~apart]] = True
+        involved[-1] = False
+        back = apart & involved[b].any(axis=1)
+        if not back.any():
+            return apart
+        apart = apart & ~back
+
+
 class FreeFlight:
     """The proof, the closed-form motion and the cluster stepping of one world's bodies."""
 
     def __init__(self, world) -> None:
         self.world = world
-        m = world.model
+        m, d, s = world.model, world.data, world.scene
         self.model = copy.copy(m)  # the proof's copy: its margins are rewritten
         self.data = mujoco.MjData(self.model)
         self.base_margin = m.geom_margin.copy()
-        s = world.scene
         ball_geom = int(m.body_geomadr[s.ball_body])
         self.moving_geoms = np.concatenate([[ball_geom], m.body_geomadr[world._player_body]])  # one sphere each
         self.body_of_geom = np.full(m.ngeom, -1)  # geom -> body row (0 ball, 1.. players), -1 static
         self.body_of_geom[self.moving_geoms] = np.arange(len(self.moving_geoms))
         self.ground = m.geom("ground").id
         c, b = world.config.coefficients, world.config.bodies
-        self.tau_A, self.tau_B = b.agent_mass / c.xi_A, world.config.ball_mass / c.xi_B
         self.xi_A, self.xi_B = c.xi_A, c.xi_B
         self.mass_A, self.mass_B = b.agent_mass, world.config.ball_mass
-        self.radius, self.agent_radius = b.ball_radius, b.agent_radius
-        self.ball_q = slice(s.ball_qpos, s.ball_qpos + 3)
-        self.ball_v = slice(s.ball_dof, s.ball_dof + 3)
-        self.spin_q = slice(s.ball_qpos + 3, s.ball_qpos + 7)  # the ball joint's quaternion
-        self.spin_v = slice(s.ball_dof + 3, s.ball_dof + 6)
+        self.radius = b.ball_radius
+        # views of the world's state: the ball's position, quaternion, velocity and spin, the players' x, y
+        q, v = s.player_blocks()
+        self.q_ball, self.v_ball = d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3]
+        self.q_spin, self.v_spin = d.qpos[s.ball_qpos + 3 : s.ball_qpos + 7], d.qvel[s.ball_dof + 3 : s.ball_dof + 6]
+        self.q_play, self.v_play, self.f_play = d.qpos[q].reshape(-1, 2), d.qvel[v].reshape(-1, 2), \
+            d.qfrc_applied[v].reshape(-1, 2)
+        self.f_kick = d.xfrc_applied[s.ball_body, :3]
+        bodies = len(self.moving_geoms)
+        self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first
+        self.tau[0] = world.config.ball_mass / c.xi_B
+        self._factors: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        # each body's free motion: position, velocity, terminal velocity (B, 3); players stay at their height
+        self.p0, self.v0, self.vt = np.zeros((bodies, 3)), np.zeros((bodies, 3)), np.zeros((bodies, 3))
+        self.p0[1:, 2] = b.agent_radius
         self.clusters: dict[int, _Cluster] = {}
-        self.travel = np.zeros(len(self.moving_geoms))  # bounds of the last proof, m
+        self.travel = np.zeros(bodies)  # bounds of the last proof, m
         # speed and acceleration bounds of the last proof; a last row of 0 for static geoms (row -1)
-        self.speed_of = np.zeros(len(self.moving_geoms) + 1)
-        self.accel_of = np.zeros(len(self.moving_geoms) + 1)
+        self.speed_of = np.zeros(bodies + 1)
+        self.accel_of = np.zeros(bodies + 1)
         self.speed, self.accel = self.speed_of[:-1], self.accel_of[:-1]
         self.steps = 0  # server steps with every body in closed form
         self.cluster_steps = 0  # ... with some bodies in a cluster model
 
     # ------------------------------------------------------------------ state
     def ball_on_ground(self) -> bool:
-        d = self.world.data
-        return abs(d.qpos[self.ball_q.start + 2] - self.radius) <= GROUND_HEIGHT and \
-            abs(d.qvel[self.ball_v.start + 2]) <= GROUND_SPEED
+        return abs(self.q_ball[2] - self.radius) <= GROUND_HEIGHT and abs(self.v_ball[2]) <= GROUND_SPEED
 
-    def _ball_force(self, on_ground: bool) -> np.ndarray:
-        """The constant force on the ball (kick, gravity unless the ground holds it)."""
-        f = self.world.data.xfrc_applied[self.world.scene.ball_body, :3].copy()
-        if not on_ground:
-            f[2] -= self.mass_B * G
+    def _free_state(self) -> bool:
+        """Fill p0, v0, vt with every body's free motion now (the ball's force: kick, and gravity
+        unless the ground holds it); whether the ball slides on the ground."""
+        on_ground = self.ball_on_ground()
+        p0, v0, vt = self.p0, self.v0, self.vt
+        p0[0], v0[0], vt[0] = self.q_ball, self.v_ball, self.f_kick
+        if on_ground:
+            v0[0, 2] = 0.0
+        else:
+            vt[0, 2] -= self.mass_B * G
+        vt[0] /= self.xi_B
+        p0[1:, :2], v0[1:, :2] = self.q_play, self.v_play
+        np.multiply(self.f_play, 1.0 / self.xi_A, out=vt[1:, :2])
+        return on_ground
+
+    def _factors_of(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per step k = 1..n and body, (n, B, 1): exp(-t / tau), b = tau (1 - exp(-t / tau)) and
+        t - b at t = k DT. A free body is then at x0 + (t - b) v_T + b v0, with velocity
+        v_T + exp(-t / tau) (v0 - v_T)."""
+        f = self._factors.get(n)
+        if f is None:
+            t = (DT * np.arange(1, n + 1))[:, None, None]
+            tau = self.tau[None, :, None]
+            e = np.exp(-t / tau)
+            b = tau * -np.expm1(-t / tau)
+            f = self._factors[n] = (e, b, t - b)
         return f
 
     # ------------------------------------------------------------------ the proof
@@ -121,91 +170,90 @@ class FreeFlight:
         """With the forces now applied: how many of the next n server steps no contact can begin in
         (for any body), the bodies (B,) bool, ball first, that might touch something within n, and
         whether any might touch a goal or a wall."""
-        w = self.world
-        d, s = w.data, w.scene
-        on_ground = self.ball_on_ground()
-        f_ball = self._ball_force(on_ground)
+        on_ground = self._free_state()
         T = n * DT
-        v_ball, v_play = d.qvel[self.ball_v], d.qvel[s.player_dof]
-        f_play = d.qfrc_applied[s.player_dof]
         speed, accel = self.speed, self.accel
-        speed[0], accel[0] = np.sqrt(v_ball @ v_ball), np.sqrt(f_ball @ f_ball) / self.mass_B
-        speed[1:] = np.sqrt(np.einsum("ij,ij->i", v_play, v_play))
-        accel[1:] = np.sqrt(np.einsum("ij,ij->i", f_play, f_play)) / self.mass_A
+        np.sqrt(np.einsum("ij,ij->i", self.v0, self.v0), out=speed)
+        speed[0] = np.sqrt(self.v_ball @ self.v_ball)  # a ball on the ground may still settle
+        np.sqrt(np.einsum("ij,ij->i", self.vt, self.vt), out=accel)
+        accel /= self.tau  # |F| / m = |v_T| / tau
         travel = self.travel
         np.multiply(accel, T * T / 2, out=travel)
         travel += speed * T + SLACK
         m, td = self.model, self.data
         m.geom_margin[self.moving_geoms] = self.base_margin[self.moving_geoms] + travel
-        td.qpos[:] = d.qpos
+        td.qpos[:] = self.world.data.qpos
         mujoco.mj_kinematics(m, td)
         mujoco.mj_collision(m, td)
         involved = np.zeros(len(travel), dtype=bool)
         safe, goals = n, False
         if td.ncon:
             con = td.contact
-            g1, g2, gap = con.geom1[: td.ncon], con.geom2[: td.ncon], con.dist[: td.ncon]
-            b1, b2 = self.body_of_geom[g1], self.body_of_geom[g2]
+            g = con.geom[: td.ncon]  # (C, 2)
+            b = self.body_of_geom[g]
+            gap = con.dist[: td.ncon] - self.base_margin[g].sum(axis=1) - 2 * SLACK  # short of touching
             if on_ground:  # the sliding ball's contact with the ground is part of its closed form
-                keep = ~(((g1 == self.ground) | (g2 == self.ground)) & ((b1 == 0) | (b2 == 0)))
-                g1, g2, b1, b2, gap = g1[keep], g2[keep], b1[keep], b2[keep], gap[keep]
+                keep = ~((g == self.ground).any(axis=1) & (b == 0).any(axis=1))
+                g, b, gap = g[keep], b[keep], gap[keep]
+            static = b < 0
+            moving = ~static.any(axis=1) & (gap > 0)
+            if moving.any():  # pairs of bodies that move apart, or past each other, cannot touch
+                apart = np.zeros(len(gap), dtype=bool)
+                apart[moving] = self._apart(b[moving], gap[moving], n)
+                if apart.any():
+                    keep = ~_while_both_free(b, apart, len(travel))
+                    g, b, gap, static = g[keep], b[keep], gap[keep], static[keep]
             if len(gap):
-                rows = np.concatenate([b1, b2])
-                involved[rows[rows >= 0]] = True
-                goals = bool((((b1 < 0) & (g1 != self.ground)) | ((b2 < 0) & (g2 != self.ground))).any())
-                # the first time each pair could touch: (s1 + s2) t + (a1 + a2) t^2 / 2 = its gap,
-                # a contact beginning at the pair's own margin (the ground's resting margin)
-                s = self.speed_of[b1] + self.speed_of[b2]  # statics (row -1) stand still
-                a = self.accel_of[b1] + self.accel_of[b2]
-                gap = gap - self.base_margin[g1] - self.base_margin[g2] - 2 * SLACK
+                involved[b[~static]] = True
+                goals = bool((static & (g != self.ground)).any())
                 if (gap <= 0).any():
                     safe = 0
                 else:
+                    # the first time each pair could touch: (s1 + s2) t + (a1 + a2) t^2 / 2 = its gap
+                    sp = self.speed_of[b].sum(axis=1)  # statics (row -1) stand still
+                    ac = self.accel_of[b].sum(axis=1)
                     with np.errstate(divide="ignore"):
-                        t_hit = np.where(a > 0, (np.sqrt(s * s + 2 * a * gap) - s) / np.maximum(a, 1e-300), gap / s)
+                        t_hit = np.where(ac > 0, (np.sqrt(sp * sp + 2 * ac * gap) - sp) / np.maximum(ac, 1e-300), gap / sp)
                     safe = min(n, int(t_hit.min() / DT))
-        if on_ground and f_ball[2] != 0.0:
+        if on_ground and self.f_kick[2] != 0.0:
             involved[0] = True  # a kick into or off the ground: MuJoCo's contact decides
             safe = 0
         return safe, involved, goals
 
+    def _apart(self, b, room, n) -> np.ndarray:
+        """(P,) whether the pairs of moving bodies b (P, 2), `room` (P,) short of touching now,
+        cannot touch within n steps while both move freely (`_free_state`). A free body moves
+        x(t) - x0 = (t - b(t)) v_T + b(t) v0, b(t) = tau (1 - exp(-t / tau)): both factors grow from
+        0, so along the pair's separation u, u . (x_i(t) - x_j(t)) loses at most what the components
+        of v_T and v0 toward the other body give, times the factors at T; if that is less than the
+        room, the pair stays apart (in any direction its distance is at least its separation along u)."""
+        _, lag, drift = self._factors_of(n)
+        i, j = b[:, 0], b[:, 1]
+        r = self.p0[i] - self.p0[j]
+        u = r / np.sqrt(np.einsum("pc,pc->p", r, r))[:, None]
+        loss = (np.minimum(np.einsum("pc,pc->p", self.vt[i], u), 0.0) * drift[-1, i, 0]
+                + np.minimum(np.einsum("pc,pc->p", self.v0[i], u), 0.0) * lag[-1, i, 0]
+                - np.maximum(np.einsum("pc,pc->p", self.vt[j], u), 0.0) * drift[-1, j, 0]
+                - np.maximum(np.einsum("pc,pc->p", self.v0[j], u), 0.0) * lag[-1, j, 0])
+        return room + loss > 0
+
     # ------------------------------------------------------------------ moving
-    def _closed_form(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every body's positions and velocities (n, B, 3) after each of n steps in closed form, and
-        the ball's quaternion after the last."""
-        w = self.world
-        d, s = w.data, w.scene
-        t = DT * np.arange(1, n + 1)  # (n,)
-        on_ground = self.ball_on_ground()
-        pos = np.empty((n, w.n_players + 1, 3))
-        vel = np.zeros((n, w.n_players + 1, 3))
-        p0, v0 = d.qpos[s.player_qpos], d.qvel[s.player_dof]
-        vt = d.qfrc_applied[s.player_dof] / self.xi_A
-        e = np.exp(-t / self.tau_A)[:, None, None]
-        vel[:, 1:, :2] = vt + (v0 - vt) * e
-        pos[:, 1:, :2] = p0 + vt * t[:, None, None] + self.tau_A * (v0 - vt) * (1 - e)
-        pos[:, 1:, 2] = self.agent_radius
-        q0, u0 = d.qpos[self.ball_q].copy(), d.qvel[self.ball_v].copy()
-        if on_ground:
-            u0[2] = 0.0
-        ut = self._ball_force(on_ground) / self.xi_B
-        e = np.exp(-t / self.tau_B)[:, None]
-        vel[:, 0] = ut + (u0 - ut) * e
-        pos[:, 0] = q0 + ut * t[:, None] + self.tau_B * (u0 - ut) * (1 - e)
-        if on_ground:
-            vel[:, 0, 2], pos[:, 0, 2] = 0.0, q0[2]
-        quat = d.qpos[self.spin_q].copy()
-        mujoco.mju_quatIntegrate(quat, d.qvel[self.spin_v], t[-1])
-        return pos, vel, quat
+    def _closed_form(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Every body's positions and velocities (n, B, 3) after each of n steps in closed form (from
+        the free motion `_free_state` filled: the ball sliding on the ground keeps its height)."""
+        e, lag, drift = self._factors_of(n)
+        p0, v0, vt = self.p0, self.v0, self.vt
+        return p0 + drift * vt + lag * v0, vt + e * (v0 - vt)
 
     def step(self, n: int, involved: np.ndarray, goals: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
-        """Advance n server steps: the uninvolved bodies in closed form, the involved ones (and the
-        ball) in a cluster model (`goals`: with the goals and walls); the positions and velocities
-        (n, B, 3) after each step (ball first), the last left in MjData. None, and nothing changed,
-        if an involved body went beyond its bound."""
+        """Right after `prove`: advance up to n server steps, the uninvolved bodies in closed form, the
+        involved ones (and the ball) in a cluster model (`goals`: with the goals and walls); the positions and velocities
+        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a body of
+        the cluster went beyond its bound, the steps taken are those before it did (the proof holds
+        up to there); None, and nothing changed, if that was in the first step."""
         w = self.world
         d, s = w.data, w.scene
-        pos, vel, quat = self._closed_form(n)
+        pos, vel = self._closed_form(n)  # from the free motion the proof just took
         spin = None
         if involved.any():
             players = np.flatnonzero(involved[1:])
@@ -215,12 +263,15 @@ class FreeFlight:
                 c = self.clusters[key] = _Cluster(w, len(players), goals)
             cd, cs = c.data, c.scene
             pq, pv = cs.player_qpos[: len(players)], cs.player_dof[: len(players)]
-            cd.qpos[c.ball_q] = d.qpos[s.ball_qpos : s.ball_qpos + 7]
-            cd.qvel[c.ball_v] = d.qvel[s.ball_dof : s.ball_dof + 6]
-            cd.qpos[pq] = d.qpos[s.player_qpos[players]]
-            cd.qvel[pv] = d.qvel[s.player_dof[players]]
-            cd.qfrc_applied[pv] = d.qfrc_applied[s.player_dof[players]]
-            cd.xfrc_applied[cs.ball_body, :3] = d.xfrc_applied[s.ball_body, :3]
+            if involved[0]:
+                cd.qpos[c.ball_q] = d.qpos[s.ball_qpos : s.ball_qpos + 7]
+                cd.qvel[c.ball_v] = d.qvel[s.ball_dof : s.ball_dof + 6]
+                cd.xfrc_applied[cs.ball_body, :3] = self.f_kick
+            else:  # the ball moves in closed form: in the cluster it waits far away, in the air
+                cd.qpos[c.ball_q], cd.qvel[c.ball_v], cd.xfrc_applied[cs.ball_body, :3] = BALL_AWAY, 0.0, 0.0
+            cd.qpos[pq] = self.q_play[players]
+            cd.qvel[pv] = self.v_play[players]
+            cd.qfrc_applied[pv] = self.f_play[players]
             sub, m = w.config.contact.substeps, c.model
             qs, vs = c.buffers(n)
             for j in range(n):
@@ -228,28 +279,31 @@ class FreeFlight:
                 qs[j], vs[j] = cd.qpos, cd.qvel
             if cd.warning.number.any():
                 w.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
-            # the proof holds only if every involved body kept to its bound
+            # the proof holds while every involved body keeps to its bound
             play_q, play_v = qs[:n, pq], vs[:n, pv]
-            moved = np.sqrt(((play_q - d.qpos[s.player_qpos[players]]) ** 2).sum(axis=2)).max(axis=0)
-            if (moved > self.travel[1:][players]).any():
-                return None
-            pos[:, 1 + players, :2], vel[:, 1 + players, :2] = play_q, play_v
+            moved = play_q - self.q_play[players]
+            beyond = ((moved * moved).sum(axis=2) > self.travel[1:][players] ** 2).any(axis=1)  # (n,)
             if involved[0]:
                 ball_q = qs[:n, cs.ball_qpos : cs.ball_qpos + 3]
-                if np.sqrt(((ball_q - d.qpos[self.ball_q]) ** 2).sum(axis=1)).max() > self.travel[0]:
+                moved = ball_q - self.q_ball
+                beyond |= (moved * moved).sum(axis=1) > self.travel[0] ** 2
+            if beyond.any():  # the steps before a body went beyond its bound hold
+                n = int(np.argmax(beyond))
+                if n == 0:
                     return None
-                pos[:, 0], vel[:, 0] = ball_q, vs[:n, cs.ball_dof : cs.ball_dof + 3]
-                spin = (cd.qpos[cs.ball_qpos + 3 : cs.ball_qpos + 7], cd.qvel[cs.ball_dof + 3 : cs.ball_dof + 6])
+                pos, vel = pos[:n], vel[:n]
+            pos[:, 1 + players, :2], vel[:, 1 + players, :2] = play_q[:n], play_v[:n]
+            if involved[0]:
+                pos[:, 0], vel[:, 0] = ball_q[:n], vs[:n, cs.ball_dof : cs.ball_dof + 3]
+                spin = (qs[n - 1, cs.ball_qpos + 3 : cs.ball_qpos + 7], vs[n - 1, cs.ball_dof + 3 : cs.ball_dof + 6])
             self.cluster_steps += n
         else:
             self.steps += n
-        d.qpos[s.player_qpos] = pos[-1, 1:, :2]
-        d.qvel[s.player_dof] = vel[-1, 1:, :2]
-        d.qpos[self.ball_q] = pos[-1, 0]
-        d.qvel[self.ball_v] = vel[-1, 0]
-        if spin is None:
-            d.qpos[self.spin_q] = quat
+        if spin is None:  # constant spin
+            mujoco.mju_quatIntegrate(self.q_spin, self.v_spin, n * DT)
         else:
-            d.qpos[self.spin_q], d.qvel[self.spin_v] = spin
+            self.q_spin[:], self.v_spin[:] = spin
+        self.q_play[:], self.v_play[:] = pos[-1, 1:, :2], vel[-1, 1:, :2]
+        self.q_ball[:], self.v_ball[:] = pos[-1, 0], vel[-1, 0]
         d.time += n * DT
         return pos, vel

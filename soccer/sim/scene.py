@@ -55,6 +55,17 @@ class Scene:
     def n_players(self) -> int:
         return len(self.slots)
 
+    def player_blocks(self) -> tuple[slice, slice]:
+        """The players' x, y as one slice of qpos and one of qvel (a (A, 2) view of each is
+        `qpos[q].reshape(-1, 2)`): the scene attaches every player's two slides in order."""
+        out = []
+        for idx in (self.player_qpos, self.player_dof):
+            flat = idx.ravel()
+            if not (np.diff(flat) == 1).all():
+                raise RuntimeError(f"the players' joints are not one block of MjData: {flat.tolist()}")
+            out.append(slice(int(flat[0]), int(flat[-1]) + 1))
+        return out[0], out[1]
+
 
 def start_position(slot: Slot, config: GameConfig) -> np.ndarray:
     """Where `init` places an agent: just inside its own goal line, spread out by unum (global, m)."""
@@ -199,11 +210,18 @@ def _build_spec(config: GameConfig, roster: Roster, visual: bool = False, goals:
     return spec
 
 
-def build_scene(config: GameConfig, roster: Roster, goals: bool = True) -> Scene:
+def build_scene(config: GameConfig, roster: Roster, goals: bool = True, bare: bool = False) -> Scene:
     """Compile the game's physics model (no lines, actuation disabled; `goals`: with the goals and
-    walls). Raises ValueError for an empty roster."""
+    walls; `bare`: without the static bodies that hold no geom, such as the landmarks' sites, which
+    cost every step some time and change nothing in the physics). Raises ValueError for an empty
+    roster."""
     slots = roster.slots()
-    model = _build_spec(config, roster, goals=goals).compile()
+    spec = _build_spec(config, roster, goals=goals)
+    if bare:
+        for body in list(spec.worldbody.bodies):
+            if not body.geoms and not body.bodies:
+                spec.delete(body)
+    model = spec.compile()
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ACTUATION  # the drive goes to qfrc_applied
     names, landmarks = config.field.landmarks()
     ball_joint = model.joint("ball/x")  # then y, z and the ball joint: qpos x y z qw qx qy qz

@@ -468,8 +468,9 @@ class World:
 
     def _event_steps(self, k: int, recorder: Recorder | None) -> None:
         """k server steps of constant forces, event-driven: stretches proven free in closed form,
-        the bodies that might touch something in a cluster model; a stretch whose proof fails
-        afterwards is retried at one step, and a step that still fails is MuJoCo's for everyone."""
+        the bodies that might touch something in a cluster model. A stretch is kept up to where a
+        player of the cluster went beyond its bound; a stretch that keeps nothing is tried again
+        shorter, and a single step that still fails is MuJoCo's for everyone."""
         ff = self.free_flight
         done, limit = 0, k
         while done < k:
@@ -481,14 +482,13 @@ class World:
             states = ff.step(h, involved, goals)
             if states is not None:
                 self._stepped(*states, recorder)
+                done += len(states[0])  # fewer than h if a player of the cluster went beyond its bound
                 limit = k  # the next stretch may be long again
             elif h > 1:
-                limit = max(1, h // 4)  # a body in the cluster was pushed beyond its bound: shorter
-                continue
+                limit = max(1, h // 4)
             else:
                 self._mujoco_steps(1, recorder)
-                h = 1
-            done += h
+                done += 1
 
     def _stepped(self, pos: np.ndarray, vel: np.ndarray, recorder: Recorder | None) -> None:
         """The per-step outputs of k steps taken outside `mj_step`: positions, velocities (k, B, 3)."""

@@ -8,7 +8,7 @@ import pytest
 
 from soccer.protocol.constants import Noise
 from soccer.sim.roster import Roster
-from soccer.sim.scene import _build_spec, scene_xml
+from soccer.sim.scene import _build_spec, build_scene, scene_xml
 from soccer.sim.world import World
 
 from conftest import config
@@ -75,3 +75,25 @@ def test_the_cheaper_physics_model_steps_bit_for_bit_as_the_full_one():
         bounced |= world.ball_vel[0] < 0
         assert np.array_equal(d.qpos, world.data.qpos) and np.array_equal(d.qvel, world.data.qvel), k
     assert bounced  # off the wall
+
+
+def test_a_bare_model_steps_bit_for_bit_as_the_full_one():
+    """Without its empty static bodies (the landmarks' sites, the lines' and goals' holders) a
+    model moves the same bodies in the same way: 2 s of three players and the ball in contact."""
+    cfg = config(seed=1, noise=Noise.off())
+    for goals in (False, True):
+        traj = []
+        for bare in (False, True):
+            s = build_scene(cfg, Roster.full(3, 0), goals=goals, bare=bare)
+            d = mujoco.MjData(s.model)
+            for i, xy in enumerate([(0.0, 0.5), (0.43, 0.5), (0.3, -0.3)]):
+                d.qpos[s.player_qpos[i]] = xy
+            d.qfrc_applied[s.player_dof] = [(100.0, 0.0), (-100.0, 20.0), (0.0, 300.0)]
+            d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3] = (0.1, 0.1, 0.5), (3.0, 1.0, -2.0)
+            rows = []
+            for _ in range(1000):
+                mujoco.mj_step(s.model, d)
+                rows.append(np.concatenate([d.qpos[s.player_qpos].ravel(), d.qpos[s.ball_qpos : s.ball_qpos + 7]]))
+            traj.append((s.model.nbody, np.array(rows)))
+        (n_full, full), (n_bare, bare_rows) = traj
+        assert n_bare < n_full and np.array_equal(full, bare_rows)
