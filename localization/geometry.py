@@ -34,8 +34,9 @@ def unit(v) -> np.ndarray:
 
 
 def wrap(a):
-    """Angles to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - np.asarray(a, float), 2 * np.pi)
+    """Angles to (-pi, pi] (those already there unchanged, bit for bit)."""
+    a = np.asarray(a, float)
+    return a - (2 * np.pi) * np.ceil((a - np.pi) * (1 / (2 * np.pi)))
 
 
 def team_to_polar(rel, pan=0.0, tilt=0.0) -> np.ndarray:
@@ -44,11 +45,11 @@ def team_to_polar(rel, pan=0.0, tilt=0.0) -> np.ndarray:
     rel = np.asarray(rel, float)
     x, y, z = rel[..., 0], rel[..., 1], rel[..., 2]
     h2 = x * x + y * y  # np.hypot is several times slower, and field distances cannot overflow
-    horiz = np.sqrt(h2)
-    d = np.sqrt(h2 + z * z)
-    theta = wrap(np.arctan2(y, x) - pan)
-    phi = np.arctan2(z, horiz) - tilt
-    return np.stack([d, theta, phi], axis=-1)
+    out = np.empty(np.broadcast_shapes(rel.shape, np.shape(pan) + (1,), np.shape(tilt) + (1,)))
+    np.sqrt(h2 + z * z, out=out[..., 0])
+    out[..., 1] = wrap(np.arctan2(y, x) - pan)
+    np.subtract(np.arctan2(z, np.sqrt(h2)), tilt, out=out[..., 2])
+    return out
 
 
 def polar_to_team(polar, pan=0.0, tilt=0.0) -> np.ndarray:

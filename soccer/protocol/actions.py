@@ -47,8 +47,10 @@ def clip_drive(v: np.ndarray) -> np.ndarray:
     sphere). Computed without overflow for any finite command."""
     v = np.asarray(v, float)
     scale = np.abs(v).max(axis=-1, keepdims=True)
-    safe = np.where(scale > 0, scale, 1.0)
-    length = scale * np.linalg.norm(v / safe, axis=-1, keepdims=True)
+    if (scale < 1e150).all():  # squares cannot overflow
+        length = np.sqrt(np.einsum("...i,...i->...", v, v))[..., None]
+    else:
+        length = scale * np.linalg.norm(v / np.where(scale > 0, scale, 1.0), axis=-1, keepdims=True)
     return np.where(length > DRIVE_MAX, v / np.where(length > 0, length, 1.0) * DRIVE_MAX, v)
 
 

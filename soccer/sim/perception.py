@@ -32,6 +32,9 @@ class Perception:
         self.landmarks = np.asarray(landmarks, float)
         self.objects = tuple(landmark_names) + ("ball",) + tuple(names)
         self._n_static = len(landmark_names) + 1
+        self._objects = np.zeros((len(self.objects), 3))  # the landmarks, then the ball and players' rows
+        self._objects[: len(self.landmarks)] = self.landmarks
+        self._frame_turn = np.where(self.team_sign < 0, np.pi, 0.0)[:, None]  # the team frame's, from the global
         # an agent never sees itself
         self._self_mask = np.zeros((self.n, len(self.objects)), dtype=bool)
         self._self_mask[np.arange(self.n), self._n_static + np.arange(self.n)] = True
@@ -47,10 +50,10 @@ class Perception:
 
     def vision(self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Noisy polar vision (A, K, 3) and the seen mask (A, K) for every agent."""
-        obj = np.concatenate([self.landmarks, ball_pos[None], player_pos])  # (K, 3)
-        rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3)
-        rel[:, :, :2] *= self.team_sign[:, None, None]
-        polar = team_to_polar(rel, pan_tilt[:, 0:1], pan_tilt[:, 1:2])
+        obj = self._objects
+        obj[self._n_static - 1], obj[self._n_static:] = ball_pos, player_pos
+        rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3), global: the team frame turns by 0 or pi
+        polar = team_to_polar(rel, pan_tilt[:, 0:1] + self._frame_turn, pan_tilt[:, 1:2])
         d, theta, phi = polar[..., 0], polar[..., 1].copy(), polar[..., 2]
         seen = (d >= MIN_DISTANCE) & (np.abs(theta) <= HALF_FOV_H) & (np.abs(phi) <= HALF_FOV_V) & ~self._self_mask
         s_d, s_theta, s_phi = self.config.noise.vision_sigma
@@ -59,7 +62,7 @@ class Perception:
             polar[..., 0] *= 1.0 + s_d * z[..., 0]
             polar[..., 1] = wrap(theta + s_theta * z[..., 1])
             polar[..., 2] += s_phi * z[..., 2]
-        polar[~seen] = np.nan
+        np.copyto(polar, np.nan, where=~seen[..., None])
         return polar, seen
 
     # ------------------------------------------------------------------ say and hear

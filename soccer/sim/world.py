@@ -60,8 +60,14 @@ class Teleport:
     reason: str
 
 
+_PANTILT_STEP = np.array([PAN_STEP_MAX, TILT_STEP_MAX])  # rad, per command
+_PANTILT_LIMIT = np.array([PAN_LIMIT, TILT_LIMIT])
+
+
 def require_finite(what: str, values: np.ndarray, mask: np.ndarray, names: tuple[str, ...]) -> None:
-    """Raise ValueError naming the first player whose `values` row is not finite."""
+    """Raise ValueError naming the first player of `mask` whose `values` row is not finite."""
+    if np.isfinite(values).all():
+        return
     bad = mask & ~np.isfinite(values).reshape(len(mask), -1).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
@@ -105,6 +111,8 @@ class World:
         b = config.bodies
         self._touch_reach2 = (b.agent_radius + b.ball_radius + TOUCH_MARGIN) ** 2
         self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
+        q, v = s.player_blocks()
+        self._player_q, self._player_v = self.data.qpos[q].reshape(-1, 2), self.data.qvel[v].reshape(-1, 2)  # views
         self.free_flight = FreeFlight(self) if config.physics == "event" else None
         self.reset()
 
@@ -167,14 +175,14 @@ class World:
     def player_pos(self) -> np.ndarray:
         """(A, 3) global centres."""
         p = np.empty((self.n_players, 3))
-        p[:, :2] = self.data.qpos[self.scene.player_qpos]
+        p[:, :2] = self._player_q
         p[:, 2] = self.config.bodies.agent_radius
         return p
 
     @property
     def player_vel(self) -> np.ndarray:
         v = np.zeros((self.n_players, 3))
-        v[:, :2] = self.data.qvel[self.scene.player_dof]
+        v[:, :2] = self._player_v
         return v
 
     def body_states(self) -> tuple[np.ndarray, np.ndarray]:
@@ -303,7 +311,8 @@ class World:
 
     def in_kick_reach(self) -> np.ndarray:
         """(A,) players whose centre is within kick reach (0.401 m) of the ball's centre."""
-        return np.linalg.norm(self.player_pos - self.ball_pos, axis=1) <= self.config.bodies.kick_reach
+        rel = self.player_pos - self.ball_pos
+        return np.einsum("ij,ij->i", rel, rel) <= self.config.bodies.kick_reach ** 2
 
     def kick(self, mask, elevation, power) -> np.ndarray:
         """Kick for the masked players in reach whose previous kick no longer acts. The direction is
@@ -314,8 +323,8 @@ class World:
         mask = _as_mask(mask, n)
         if not mask.any():
             return np.zeros(n, dtype=bool)
-        elevation = np.broadcast_to(np.asarray(elevation, float), (n,))
-        power = np.broadcast_to(np.asarray(power, float), (n,))
+        elevation, power = (np.asarray(x, float) for x in (elevation, power))
+        elevation, power = (x if x.shape == (n,) else np.broadcast_to(x, (n,)) for x in (elevation, power))
         require_finite("kick elevation", elevation, mask, self.names)
         require_finite("kick power", power, mask, self.names)
         ok = mask & self.in_kick_reach() & (self.kick_until <= self.step_index)
@@ -355,8 +364,28 @@ class World:
         x = np.clip(position[mask, 0], -f.half_length, 0.0)
         y = np.clip(position[mask, 1], -f.half_width, f.half_width)
         xy = np.stack([x, y], axis=1) * self.team_sign[mask, None]
-        for i, p in zip(np.flatnonzero(mask), xy):
+        idx = np.flatnonzero(mask)
+        lim = np.array([f.half_length + f.border, f.half_width + f.border]) - self.config.bodies.agent_radius - 0.05
+        xy = np.clip(xy, -lim, lim)  # as `place` clips
+        if self._all_free(idx, xy):  # what `place` would do for each in turn, in one teleport
+            try:
+                self.teleport(idx, xy, "beam")
+                return
+            except ValueError:  # in a goal's posts or nets: the nearest free spots, one by one
+                pass
+        for i, p in zip(idx, xy):
             self.place(int(i), p, "beam")
+
+    def _all_free(self, players: np.ndarray, spots: np.ndarray) -> bool:
+        """Whether every spot (m, 2) is at least PLAYER_GAP from the ball and from every other player,
+        where it stands now and where its spot is: then `place` would put each player of `players`
+        (m,) on its own spot, whatever the order."""
+        pos = self.player_pos[:, :2]
+        near = np.linalg.norm(spots[:, None] - pos[None], axis=2)  # (m, A)
+        near[np.arange(len(players)), players] = np.inf
+        among = np.linalg.norm(spots[:, None] - spots[None], axis=2) + np.diag(np.full(len(players), np.inf))
+        ball = np.linalg.norm(spots - self.ball_pos[:2], axis=1)
+        return bool((near >= PLAYER_GAP).all() and (among >= PLAYER_GAP).all() and (ball >= PLAYER_GAP).all())
 
     def pantilt(self, mask, delta) -> None:
         """Relative camera move (rad): each part clamped to 90 / 10 degrees per command, plus
@@ -366,17 +395,11 @@ class World:
         require_finite("pantilt", delta, mask, self.names)
         if not mask.any():
             return
-        d = np.stack(
-            [np.clip(delta[mask, 0], -PAN_STEP_MAX, PAN_STEP_MAX), np.clip(delta[mask, 1], -TILT_STEP_MAX, TILT_STEP_MAX)],
-            axis=1,
-        )
+        d = np.clip(delta[mask], -_PANTILT_STEP, _PANTILT_STEP)
         sigma = math.radians(self.config.noise.pantilt_deg)
         if sigma > 0:
-            d = d + sigma * self.rng["pantilt"].standard_normal(d.shape)
-        pt = self.pan_tilt[mask] + d
-        pt[:, 0] = np.clip(pt[:, 0], -PAN_LIMIT, PAN_LIMIT)
-        pt[:, 1] = np.clip(pt[:, 1], -TILT_LIMIT, TILT_LIMIT)
-        self.pan_tilt[mask] = pt
+            d += sigma * self.rng["pantilt"].standard_normal(d.shape)
+        self.pan_tilt[mask] = np.clip(self.pan_tilt[mask] + d, -_PANTILT_LIMIT, _PANTILT_LIMIT)
 
     def in_own_penalty_area(self, point: np.ndarray) -> np.ndarray:
         """(A,) whether a global point lies in each player's own penalty area."""

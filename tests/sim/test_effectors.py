@@ -218,6 +218,30 @@ def test_beam_only_before_kick_off_clamped_and_at_rest():
     assert game.world.player_pos[0] == pytest.approx([0.0, 34.0, R_A])
 
 
+def test_a_beam_of_many_places_them_as_one_by_one_placing_would():
+    """Beams to free spots (in one teleport) and to crowded ones, into a goal and onto the ball:
+    the same positions and teleport log as placing each player in turn."""
+    rng = np.random.default_rng(4)
+    for trial in range(20):
+        worlds = [make_world(left=6, right=5, noise=Noise.off(), seed=trial) for _ in range(2)]
+        spots = rng.uniform([-52.0, -6.0, 0.0], [0.0, 6.0, 0.0], (11, 3)) * rng.choice([0.05, 1.0])
+        if trial % 4 == 0:
+            spots[0, :2] = (-52.0, 0.0)  # inside the own goal
+        mask = rng.random(11) < 0.8
+        if trial % 3 == 0:  # the ball where players beam to
+            ball = (rng.uniform(-5, 0), 0.0, R_B)
+            for w in worlds:
+                w.set_ball(ball)
+        worlds[0].beam(mask, spots)
+        f = worlds[1].config.field
+        x, y = np.clip(spots[mask, 0], -f.half_length, 0.0), np.clip(spots[mask, 1], -f.half_width, f.half_width)
+        for i, p in zip(np.flatnonzero(mask), np.stack([x, y], axis=1) * worlds[1].team_sign[mask, None]):
+            worlds[1].place(int(i), p, "beam")
+        a, b = worlds
+        assert np.array_equal(a.data.qpos, b.data.qpos) and np.array_equal(a.data.qvel, b.data.qvel), trial
+        assert a.teleports == b.teleports and np.array_equal(a.moved, b.moved)
+
+
 def test_only_the_keeper_catches_in_its_own_penalty_area():
     w = make_world(left=2, right=1, noise=Noise.off(), seed=3)
     both = np.array([True, True, False])

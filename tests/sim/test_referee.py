@@ -248,15 +248,16 @@ def test_coin_toss_is_seeded():
 
 
 def test_random_play_ends_in_game_over_with_a_consistent_log():
-    """40 seeded minutes of play (four games of ten minutes, 4 v 4 with partly random commands):
+    """40 seeded minutes of play (four games of ten minutes, 4 v 2 with partly random commands):
     no error, GameOver, the score equals the goals in the log, and the referee never leaves the
-    ball outside the field box or a player inside another."""
+    ball outside the field box or a player inside another. (4 v 2 scores some 1.7 goals a game;
+    4 v 4 chasers, about one goal in eight games: too few for the goals' part of the log.)"""
     cfg_timing = Timing(half_time_s=300.0, halves=2)
     total_goals = 0
     seen_modes = set()
     for seed in range(4):
-        env = game(left=4, right=4, seed=seed, rules=Rules(), timing=cfg_timing)
-        env = Game(dataclasses.replace(env.config, noise=Noise()), Roster.full(4, 4))
+        env = game(left=4, right=2, seed=seed, rules=Rules(), timing=cfg_timing)
+        env = Game(dataclasses.replace(env.config, noise=Noise()), Roster.full(4, 2))
         teams = TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1)))
         rng = np.random.default_rng(seed)
         percepts = env.reset()
