@@ -14,19 +14,19 @@ with MuJoCo's own collision pass on a copy of the model whose geom margins are i
 each body can move under its forces: |v| T + |a| T^2 / 2 (drag only slows it; in MuJoCo 4 a pair's
 margin is the sum of its geoms'). A body in no contact of the copy cannot touch anything within T
 while every body keeps to its bound. The ball's contact with the ground is allowed while it slides.
-Of the pairs of moving bodies the copy finds, those that move apart or past each other are dropped
-when neither is in another pair: with x(t) - x0 = (t - b) v_T + b v0, b = tau (1 - exp(-t / tau)),
-their distance cannot shrink by more than the components of v_T and v0 toward each other allow (a
-kicked ball and its kicker, two players running side by side). (The tighter bound |v0| b + |a| tau
-(T - b) for the margins doubled the share of steps in closed form in scripted matches but made them
-slower: more stretches, each with its proof, and more of them cut short.)
+Two refinements were measured and left out, because they cost more time than they saved in scripted
+matches: margins from the tighter bound of the solution above, |v0| b + |a| tau (T - b) with
+b = tau (1 - exp(-T / tau)) (twice the steps in closed form, but more and shorter stretches, each with
+its proof), and dropping the pairs of moving bodies that move apart or past each other.
 
 `FreeFlight.step(n, involved)` then moves the uninvolved bodies in closed form and steps the involved
 ones (and the ball) in MuJoCo, in a model of the field with only as many players as are involved
 (and the ball far away when it is not involved). Contacts among them can push them beyond their
 bounds, so their paths are checked afterwards: the proof holds, and the steps are kept, up to where a
-body first went further than its bound. If that was in the first step, nothing is kept and the caller
-tries a shorter stretch, down to one MuJoCo step of the whole world.
+player first went further than its bound. If that was in the first step, or the ball went beyond its
+bound (mostly a kicked ball, which Euler's steps carry a little further than the exact solution; a
+shorter proof clears it, and it then flies in closed form), nothing is kept and the caller tries a
+shorter stretch, down to one MuJoCo step of the whole world.
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ class _Cluster:
         self.data = mujoco.MjData(self.model)
         if k == 0:
             self.data.qpos[s.player_qpos[0]] = (1e4, 1e4)
+        self.qpos_now, self.qvel_now = self.data.qpos, self.data.qvel  # views, taken once
         self.ball_q = slice(s.ball_qpos, s.ball_qpos + 7)  # position and quaternion
         self.ball_v = slice(s.ball_dof, s.ball_dof + 6)
         self.qpos = np.empty((STEPS_PER_PERCEPT, self.model.nq))
@@ -76,20 +77,6 @@ class _Cluster:
         if len(self.qpos) < n:
             self.qpos, self.qvel = np.empty((n, self.model.nq)), np.empty((n, self.model.nv))
         return self.qpos, self.qvel
-
-
-def _while_both_free(b, apart, bodies: int) -> np.ndarray:
-    """The pairs of `apart` (contact pairs of bodies b (C, 2), -1 for statics) that stay apart:
-    those whose two bodies are both outside every other pair (a body in a cluster does not move
-    freely)."""
-    while True:
-        involved = np.zeros(bodies + 1, dtype=bool)  # the last row: statics
-        involved[b[~apart]] = True
-        involved[-1] = False
-        back = apart & involved[b].any(axis=1)
-        if not back.any():
-            return apart
-        apart = apart & ~back
 
 
 class FreeFlight:
@@ -196,13 +183,6 @@ class FreeFlight:
                 keep = ~((g == self.ground).any(axis=1) & (b == 0).any(axis=1))
                 g, b, gap = g[keep], b[keep], gap[keep]
             static = b < 0
-            moving = ~static.any(axis=1) & (gap > 0)
-            if moving.any():  # pairs of bodies that move apart, or past each other, cannot touch
-                apart = np.zeros(len(gap), dtype=bool)
-                apart[moving] = self._apart(b[moving], gap[moving], n)
-                if apart.any():
-                    keep = ~_while_both_free(b, apart, len(travel))
-                    g, b, gap, static = g[keep], b[keep], gap[keep], static[keep]
             if len(gap):
                 involved[b[~static]] = True
                 goals = bool((static & (g != self.ground)).any())
@@ -220,23 +200,6 @@ class FreeFlight:
             safe = 0
         return safe, involved, goals
 
-    def _apart(self, b, room, n) -> np.ndarray:
-        """(P,) whether the pairs of moving bodies b (P, 2), `room` (P,) short of touching now,
-        cannot touch within n steps while both move freely (`_free_state`). A free body moves
-        x(t) - x0 = (t - b(t)) v_T + b(t) v0, b(t) = tau (1 - exp(-t / tau)): both factors grow from
-        0, so along the pair's separation u, u . (x_i(t) - x_j(t)) loses at most what the components
-        of v_T and v0 toward the other body give, times the factors at T; if that is less than the
-        room, the pair stays apart (in any direction its distance is at least its separation along u)."""
-        _, lag, drift = self._factors_of(n)
-        i, j = b[:, 0], b[:, 1]
-        r = self.p0[i] - self.p0[j]
-        u = r / np.sqrt(np.einsum("pc,pc->p", r, r))[:, None]
-        loss = (np.minimum(np.einsum("pc,pc->p", self.vt[i], u), 0.0) * drift[-1, i, 0]
-                + np.minimum(np.einsum("pc,pc->p", self.v0[i], u), 0.0) * lag[-1, i, 0]
-                - np.maximum(np.einsum("pc,pc->p", self.vt[j], u), 0.0) * drift[-1, j, 0]
-                - np.maximum(np.einsum("pc,pc->p", self.v0[j], u), 0.0) * lag[-1, j, 0])
-        return room + loss > 0
-
     # ------------------------------------------------------------------ moving
     def _closed_form(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """Every body's positions and velocities (n, B, 3) after each of n steps in closed form (from
@@ -248,9 +211,10 @@ class FreeFlight:
     def step(self, n: int, involved: np.ndarray, goals: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
         """Right after `prove`: advance up to n server steps, the uninvolved bodies in closed form, the
         involved ones (and the ball) in a cluster model (`goals`: with the goals and walls); the positions and velocities
-        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a body of
-        the cluster went beyond its bound, the steps taken are those before it did (the proof holds
-        up to there); None, and nothing changed, if that was in the first step."""
+        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a player
+        of the cluster went beyond its bound, the steps taken are those before it did (the proof
+        holds up to there). None, and nothing changed, if that was in the first step, or if the
+        ball went beyond its bound."""
         w = self.world
         d, s = w.data, w.scene
         pos, vel = self._closed_form(n)  # from the free motion the proof just took
@@ -274,9 +238,10 @@ class FreeFlight:
             cd.qfrc_applied[pv] = self.f_play[players]
             sub, m = w.config.contact.substeps, c.model
             qs, vs = c.buffers(n)
+            cq, cv = c.qpos_now, c.qvel_now
             for j in range(n):
                 mujoco.mj_step(m, cd, nstep=sub)
-                qs[j], vs[j] = cd.qpos, cd.qvel
+                qs[j], vs[j] = cq, cv
             if cd.warning.number.any():
                 w.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
             # the proof holds while every involved body keeps to its bound
@@ -286,8 +251,9 @@ class FreeFlight:
             if involved[0]:
                 ball_q = qs[:n, cs.ball_qpos : cs.ball_qpos + 3]
                 moved = ball_q - self.q_ball
-                beyond |= (moved * moved).sum(axis=1) > self.travel[0] ** 2
-            if beyond.any():  # the steps before a body went beyond its bound hold
+                if ((moved * moved).sum(axis=1) > self.travel[0] ** 2).any():
+                    return None  # mostly a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
+            if beyond.any():  # a player pushed: the steps before it went beyond its bound hold
                 n = int(np.argmax(beyond))
                 if n == 0:
                     return None

@@ -58,10 +58,10 @@ class Perception:
         seen = (d >= MIN_DISTANCE) & (np.abs(theta) <= HALF_FOV_H) & (np.abs(phi) <= HALF_FOV_V) & ~self._self_mask
         s_d, s_theta, s_phi = self.config.noise.vision_sigma
         if s_d > 0 or s_theta > 0 or s_phi > 0:
-            z = self.rng.standard_normal(polar.shape)  # all three drawn, whichever are on
-            polar[..., 0] *= 1.0 + s_d * z[..., 0]
-            polar[..., 1] = wrap(theta + s_theta * z[..., 1])
-            polar[..., 2] += s_phi * z[..., 2]
+            z = self.rng.standard_normal((3, *seen.shape))  # all three drawn, whichever are on
+            polar[..., 0] *= 1.0 + s_d * z[0]
+            polar[..., 1] = wrap(theta + s_theta * z[1])
+            polar[..., 2] += s_phi * z[2]
         np.copyto(polar, np.nan, where=~seen[..., None])
         return polar, seen
 
