@@ -45,7 +45,7 @@ def team_to_polar(rel, pan=0.0, tilt=0.0) -> np.ndarray:
     rel = np.asarray(rel, float)
     x, y, z = rel[..., 0], rel[..., 1], rel[..., 2]
     h2 = x * x + y * y  # np.hypot is several times slower, and field distances cannot overflow
-    out = np.empty(np.broadcast_shapes(rel.shape, np.shape(pan) + (1,), np.shape(tilt) + (1,)))
+    out = np.empty((*np.broadcast(x, pan, tilt).shape, 3))
     np.sqrt(h2 + z * z, out=out[..., 0])
     out[..., 1] = wrap(np.arctan2(y, x) - pan)
     np.subtract(np.arctan2(z, np.sqrt(h2)), tilt, out=out[..., 2])
@@ -59,5 +59,9 @@ def polar_to_team(polar, pan=0.0, tilt=0.0) -> np.ndarray:
     d = polar[..., 0]
     azimuth = polar[..., 1] + pan
     elevation = polar[..., 2] + tilt
+    out = np.empty((*np.broadcast(d, azimuth, elevation).shape, 3))
     h = d * np.cos(elevation)
-    return np.stack([h * np.cos(azimuth), h * np.sin(azimuth), d * np.sin(elevation)], axis=-1)
+    np.multiply(h, np.cos(azimuth), out=out[..., 0])
+    np.multiply(h, np.sin(azimuth), out=out[..., 1])
+    np.multiply(d, np.sin(elevation), out=out[..., 2])
+    return out

@@ -11,9 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_EYE = np.eye(2)
-
-
 def inv2(m: np.ndarray) -> np.ndarray:
     """Inverses of 2 x 2 matrices (..., 2, 2)."""
     a, b, c, d = m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1]
@@ -24,10 +21,18 @@ def inv2(m: np.ndarray) -> np.ndarray:
 
 def fuse(z: np.ndarray, R: np.ndarray, seen: np.ndarray):
     """Fuse the seen 2-D measurements z (A, K, 2) with covariances R (A, K, 2, 2): the result of
-    sequential eq. (45) updates. Returns (x (A, 2), P (A, 2, 2)), NaN for agents that saw none."""
-    s = seen[..., None, None]
-    info = inv2(np.where(s, R, _EYE)) * s  # R_k^-1, nothing from unseen ones
-    weighted = (info @ np.where(s[..., 0], z, 0.0)[..., None]).sum(axis=1)  # (A, 2, 1): sum R_k^-1 z_k
-    any_seen = seen.any(axis=1)[:, None, None]
-    P = inv2(np.where(any_seen, info.sum(axis=1), _EYE))
-    return np.where(any_seen[..., 0], (P @ weighted)[..., 0], np.nan), np.where(any_seen, P, np.nan)
+    sequential eq. (45) updates. Returns (x (A, 2), P (A, 2, 2)), NaN for agents that saw none.
+    Written out over the 2 x 2 entries (R symmetric)."""
+    a, b, d = (np.where(seen, R[..., i, j], v) for i, j, v in ((0, 0, 1.0), (0, 1, 0.0), (1, 1, 1.0)))  # unseen: I
+    w = seen / (a * d - b * b)  # R_k^-1 = [[d, -b], [-b, a]] / det, nothing from unseen ones
+    zx, zy = (np.where(seen, z[..., i], 0.0) for i in (0, 1))
+    ia, ib, id_ = (d * w).sum(axis=1), (-b * w).sum(axis=1), (a * w).sum(axis=1)  # sum R_k^-1
+    ux, uy = (w * (d * zx - b * zy)).sum(axis=1), (w * (a * zy - b * zx)).sum(axis=1)  # sum R_k^-1 z_k
+    any_seen = seen.any(axis=1)
+    det = np.where(any_seen, ia * id_ - ib * ib, np.nan)
+    P = np.empty((len(det), 2, 2))
+    P[:, 0, 0], P[:, 1, 1] = id_ / det, ia / det
+    P[:, 0, 1] = P[:, 1, 0] = -ib / det
+    x = np.empty((len(det), 2))
+    x[:, 0], x[:, 1] = P[:, 0, 0] * ux + P[:, 0, 1] * uy, P[:, 1, 0] * ux + P[:, 1, 1] * uy
+    return x, P

@@ -45,10 +45,15 @@ def sighting(polar, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):
     # bearing): cov = radial u u^T + across (I - u u^T), with u = rel[:2] / h, h the horizontal distance
     rx, ry = rel[..., 0], rel[..., 1]
     h2 = np.maximum(rx * rx + ry * ry, 1e-12)
-    across = h2 * (s_theta**2 + s_pan**2)
-    k = s_d**2 + rel[..., 2] ** 2 / h2 * (s_phi**2 + s_tilt**2) - (s_theta**2 + s_pan**2)  # (radial - across) / h2
-    kxy = k * rx * ry
-    return rel, np.stack([across + k * rx * rx, kxy, kxy, across + k * ry * ry], axis=-1).reshape(*rx.shape, 2, 2)
+    s_across = s_theta**2 + s_pan**2
+    across = h2 * s_across
+    k = s_d**2 + rel[..., 2] ** 2 / h2 * (s_phi**2 + s_tilt**2) - s_across  # (radial - across) / h2
+    cov = np.empty((*rx.shape, 2, 2))
+    np.add(across, k * rx * rx, out=cov[..., 0, 0])
+    np.multiply(k * rx, ry, out=cov[..., 0, 1])
+    cov[..., 1, 0] = cov[..., 0, 1]
+    np.add(across, k * ry * ry, out=cov[..., 1, 1])
+    return rel, cov
 
 
 def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0.0)):

@@ -224,7 +224,9 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
     l11, l21, l22 = (c[draws] for c in _cholesky2(np.where(seen.any(axis=1)[:, None, None], P, _EYE)))
     z = gaussian(rng, (2, len(draws)))
     m = mean[draws]  # NaN for the agents that see none
-    return np.stack([m[:, 0] + l11 * z[0], m[:, 1] + l21 * z[0] + l22 * z[1]]), mean, P
+    xy = np.empty((2, len(draws)))
+    xy[0], xy[1] = m[:, 0] + l11 * z[0], m[:, 1] + l21 * z[0] + l22 * z[1]
+    return xy, mean, P
 
 
 # ---------------------------------------------------------------------- the filter
