@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kalman import fuse
-from .landmarks import landmark_fixes
+from .kalman import fuse_pairs
+from .landmarks import landmark_fixes, sighting
 from .resampling import RESAMPLERS, effective_sample_size
 
 X, Y, VX, VY, PAN, TILT = range(6)
@@ -108,11 +108,12 @@ def gaussian(rng, shape) -> np.ndarray:
     size = math.prod(shape)
     half = (size + 1) // 2
     u = rng.random((2, half), dtype=np.float32)
-    r = np.sqrt(np.float32(-2.0) * np.log1p(-u[0]))  # 1 - u is in (0, 1]
-    angle = np.float32(TWO_PI) * u[1]
+    r, angle = u  # in place: r = sqrt(-2 log(1 - u0)), angle = 2 pi u1
+    np.sqrt(np.multiply(np.log1p(np.negative(r, out=r), out=r), np.float32(-2.0), out=r), out=r)  # 1 - u is in (0, 1]
+    angle *= np.float32(TWO_PI)
     out = np.empty(2 * half, np.float32)
-    np.multiply(r, np.cos(angle), out=out[:half])
-    np.multiply(r, np.sin(angle), out=out[half:])
+    np.multiply(np.cos(angle, out=out[:half]), r, out=out[:half])
+    np.multiply(np.sin(angle, out=out[half:]), r, out=out[half:])
     return out[:size].reshape(shape)
 
 
@@ -130,11 +131,20 @@ def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: Fil
     t, f32 = motion.cycle, np.float32
     by_v, by_f = (f32(motion.agent_position(t, 0.0, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
     keep_v, add_f = (f32(motion.agent_velocity(t, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
-    f = np.asarray(force, f32).T[:, :, None] * (f32(1.0) + f32(params.drive_noise) * z[0:2])
-    vel = state[VX:VY + 1] + f32(params.impulse_noise) * z[2:4]
+    # in place in the draws: f = F (1 + drive_noise z), vel = v + impulse_noise z'
+    f = z[0:2]
+    f *= f32(params.drive_noise)
+    f += f32(1.0)
+    f *= np.asarray(force, f32).T[:, :, None]
+    vel = z[2:4]
+    vel *= f32(params.impulse_noise)
+    vel += state[VX:VY + 1]
     new = np.empty_like(state)
-    new[X:Y + 1] = state[X:Y + 1] + by_v * vel + by_f * f
-    new[VX:VY + 1] = keep_v * vel + add_f * f
+    pos = np.multiply(vel, by_v, out=new[X:Y + 1])
+    pos += state[X:Y + 1]
+    pos += by_f * f  # x + by_v vel + by_f f
+    v = np.multiply(vel, keep_v, out=new[VX:VY + 1])
+    v += np.multiply(f, add_f, out=f)  # keep_v vel + add_f f
     new[PAN:TILT + 1] = state[PAN:TILT + 1]  # agents that sent no pantilt keep their angles
     if len(on):
         limit = np.array(params.pantilt_step, f32)[:, None]
@@ -166,17 +176,29 @@ def measurement_model(polar, seen, state, landmarks, params: FilterParams):
     lm = landmarks[rows, order].astype(f32)[..., None]  # (A, M, 3, 1)
     obs = np.where(mask[..., None], polar[rows, order], 0.0).astype(f32)[..., None]  # (A, M, 3, 1)
     q = state[[X, Y, PAN, TILT]][:, :, None, :]  # (4, A, 1, N)
-    # the landmarks as the particles would see them (the geometry of localization.geometry)
+    # the landmarks as the particles would see them (the geometry of localization.geometry), in few
+    # arrays, overwritten in place (the same operations as the formulas in the comments)
     dx = lm[:, :, 0] - q[0]
     dy = lm[:, :, 1] - q[1]
     dz = lm[:, :, 2] - f32(params.height)
-    h2 = dx * dx + dy * dy
-    d = np.sqrt(h2 + dz * dz)
-    r_d = (obs[:, :, 0] / d - f32(1.0)) * f32(1.0 / s_d)  # (observed - d) / (s_d d)
-    e_t = obs[:, :, 1] + q[2] - np.arctan2(dy, dx)
-    r_t = (e_t - f32(TWO_PI) * np.rint(e_t * f32(1.0 / TWO_PI))) * f32(1.0 / s_t)  # wrapped to [-pi, pi]
-    r_p = (obs[:, :, 2] + q[3] - np.arcsin(dz / d)) * f32(1.0 / s_p)  # the elevation, atan2(dz, h)
-    log_p = f32(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p) - np.log(d)
+    r_t = np.arctan2(dy, dx)
+    d = np.add(np.multiply(dx, dx, out=dx), np.multiply(dy, dy, out=dy), out=dx)  # h2
+    np.sqrt(np.add(d, dz * dz, out=d), out=d)  # d = sqrt(h2 + dz^2)
+    r_d = np.divide(obs[:, :, 0], d, out=dy)
+    r_d -= f32(1.0)
+    r_d *= f32(1.0 / s_d)  # (observed - d) / (s_d d)
+    np.subtract(obs[:, :, 1] + q[2], r_t, out=r_t)  # e_t = observed theta + pan - bearing
+    turns = r_t * f32(1.0 / TWO_PI)
+    r_t -= np.multiply(f32(TWO_PI), np.rint(turns, out=turns), out=turns)
+    r_t *= f32(1.0 / s_t)  # e_t wrapped to [-pi, pi], over s_t
+    r_p = np.arcsin(dz / d)
+    np.subtract(obs[:, :, 2] + q[3], r_p, out=r_p)
+    r_p *= f32(1.0 / s_p)  # (observed phi + tilt - the elevation atan2(dz, h)) / s_p
+    log_p = np.multiply(r_d, r_d, out=r_d)
+    log_p += np.multiply(r_t, r_t, out=r_t)
+    log_p += np.multiply(r_p, r_p, out=r_p)
+    log_p *= f32(-0.5)
+    log_p -= np.log(d, out=d)  # -0.5 (r_d^2 + r_t^2 + r_p^2) - log d
     constant = -(math.log(s_d * s_t * s_p) + 1.5 * _LOG_2PI) * count
     # the sum over seen landmarks as a product: (A, 1, M) @ (A, M, N)
     return np.matmul(mask.astype(f32)[:, None, :], log_p)[:, 0].astype(np.float64) + constant[:, None], count
@@ -202,25 +224,27 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
     per draw) from the landmarks each agent sees, with the given strategy, the camera at pan, tilt (A,)
     known to angle_sigma (A, 2); NaN for agents that see none. Also returns the strategy's mean (A, 2)
     and covariance (A, 2, 2)."""
-    pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown strategy {strategy!r}; the strategies are {', '.join(STRATEGIES)}")
     a = len(seen)
     rows = np.arange(a)
-    if strategy == "kfsf":
-        mean, P = fuse(pos, cov, seen)
-    elif strategy == "average":
-        count = seen.sum(axis=1)
-        mean = np.nansum(np.where(seen[..., None], pos, 0.0), axis=1) / np.maximum(count, 1)[:, None]
-        P = np.nansum(np.where(seen[..., None, None], cov, 0.0), axis=1) / np.maximum(count, 1)[:, None, None] ** 2
-    elif strategy == "closest":
-        j = np.argmin(np.where(seen, polar[..., 0], np.inf), axis=1)
-        mean, P = pos[rows, j], cov[rows, j]
-    elif strategy == "random":
-        # one randomly chosen seen landmark per agent and update
-        u = rng.random(a)
-        j = np.argmax(np.cumsum(seen, axis=1) > (u * seen.sum(axis=1))[:, None], axis=1)
-        mean, P = pos[rows, j], cov[rows, j]
+    if strategy == "kfsf":  # the fixes of the seen landmarks only, as pairs, fused
+        pr, pk = np.nonzero(seen)
+        rel, cov = sighting(polar[pr, pk], pan[pr], tilt[pr], params.vision_sigma, (angle_sigma[pr, 0], angle_sigma[pr, 1]))
+        mean, P = fuse_pairs(landmarks[pr, pk, :2] - rel[:, :2], cov, pr, a)
     else:
-        raise ValueError(f"unknown strategy {strategy!r}; the strategies are {', '.join(STRATEGIES)}")
+        pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
+        if strategy == "average":
+            count = seen.sum(axis=1)
+            mean = np.nansum(np.where(seen[..., None], pos, 0.0), axis=1) / np.maximum(count, 1)[:, None]
+            P = np.nansum(np.where(seen[..., None, None], cov, 0.0), axis=1) / np.maximum(count, 1)[:, None, None] ** 2
+        else:
+            if strategy == "closest":
+                j = np.argmin(np.where(seen, polar[..., 0], np.inf), axis=1)
+            else:  # "random": one randomly chosen seen landmark per agent and update
+                u = rng.random(a)
+                j = np.argmax(np.cumsum(seen, axis=1) > (u * seen.sum(axis=1))[:, None], axis=1)
+            mean, P = pos[rows, j], cov[rows, j]
     l11, l21, l22 = (c[draws] for c in _cholesky2(np.where(seen.any(axis=1)[:, None, None], P, _EYE)))
     z = gaussian(rng, (2, len(draws)))
     m = mean[draws]  # NaN for the agents that see none
@@ -330,8 +354,7 @@ class ParticleFilter:
         self.log_w_slow[upd] = _average(self.log_w_slow[upd], log_w_avg[upd], p.alpha_slow)
         self.log_w_fast[upd] = _average(self.log_w_fast[upd], log_w_avg[upd], p.alpha_fast)
         # lines 13-15: normalise
-        normalised = log_w - logsumexp(np.where(degenerate[:, None], 0.0, log_w), axis=1, keepdims=True)
-        weights = np.where(degenerate[:, None], 1.0 / p.particles, weight_exp(normalised))
+        normalised, weights = normalise(np.where(degenerate[:, None], 0.0, log_w))  # degenerate: 1 / N
 
         # lines 16-24: resample, injecting with probability max(0, 1 - w_fast / w_slow)
         if p.strategy is None:
@@ -343,12 +366,18 @@ class ParticleFilter:
             resample = looks
         else:
             resample = looks & ((effective_sample_size(weights) < p.ess_threshold * p.particles) | (inject_p > 0))
-        new = self.state.copy()
         drawn = np.flatnonzero(resample)
         if len(drawn):
             idx = RESAMPLERS[p.resampler](weights[drawn], self.rng)
             flat = (idx + (drawn * p.particles)[:, None]).ravel()  # into the flattened particles
-            new[:, drawn] = np.take(self.state.reshape(STATE, -1), flat, axis=1).reshape(STATE, len(drawn), -1)
+            taken = np.take(self.state.reshape(STATE, -1), flat, axis=1).reshape(STATE, len(drawn), -1)
+            if len(drawn) == a:
+                new = taken
+            else:
+                new = self.state.copy()
+                new[:, drawn] = taken
+        else:
+            new = self.state.copy()
         # which particles are injected: drawn for the agents that may inject only
         may = np.flatnonzero(resample & (inject_p > 0))
         inject = self.rng.random((len(may), p.particles)) < inject_p[may, None]
@@ -437,7 +466,7 @@ class ParticleFilter:
     def weights(self) -> np.ndarray:
         """Normalised weights (A, N) (computed once per update). Do not modify them."""
         if self._weights is None:
-            self._weights = weight_exp(self.log_w - logsumexp(self.log_w, axis=1, keepdims=True))
+            self._weights = normalise(self.log_w)[1]
         return self._weights
 
     def estimate(self) -> Estimate:
@@ -454,7 +483,23 @@ def weight_exp(x: np.ndarray) -> np.ndarray:
     """exp(x) of log-weights at most 0, exactly 0 below UNDERFLOW: together such weights are below
     1e-39 of the heaviest's (for up to 1e4 particles), and exp's underflow to subnormal numbers, and
     arithmetic on them, run ten times slower than on normal ones."""
-    return np.exp(x, out=np.zeros_like(x), where=x > UNDERFLOW)
+    out = np.fmax(x, UNDERFLOW)  # NaN too: then 0
+    np.exp(out, out=out)
+    out *= x > UNDERFLOW  # twice as fast as np.exp(..., where=x > UNDERFLOW), whose loop is not vectorised
+    return out
+
+
+def normalise(log_w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Log-weights (A, N) normalised per agent, and the weights: exp(log_w - m) / sum, m the agent's
+    largest (terms below e^UNDERFLOW of it are 0: see weight_exp), with one exp per particle. An
+    agent whose log-weights are all -inf gets NaN."""
+    m = np.max(log_w, axis=1, keepdims=True)
+    shifted = log_w - np.where(np.isfinite(m), m, 0.0)
+    w = weight_exp(shifted)
+    total = w.sum(axis=1, keepdims=True)
+    w /= total
+    shifted -= np.log(total)
+    return shifted, w
 
 
 def logsumexp(x: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
@@ -490,7 +535,7 @@ def _camera(state, w):
     a camera turned to its limit of +180 degrees is there, not at -180 (the same direction, but the
     other end of its travel)."""
     pan, tilt = state[PAN], state[TILT]
-    ref = np.take_along_axis(pan, np.argmax(w, axis=1)[:, None], axis=1)  # (A, 1)
+    ref = pan[np.arange(len(w)), np.argmax(w, axis=1)][:, None]  # (A, 1)
     d = pan - ref
     d -= TWO_PI * np.rint(d * (1.0 / TWO_PI))  # float32, as the state
     c, s, t = np.einsum("kan,an->ka", np.stack([np.cos(d), np.sin(d), tilt]), w)

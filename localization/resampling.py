@@ -22,11 +22,15 @@ def low_variance_sampler(weights: np.ndarray, rng: np.random.Generator) -> np.nd
     Particle i is drawn floor(N w_i) or ceil(N w_i) times. Table 4.4's walk, counted in closed form:
     of the positions r + k/N, ceil(N c_i - N r) lie below the cumulative weight c_i."""
     a, n = weights.shape
-    below = np.ceil(n * np.cumsum(weights, axis=1) - rng.random((a, 1))).astype(np.int64)
-    np.clip(below, 0, n, out=below)
+    c = np.cumsum(weights, axis=1)
+    c *= n
+    c -= rng.random((a, 1))
+    below = np.ceil(c, out=c).astype(np.int64)
+    np.minimum(np.maximum(below, 0, out=below), n, out=below)
     below[:, -1] = n  # no draw past the end through rounding
-    counts = below.copy()
-    counts[:, 1:] -= below[:, :-1]
+    counts = np.empty_like(below)
+    counts[:, 0] = below[:, 0]
+    np.subtract(below[:, 1:], below[:, :-1], out=counts[:, 1:])
     flat = np.repeat(np.arange(a * n), counts.ravel())  # each agent's counts add up to N
     return flat.reshape(a, n) - (np.arange(a) * n)[:, None]
 
