@@ -88,13 +88,15 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
 
 
 MATCH_SECONDS = 60.0
+MATCH_SEEDS = 4  # scripted matches of seeds seed .. seed + 3, one round each but the first
 
 
 def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: int = 3) -> dict:
     """The event-driven and the pure-MuJoCo environment, in random play (`seconds`) and in a 60 s
     scripted 11 v 11 match from its start, interleaved over `rounds` (medians), beside raw mj_step
-    of the same model and dm_control's soccer; with `workers` > 1, also the aggregate of 2 W games
-    on W processes against W games on one."""
+    of the same model and dm_control's soccer; the match's ratio also for the games of the next
+    seeds (it depends on the game); with `workers` > 1, also the aggregate of 2 W games on W
+    processes against W games on one."""
     from .parallel import play_game, run_games
 
     random = {"event": [], "mujoco": []}
@@ -116,6 +118,14 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
                 shares["match_cluster"].append(g["cluster_share"])
             else:
                 raw.append(bench_raw(env, replay))
+    # the match's ratio depends on its game (how much the chasers crowd): one game of each other seed
+    by_seed = {seed: float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))}
+    for other in range(seed + 1, seed + MATCH_SEEDS):
+        print(f"  the {MATCH_SEEDS}-seed spread: a {MATCH_SECONDS:g} s scripted match of seed {other} on both physics ...",
+              file=sys.stderr)
+        g = {physics: play_game(other, MATCH_SECONDS, physics, policy="chasers") for physics in ("event", "mujoco")}
+        by_seed[other] = (g["mujoco"]["wall_seconds"] / g["mujoco"]["sim_seconds"]) / (g["event"]["wall_seconds"]
+                                                                                        / g["event"]["sim_seconds"])
     print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
     z = bench_dm_control(min(seconds, 10.0), seed)
     med = {k: {p: float(np.median(v)) for p, v in d.items()} for k, d in (("random", random), ("match", match))}
@@ -129,6 +139,8 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
         "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
         "event_over_mujoco": {"random": float(np.median(np.array(random["event"]) / np.array(random["mujoco"]))),
                               "match": float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))},
+        "match_event_over_mujoco_by_seed": {"seeds": {str(k): v for k, v in by_seed.items()},
+                                            "median": float(np.median(list(by_seed.values())))},
         "closed_form_share": {"random": float(np.median(shares["random"])), "match": float(np.median(shares["match"]))},
         "cluster_share": {"random": float(np.median(shares["random_cluster"])),
                           "match": float(np.median(shares["match_cluster"]))},
