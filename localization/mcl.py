@@ -24,8 +24,8 @@ landmark is in sight), at rest.
 Deliberate difference from Algorithm 3, by default: w_avg averages the vision likelihood per seen
 landmark (its geometric mean, AgentState's term left out), so that a change in how many landmarks are
 in view, or an AgentState percept, is not taken for a kidnap (`w_avg="raw"` is Algorithm 3 as written).
-Measured on E2 (5 seeds): KFSF's mean error 0.030 m against 0.041 m as written; kidnap recovery in a
-median of 2 percepts against 1.
+Measured on E2 (5 seeds): KFSF's mean error 0.031 m against 0.044 m as written; kidnap recovery in a
+median of 2 percepts either way.
 """
 
 from __future__ import annotations
