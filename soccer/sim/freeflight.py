@@ -107,7 +107,7 @@ class FreeFlight:
         bodies = len(self.moving_geoms)
         self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first
         self.tau[0] = world.config.ball_mass / c.xi_B
-        self._factors: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._factors = (np.zeros((0, bodies, 1)),) * 3  # of `_factors_of`, for as many steps as asked so far
         # each body's free motion: position, velocity, terminal velocity (B, 3); players stay at their height
         self.p0, self.v0, self.vt = np.zeros((bodies, 3)), np.zeros((bodies, 3)), np.zeros((bodies, 3))
         self.p0[1:, 2] = b.agent_radius
@@ -143,14 +143,13 @@ class FreeFlight:
         """Per step k = 1..n and body, (n, B, 1): exp(-t / tau), b = tau (1 - exp(-t / tau)) and
         t - b at t = k DT. A free body is then at x0 + (t - b) v_T + b v0, with velocity
         v_T + exp(-t / tau) (v0 - v_T)."""
-        f = self._factors.get(n)
-        if f is None:
-            t = (DT * np.arange(1, n + 1))[:, None, None]
+        if len(self._factors[0]) < n:  # one table for steps 1..N, the first n rows of it for any n <= N
+            t = (DT * np.arange(1, max(n, 2 * len(self._factors[0])) + 1))[:, None, None]
             tau = self.tau[None, :, None]
-            e = np.exp(-t / tau)
             b = tau * -np.expm1(-t / tau)
-            f = self._factors[n] = (e, b, t - b)
-        return f
+            self._factors = (np.exp(-t / tau), b, t - b)
+        e, b, rest = self._factors
+        return e[:n], b[:n], rest[:n]
 
     # ------------------------------------------------------------------ the proof
     def prove(self, n: int) -> tuple[int, np.ndarray, bool]:
