@@ -88,7 +88,7 @@ def bench_dm_control(seconds: float, seed: int = 0) -> float:
 
 
 MATCH_SECONDS = 60.0
-MATCH_SEEDS = 4  # scripted matches of seeds seed .. seed + 3, one round each but the first
+MATCH_SEEDS = 4  # scripted matches of seeds seed .. seed + 3, one timed round each but the first
 
 
 def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: int = 3) -> dict:
@@ -118,11 +118,13 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
                 shares["match_cluster"].append(g["cluster_share"])
             else:
                 raw.append(bench_raw(env, replay))
-    # the match's ratio depends on its game (how much the chasers crowd): one game of each other seed
+    # the match's ratio depends on its game (how much the chasers crowd): one game of each other seed,
+    # after a first play of it that compiles its cluster models (as the rounds above do for `seed`)
     by_seed = {seed: float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))}
     for other in range(seed + 1, seed + MATCH_SEEDS):
         print(f"  the {MATCH_SEEDS}-seed spread: a {MATCH_SECONDS:g} s scripted match of seed {other} on both physics ...",
               file=sys.stderr)
+        play_game(other, MATCH_SECONDS, "event", policy="chasers")
         g = {physics: play_game(other, MATCH_SECONDS, physics, policy="chasers") for physics in ("event", "mujoco")}
         by_seed[other] = (g["mujoco"]["wall_seconds"] / g["mujoco"]["sim_seconds"]) / (g["event"]["wall_seconds"]
                                                                                         / g["event"]["sim_seconds"])
