@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+
 def inv2(m: np.ndarray) -> np.ndarray:
     """Inverses of 2 x 2 matrices (..., 2, 2)."""
     a, b, c, d = m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1]
