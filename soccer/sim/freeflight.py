@@ -95,14 +95,13 @@ class FreeFlight:
         self.ground = m.geom("ground").id
         c, b = world.config.coefficients, world.config.bodies
         self.xi_A, self.xi_B = c.xi_A, c.xi_B
-        self.mass_A, self.mass_B = b.agent_mass, world.config.ball_mass
+        self.mass_B = world.config.ball_mass
         self.radius = b.ball_radius
         # views of the world's state: the ball's position, quaternion, velocity and spin, the players' x, y
-        q, v = s.player_blocks()
         self.q_ball, self.v_ball = d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3]
         self.q_spin, self.v_spin = d.qpos[s.ball_qpos + 3 : s.ball_qpos + 7], d.qvel[s.ball_dof + 3 : s.ball_dof + 6]
-        self.q_play, self.v_play, self.f_play = d.qpos[q].reshape(-1, 2), d.qvel[v].reshape(-1, 2), \
-            d.qfrc_applied[v].reshape(-1, 2)
+        self.q_play, self.v_play = world._player_q, world._player_v
+        self.f_play = d.qfrc_applied[s.player_blocks()[1]].reshape(-1, 2)
         self.f_kick = d.xfrc_applied[s.ball_body, :3]
         bodies = len(self.moving_geoms)
         self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first
@@ -111,7 +110,7 @@ class FreeFlight:
         # each body's free motion: position, velocity, terminal velocity (B, 3); players stay at their height
         self.p0, self.v0, self.vt = np.zeros((bodies, 3)), np.zeros((bodies, 3)), np.zeros((bodies, 3))
         self.p0[1:, 2] = b.agent_radius
-        self.clusters: dict[int, _Cluster] = {}
+        self.clusters: dict[tuple[int, bool], _Cluster] = {}  # by (players, goals)
         self.travel = np.zeros(bodies)  # bounds of the last proof, m
         # speed and acceleration bounds of the last proof; a last row of 0 for static geoms (row -1)
         self.speed_of = np.zeros(bodies + 1)

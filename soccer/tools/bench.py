@@ -91,6 +91,14 @@ MATCH_SECONDS = 60.0
 MATCH_SEEDS = 4  # scripted matches of seeds seed .. seed + 3, one timed round each but the first
 
 
+def _match_speed(seed: int, physics: str) -> float:
+    """Sim seconds per wall second of the engine in a scripted match (`play_game`)."""
+    from .parallel import play_game
+
+    g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
+    return g["sim_seconds"] / g["wall_seconds"]
+
+
 def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: int = 3) -> dict:
     """The event-driven and the pure-MuJoCo environment, in random play (`seconds`) and in a 60 s
     scripted 11 v 11 match from its start, interleaved over `rounds` (medians), beside raw mj_step
@@ -125,9 +133,7 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
         print(f"  the {MATCH_SEEDS}-seed spread: a {MATCH_SECONDS:g} s scripted match of seed {other} on both physics ...",
               file=sys.stderr)
         play_game(other, MATCH_SECONDS, "event", policy="chasers")
-        g = {physics: play_game(other, MATCH_SECONDS, physics, policy="chasers") for physics in ("event", "mujoco")}
-        by_seed[other] = (g["mujoco"]["wall_seconds"] / g["mujoco"]["sim_seconds"]) / (g["event"]["wall_seconds"]
-                                                                                        / g["event"]["sim_seconds"])
+        by_seed[other] = _match_speed(other, "event") / _match_speed(other, "mujoco")
     print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
     z = bench_dm_control(min(seconds, 10.0), seed)
     med = {k: {p: float(np.median(v)) for p, v in d.items()} for k, d in (("random", random), ("match", match))}
