@@ -46,12 +46,15 @@ def clip_drive(v: np.ndarray) -> np.ndarray:
     whole (x, y, z) vector counts, so (100, 0, 100) drives at 70.7 % along x (z itself cannot lift a
     sphere). Computed without overflow for any finite command."""
     v = np.asarray(v, float)
-    scale = np.abs(v).max(axis=-1, keepdims=True)
-    if (scale < 1e150).all():  # squares cannot overflow
+    if np.abs(v).max(initial=0.0) < 1e150:  # squares cannot overflow
         length = np.sqrt(np.einsum("...i,...i->...", v, v))[..., None]
     else:
+        scale = np.abs(v).max(axis=-1, keepdims=True)
         length = scale * np.linalg.norm(v / np.where(scale > 0, scale, 1.0), axis=-1, keepdims=True)
-    return np.where(length > DRIVE_MAX, v / np.where(length > 0, length, 1.0) * DRIVE_MAX, v)
+    over = length > DRIVE_MAX
+    if not over.any():
+        return v.copy()
+    return np.where(over, v / np.where(length > 0, length, 1.0) * DRIVE_MAX, v)
 
 
 def _vector(name: str, value, size: int) -> tuple[float, ...] | None:

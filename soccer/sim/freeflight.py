@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 
 import mujoco
 import numpy as np
@@ -46,6 +47,7 @@ SLACK = 1e-4  # m added to every bound: a ball resting on the ground still settl
 GROUND_HEIGHT = 1e-3  # m: the ball slides on the ground when its centre is this close to its radius ...
 GROUND_SPEED = 1e-3  # m/s ... and it moves up or down slower than this
 G = 9.81
+GROUND_OFF = 1e3  # m taken off the ground's margin in the proof: no contact with it can be found
 BALL_AWAY = (-1e4, -1e4, 1e3, 1.0, 0.0, 0.0, 0.0)  # where a cluster's ball waits while the ball moves in closed form
 
 
@@ -56,19 +58,25 @@ def _cluster_scene(config: GameConfig, k: int, goals: bool):
 
 
 class _Cluster:
-    """A model of the field with the ball and k players (and the goals and walls, or not), where
-    they live in its arrays, and buffers for the states of its steps."""
+    """A model of the field with the ball and k players (and the goals and walls, or not), views of
+    its state, and buffers for the states of its steps."""
 
     def __init__(self, world, k: int, goals: bool) -> None:
         # a model has at least one player: for the ball alone, it waits far away
         s = self.scene = _cluster_scene(world.config, max(k, 1), goals)
         self.model = s.model
-        self.data = mujoco.MjData(self.model)
+        d = self.data = mujoco.MjData(self.model)
+        q, v = s.player_blocks()
         if k == 0:
-            self.data.qpos[s.player_qpos[0]] = (1e4, 1e4)
-        self.qpos_now, self.qvel_now = self.data.qpos, self.data.qvel  # views, taken once
-        self.ball_q = slice(s.ball_qpos, s.ball_qpos + 7)  # position and quaternion
-        self.ball_v = slice(s.ball_dof, s.ball_dof + 6)
+            d.qpos[q][:2] = (1e4, 1e4)
+        self.play = slice(q.start, q.start + 2 * k), slice(v.start, v.start + 2 * k)  # the k players' x, y
+        # views, taken once: the state, the players' (k, 2) and the ball's
+        self.qpos_now, self.qvel_now = d.qpos, d.qvel
+        self.play_q, self.play_v = d.qpos[self.play[0]].reshape(-1, 2), d.qvel[self.play[1]].reshape(-1, 2)
+        self.play_f = d.qfrc_applied[self.play[1]].reshape(-1, 2)
+        self.ball_q, self.ball_v = d.qpos[s.ball_qpos : s.ball_qpos + 7], d.qvel[s.ball_dof : s.ball_dof + 6]
+        self.ball_f = d.xfrc_applied[s.ball_body, :3]
+        self.warnings = d.warning.number
         self.qpos = np.empty((STEPS_PER_PERCEPT, self.model.nq))
         self.qvel = np.empty((STEPS_PER_PERCEPT, self.model.nv))
 
@@ -90,9 +98,17 @@ class FreeFlight:
         self.base_margin = m.geom_margin.copy()
         ball_geom = int(m.body_geomadr[s.ball_body])
         self.moving_geoms = np.concatenate([[ball_geom], m.body_geomadr[world._player_body]])  # one sphere each
+        moving = slice(ball_geom, ball_geom + len(self.moving_geoms))
+        if not np.array_equal(self.moving_geoms, np.arange(moving.start, moving.stop)):
+            raise RuntimeError(f"the ball's and players' geoms are not one block: {self.moving_geoms.tolist()}")
+        self.margin, self.base_moving = self.model.geom_margin[moving], self.base_margin[moving]  # a view, a copy
         self.body_of_geom = np.full(m.ngeom, -1)  # geom -> body row (0 ball, 1.. players), -1 static
         self.body_of_geom[self.moving_geoms] = np.arange(len(self.moving_geoms))
         self.ground = m.geom("ground").id
+        # of the moving bodies, only the ball collides with the ground; the proof turns that pair off
+        # while the ball slides (its contact is part of the closed form) with a negative margin
+        self.ground_margin = self.model.geom_margin[self.ground : self.ground + 1]
+        self.ground_margins = {False: self.base_margin[self.ground], True: self.base_margin[self.ground] - GROUND_OFF}
         c, b = world.config.coefficients, world.config.bodies
         self.xi_A, self.xi_B = c.xi_A, c.xi_B
         self.mass_B = world.config.ball_mass
@@ -106,10 +122,11 @@ class FreeFlight:
         bodies = len(self.moving_geoms)
         self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first
         self.tau[0] = world.config.ball_mass / c.xi_B
-        self._factors = (np.zeros((0, bodies, 1)),) * 3  # of `_factors_of`, for as many steps as asked so far
+        self._factors = (np.zeros((0, 3 * bodies)),) * 3  # of `_factors_of`, for as many steps as asked so far
         # each body's free motion: position, velocity, terminal velocity (B, 3); players stay at their height
         self.p0, self.v0, self.vt = np.zeros((bodies, 3)), np.zeros((bodies, 3)), np.zeros((bodies, 3))
         self.p0[1:, 2] = b.agent_radius
+        self.p0_play, self.v0_play, self.vt_play = self.p0[1:, :2], self.v0[1:, :2], self.vt[1:, :2]  # views
         self.clusters: dict[tuple[int, bool], _Cluster] = {}  # by (players, goals)
         self.travel = np.zeros(bodies)  # bounds of the last proof, m
         # speed and acceleration bounds of the last proof; a last row of 0 for static geoms (row -1)
@@ -128,23 +145,25 @@ class FreeFlight:
         unless the ground holds it); whether the ball slides on the ground."""
         on_ground = self.ball_on_ground()
         p0, v0, vt = self.p0, self.v0, self.vt
-        p0[0], v0[0], vt[0] = self.q_ball, self.v_ball, self.f_kick
+        p0[0], v0[0] = self.q_ball, self.v_ball
         if on_ground:
             v0[0, 2] = 0.0
+            np.divide(self.f_kick, self.xi_B, out=vt[0])
         else:
+            vt[0] = self.f_kick
             vt[0, 2] -= self.mass_B * G
-        vt[0] /= self.xi_B
-        p0[1:, :2], v0[1:, :2] = self.q_play, self.v_play
-        np.multiply(self.f_play, 1.0 / self.xi_A, out=vt[1:, :2])
+            vt[0] /= self.xi_B
+        self.p0_play[:], self.v0_play[:] = self.q_play, self.v_play
+        np.multiply(self.f_play, 1.0 / self.xi_A, out=self.vt_play)
         return on_ground
 
     def _factors_of(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per step k = 1..n and body, (n, B, 1): exp(-t / tau), b = tau (1 - exp(-t / tau)) and
-        t - b at t = k DT. A free body is then at x0 + (t - b) v_T + b v0, with velocity
-        v_T + exp(-t / tau) (v0 - v_T)."""
+        """Per step k = 1..n and body coordinate, (n, 3 B): exp(-t / tau), b = tau (1 - exp(-t / tau))
+        and t - b at t = k DT. A free body is then at x0 + (t - b) v_T + b v0, with velocity
+        v_T + exp(-t / tau) (v0 - v_T). (Flat rows: numpy's loops run along them.)"""
         if len(self._factors[0]) < n:  # one table for steps 1..N, the first n rows of it for any n <= N
-            t = (DT * np.arange(1, max(n, 2 * len(self._factors[0])) + 1))[:, None, None]
-            tau = self.tau[None, :, None]
+            t = (DT * np.arange(1, max(n, 2 * len(self._factors[0])) + 1))[:, None]
+            tau = np.repeat(self.tau, 3)[None, :]
             b = tau * -np.expm1(-t / tau)
             self._factors = (np.exp(-t / tau), b, t - b)
         e, b, rest = self._factors
@@ -159,14 +178,15 @@ class FreeFlight:
         T = n * DT
         speed, accel = self.speed, self.accel
         np.sqrt(np.einsum("ij,ij->i", self.v0, self.v0), out=speed)
-        speed[0] = np.sqrt(self.v_ball @ self.v_ball)  # a ball on the ground may still settle
+        speed[0] = math.sqrt(self.v_ball @ self.v_ball)  # a ball on the ground may still settle
         np.sqrt(np.einsum("ij,ij->i", self.vt, self.vt), out=accel)
         accel /= self.tau  # |F| / m = |v_T| / tau
         travel = self.travel
         np.multiply(accel, T * T / 2, out=travel)
         travel += speed * T + SLACK
         m, td = self.model, self.data
-        m.geom_margin[self.moving_geoms] = self.base_margin[self.moving_geoms] + travel
+        np.add(self.base_moving, travel, out=self.margin)
+        self.ground_margin[0] = self.ground_margins[on_ground]
         td.qpos[:] = self.world.data.qpos
         mujoco.mj_kinematics(m, td)
         mujoco.mj_collision(m, td)
@@ -177,22 +197,18 @@ class FreeFlight:
             g = con.geom[: td.ncon]  # (C, 2)
             b = self.body_of_geom[g]
             gap = con.dist[: td.ncon] - self.base_margin[g].sum(axis=1) - 2 * SLACK  # short of touching
-            if on_ground:  # the sliding ball's contact with the ground is part of its closed form
-                keep = ~((g == self.ground).any(axis=1) & (b == 0).any(axis=1))
-                g, b, gap = g[keep], b[keep], gap[keep]
             static = b < 0
-            if len(gap):
-                involved[b[~static]] = True
-                goals = bool((static & (g != self.ground)).any())
-                if (gap <= 0).any():
-                    safe = 0
-                else:
-                    # the first time each pair could touch: (s1 + s2) t + (a1 + a2) t^2 / 2 = its gap
-                    sp = self.speed_of[b].sum(axis=1)  # statics (row -1) stand still
-                    ac = self.accel_of[b].sum(axis=1)
-                    with np.errstate(divide="ignore"):
-                        t_hit = np.where(ac > 0, (np.sqrt(sp * sp + 2 * ac * gap) - sp) / np.maximum(ac, 1e-300), gap / sp)
-                    safe = min(n, int(t_hit.min() / DT))
+            involved[b[~static]] = True
+            goals = bool((static & (g != self.ground)).any())
+            if (gap <= 0).any():
+                safe = 0
+            else:
+                # the first time each pair could touch: (s1 + s2) t + (a1 + a2) t^2 / 2 = its gap
+                sp = self.speed_of[b].sum(axis=1)  # statics (row -1) stand still
+                ac = self.accel_of[b].sum(axis=1)
+                with np.errstate(divide="ignore"):
+                    t_hit = np.where(ac > 0, (np.sqrt(sp * sp + 2 * ac * gap) - sp) / np.maximum(ac, 1e-300), gap / sp)
+                safe = min(n, int(t_hit.min() / DT))
         if on_ground and self.f_kick[2] != 0.0:
             involved[0] = True  # a kick into or off the ground: MuJoCo's contact decides
             safe = 0
@@ -203,8 +219,9 @@ class FreeFlight:
         """Every body's positions and velocities (n, B, 3) after each of n steps in closed form (from
         the free motion `_free_state` filled: the ball sliding on the ground keeps its height)."""
         e, lag, drift = self._factors_of(n)
-        p0, v0, vt = self.p0, self.v0, self.vt
-        return p0 + drift * vt + lag * v0, vt + e * (v0 - vt)
+        p0, v0, vt = self.p0.reshape(-1), self.v0.reshape(-1), self.vt.reshape(-1)
+        shape = (n, len(self.p0), 3)
+        return (p0 + drift * vt + lag * v0).reshape(shape), (vt + e * (v0 - vt)).reshape(shape)
 
     def step(self, n: int, involved: np.ndarray, goals: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
         """Right after `prove`: advance up to n server steps, the uninvolved bodies in closed form, the
@@ -214,42 +231,41 @@ class FreeFlight:
         holds up to there). None, and nothing changed, if that was in the first step, or if the
         ball went beyond its bound."""
         w = self.world
-        d, s = w.data, w.scene
         pos, vel = self._closed_form(n)  # from the free motion the proof just took
         spin = None
         if involved.any():
             players = np.flatnonzero(involved[1:])
-            key = (len(players), goals)
-            c = self.clusters.get(key)
+            k, ball = len(players), bool(involved[0])
+            c = self.clusters.get((k, goals))
             if c is None:
-                c = self.clusters[key] = _Cluster(w, len(players), goals)
-            cd, cs = c.data, c.scene
-            pq, pv = cs.player_qpos[: len(players)], cs.player_dof[: len(players)]
-            if involved[0]:
-                cd.qpos[c.ball_q] = d.qpos[s.ball_qpos : s.ball_qpos + 7]
-                cd.qvel[c.ball_v] = d.qvel[s.ball_dof : s.ball_dof + 6]
-                cd.xfrc_applied[cs.ball_body, :3] = self.f_kick
+                c = self.clusters[(k, goals)] = _Cluster(w, k, goals)
+            if ball:
+                c.ball_q[:3], c.ball_q[3:], c.ball_v[:3], c.ball_v[3:] = self.q_ball, self.q_spin, self.v_ball, self.v_spin
+                c.ball_f[:] = self.f_kick
             else:  # the ball moves in closed form: in the cluster it waits far away, in the air
-                cd.qpos[c.ball_q], cd.qvel[c.ball_v], cd.xfrc_applied[cs.ball_body, :3] = BALL_AWAY, 0.0, 0.0
-            cd.qpos[pq] = self.q_play[players]
-            cd.qvel[pv] = self.v_play[players]
-            cd.qfrc_applied[pv] = self.f_play[players]
-            sub, m = w.config.contact.substeps, c.model
+                c.ball_q[:], c.ball_v[:], c.ball_f[:] = BALL_AWAY, 0.0, 0.0
+            start = self.q_play[players]
+            c.play_q[:] = start
+            np.take(self.v_play, players, axis=0, out=c.play_v)
+            np.take(self.f_play, players, axis=0, out=c.play_f)
+            sub, m, cd = w.config.contact.substeps, c.model, c.data
             qs, vs = c.buffers(n)
             cq, cv = c.qpos_now, c.qvel_now
             for j in range(n):
                 mujoco.mj_step(m, cd, nstep=sub)
                 qs[j], vs[j] = cq, cv
-            if cd.warning.number.any():
+            if c.warnings.any():
                 w.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
             # the proof holds while every involved body keeps to its bound
-            play_q, play_v = qs[:n, pq], vs[:n, pv]
-            moved = play_q - self.q_play[players]
-            beyond = ((moved * moved).sum(axis=2) > self.travel[1:][players] ** 2).any(axis=1)  # (n,)
-            if involved[0]:
+            cs, (pq, pv) = c.scene, c.play
+            play_q, play_v = qs[:n, pq].reshape(n, k, 2), vs[:n, pv].reshape(n, k, 2)
+            moved = play_q - start
+            bound = self.travel[1 + players]
+            beyond = (np.einsum("nkj,nkj->nk", moved, moved) > bound * bound).any(axis=1)  # (n,)
+            if ball:
                 ball_q = qs[:n, cs.ball_qpos : cs.ball_qpos + 3]
                 moved = ball_q - self.q_ball
-                if ((moved * moved).sum(axis=1) > self.travel[0] ** 2).any():
+                if np.einsum("nj,nj->n", moved, moved).max() > self.travel[0] ** 2:
                     return None  # mostly a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
             if beyond.any():  # a player pushed: the steps before it went beyond its bound hold
                 n = int(np.argmax(beyond))
@@ -257,7 +273,7 @@ class FreeFlight:
                     return None
                 pos, vel = pos[:n], vel[:n]
             pos[:, 1 + players, :2], vel[:, 1 + players, :2] = play_q[:n], play_v[:n]
-            if involved[0]:
+            if ball:
                 pos[:, 0], vel[:, 0] = ball_q[:n], vs[:n, cs.ball_dof : cs.ball_dof + 3]
                 spin = (qs[n - 1, cs.ball_qpos + 3 : cs.ball_qpos + 7], vs[n - 1, cs.ball_dof + 3 : cs.ball_dof + 6])
             self.cluster_steps += n
@@ -267,7 +283,8 @@ class FreeFlight:
             mujoco.mju_quatIntegrate(self.q_spin, self.v_spin, n * DT)
         else:
             self.q_spin[:], self.v_spin[:] = spin
-        self.q_play[:], self.v_play[:] = pos[-1, 1:, :2], vel[-1, 1:, :2]
-        self.q_ball[:], self.v_ball[:] = pos[-1, 0], vel[-1, 0]
-        d.time += n * DT
+        last_p, last_v = pos[-1], vel[-1]
+        self.q_play[:], self.v_play[:] = last_p[1:, :2], last_v[1:, :2]
+        self.q_ball[:], self.v_ball[:] = last_p[0], last_v[0]
+        w.data.time += n * DT
         return pos, vel

@@ -178,11 +178,14 @@ class Referee:
         r = self.config.bodies.ball_radius
         hl, hw, gw, gh = f.half_length, f.half_width, f.goal_width / 2, f.goal_height
         x, y, z = path[:, 0], path[:, 1], path[:, 2]
-        goal = (np.abs(x) >= hl + r) & (np.abs(y) < gw) & (z < gh)
-        out_touch = np.abs(y) > hw + r
-        out_goal = (np.abs(x) > hl + r) & ~goal
-        event = goal | out_touch | out_goal
-        k = int(np.argmax(event)) if event.any() else None
+        far_x, far_y = np.abs(path[:, :2]).max(axis=0)
+        k = None
+        if far_x >= hl + r or far_y > hw + r:  # else the ball stayed on the field
+            goal = (np.abs(x) >= hl + r) & (np.abs(y) < gw) & (z < gh)
+            out_touch = np.abs(y) > hw + r
+            out_goal = (np.abs(x) > hl + r) & ~goal
+            event = goal | out_touch | out_goal
+            k = int(np.argmax(event)) if event.any() else None
         cut = first_step + (k if k is not None else len(path))
         before = [t for t in touches if t[0] <= cut]
         if self._offside(before, path, first_step):

@@ -113,6 +113,8 @@ class World:
         self._ball_slice = slice(s.ball_qpos, s.ball_qpos + 3)
         q, v = s.player_blocks()
         self._player_q, self._player_v = self.data.qpos[q].reshape(-1, 2), self.data.qvel[v].reshape(-1, 2)  # views
+        self._player_f = self.data.qfrc_applied[v].reshape(-1, 2)
+        self._warnings = self.data.warning.number
         self.free_flight = FreeFlight(self) if config.physics == "event" else None
         self.reset()
 
@@ -305,9 +307,9 @@ class World:
     def _apply_drive(self) -> None:
         """The drive as generalized forces on the slides, clamped per axis as the motors' ctrlrange
         would clamp it (noise can take a component past F_dmax); none with an empty battery."""
-        f = self.config.coefficients.F_dmax
-        force = np.where((self.battery > 0)[:, None], np.clip(self.drive_force, -f, f), 0.0)
-        self.data.qfrc_applied[self.scene.player_dof] = force
+        f, out = self.config.coefficients.F_dmax, self._player_f
+        np.minimum(np.maximum(self.drive_force, -f), f, out=out)
+        out[self.battery <= 0] = 0.0
 
     def in_kick_reach(self) -> np.ndarray:
         """(A,) players whose centre is within kick reach (0.401 m) of the ball's centre."""
@@ -395,11 +397,12 @@ class World:
         require_finite("pantilt", delta, mask, self.names)
         if not mask.any():
             return
-        d = np.clip(delta[mask], -_PANTILT_STEP, _PANTILT_STEP)
+        d = np.minimum(np.maximum(delta[mask], -_PANTILT_STEP), _PANTILT_STEP)
         sigma = math.radians(self.config.noise.pantilt_deg)
         if sigma > 0:
             d += sigma * self.rng["pantilt"].standard_normal(d.shape)
-        self.pan_tilt[mask] = np.clip(self.pan_tilt[mask] + d, -_PANTILT_LIMIT, _PANTILT_LIMIT)
+        d += self.pan_tilt[mask]
+        self.pan_tilt[mask] = np.minimum(np.maximum(d, -_PANTILT_LIMIT), _PANTILT_LIMIT)
 
     def in_own_penalty_area(self, point: np.ndarray) -> np.ndarray:
         """(A,) whether a global point lies in each player's own penalty area."""
@@ -552,7 +555,7 @@ class World:
             stop = end
             if acting.any():
                 stop = min(stop, int(self.kick_until[acting].min()))
-            force = np.linalg.norm(self.drive_force, axis=1)
+            force = np.sqrt(np.add.reduce(self.drive_force * self.drive_force, axis=1))  # np.linalg.norm, without its overhead
             driving = (force > 0) & (self.battery > 0)
             if driving.any():
                 # steps until a battery runs out, capped before the cast (a tiny drive would overflow it)
@@ -577,10 +580,11 @@ class World:
         checked right after it stepped), or the state is not finite."""
         d = self.data
         for data in (d, *clusters):
-            number = data.warning.number
+            number = self._warnings if data is d else data.warning.number
             if number.any():
                 i = int(np.flatnonzero(number)[0])
                 text = mujoco.mju_warningText(mujoco.mjtWarning(i), data.warning[i].lastinfo)
                 raise PhysicsError(f"MuJoCo: {text} (at t = {self.time:.2f} s; the world cannot go on)")
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        finite = math.isfinite(d.qpos.sum() + d.qvel.sum()) or (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+        if not finite:  # (a NaN or an infinity carries into the sum; the sum alone is the fast check)
             raise PhysicsError(f"the simulation diverged (a state that is not finite) at t = {self.time:.2f} s")
