@@ -1,8 +1,9 @@
 """The scripted chaser team: the player of each team nearest the ball (as each sees it) gets behind it
 and kicks it at full power towards the opponent goal (`skills.kick_to`, aimed between the goal's posts
 when they are in sight, else straight ahead); the next nearest runs straight at the ball (two at the
-same spot would block each other); the others stop. Before kick-off everyone
-beams to its formation place. They act on percepts only, in their own relative frame (no
+same spot would block each other), except in the team's own set pieces, where the nearest alone
+plays the ball (a second player running into it pushes it about); the others stop. Before kick-off
+everyone beams to its formation place. They act on percepts only, in their own relative frame (no
 localization), for any batch of agents (one team or both), all at once."""
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from localization.mcl import PAN, TILT, VX, VY, X, Y
 
 from ..protocol.actions import Actions
 from ..protocol.percepts import Percepts
+from ..protocol.playmodes import SET_PIECES, mode_kind
 from .localizer import Localizer
 from .skills import kick_to, look_at_ball
 
@@ -86,7 +88,9 @@ class Chasers:
         mate_to_ball = np.linalg.norm(mates - ball[:, None, :], axis=2)
         my_dist = np.linalg.norm(ball, axis=1)
         closer = (same & percepts.seen[:, self.players] & (mate_to_ball < my_dist[:, None])).sum(axis=1)
-        chase = seen & (closer < self.chasers)
+        kind, taker = mode_kind(percepts.playmode)
+        own_piece = kind in SET_PIECES and taker is not None and self.side == int(taker)  # (A,)
+        chase = seen & (closer < np.where(own_piece, 1, self.chasers))
         nearest = seen & (closer == 0)
         turn, self.sweep = look_at_ball(seen, ball_polar[:, 1], pan, sweep=self.sweep)
         # aim between the opponent posts when both are in sight, else straight ahead
