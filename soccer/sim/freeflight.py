@@ -23,10 +23,12 @@ its proof), and dropping the pairs of moving bodies that move apart or past each
 ones (and the ball) in MuJoCo, in a model of the field with only as many players as are involved
 (and the ball far away when it is not involved). Contacts among them can push them beyond their
 bounds, so their paths are checked afterwards: the proof holds, and the steps are kept, up to where a
-player first went further than its bound. If that was in the first step, or the ball went beyond its
-bound (mostly a kicked ball, which Euler's steps carry a little further than the exact solution; a
-shorter proof clears it, and it then flies in closed form), nothing is kept and the caller tries a
-shorter stretch, down to one MuJoCo step of the whole world.
+body first went further than its bound. If that was in the first step, or a kick was acting on the
+ball when it went beyond its bound (Euler's steps carry a kicked ball a little further than the exact
+solution; a shorter proof clears it, and it then flies in closed form), nothing is kept and the
+caller tries a shorter stretch, down to one MuJoCo step of the whole world. (Redoing every stretch
+in which the ball went beyond its bound, as this module first did, wasted 12-21 % of the cluster
+steps of 60 s scripted matches, seeds 3 and 1: a chaser pushing the ball does that most of the time.)
 """
 
 from __future__ import annotations
@@ -226,10 +228,10 @@ class FreeFlight:
     def step(self, n: int, involved: np.ndarray, goals: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
         """Right after `prove`: advance up to n server steps, the uninvolved bodies in closed form, the
         involved ones (and the ball) in a cluster model (`goals`: with the goals and walls); the positions and velocities
-        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a player
+        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a body
         of the cluster went beyond its bound, the steps taken are those before it did (the proof
-        holds up to there). None, and nothing changed, if that was in the first step, or if the
-        ball went beyond its bound."""
+        holds up to there). None, and nothing changed, if that was in the first step, or if a
+        kicked ball went beyond its bound."""
         w = self.world
         pos, vel = self._closed_form(n)  # from the free motion the proof just took
         spin = None
@@ -265,9 +267,12 @@ class FreeFlight:
             if ball:
                 ball_q = qs[:n, cs.ball_qpos : cs.ball_qpos + 3]
                 moved = ball_q - self.q_ball
-                if np.einsum("nj,nj->n", moved, moved).max() > self.travel[0] ** 2:
-                    return None  # mostly a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
-            if beyond.any():  # a player pushed: the steps before it went beyond its bound hold
+                ball_beyond = np.einsum("nj,nj->n", moved, moved) > self.travel[0] ** 2
+                if ball_beyond.any():
+                    if self.f_kick.any():
+                        return None  # a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
+                    beyond |= ball_beyond  # a pushed ball, as a pushed player
+            if beyond.any():  # a body pushed: the steps before it went beyond its bound hold
                 n = int(np.argmax(beyond))
                 if n == 0:
                     return None

@@ -188,25 +188,30 @@ def test_a_diverging_state_stops_the_world_with_a_physics_error(physics):
         w.step(20)
 
 
-def test_a_stretch_is_kept_up_to_where_a_pushed_player_went_beyond_its_bound():
-    """A player at rest (its bound: almost nothing) rammed by another: the cluster's steps before the
-    push are kept, and they are MuJoCo's own; the step is refused only when the push is in its first."""
+@pytest.mark.parametrize("target", ["player", "ball"])
+def test_a_stretch_is_kept_up_to_where_a_pushed_body_went_beyond_its_bound(target):
+    """A player or the ball at rest (its bound: almost nothing) rammed by a player: the cluster's steps
+    before the push are kept, and they are MuJoCo's own; the step is refused only when the push is in
+    its first."""
     kept = []
-    for gap in (0.15, 0.02):  # the contact begins after some steps, or within the first
+    reach = 0.44 if target == "player" else 0.22 + R  # centre to centre at contact
+    for gap in (0.15, 0.0):  # the contact begins after some steps, or at once
         w = make_world(left=2, noise=Noise.off(), physics="event")
-        w.set_ball((0.0, 20.0, R))
-        w.teleport([0, 1], [(0.0, 0.0), (-(0.44 + gap), 0.0)], "test")
-        w.data.qvel[w.scene.player_dof[1]] = (3.0, 0.0)  # running into player 0 at 3 m/s
+        w.set_ball((0.0, 20.0, R) if target == "player" else (0.0, 0.0, R))
+        w.teleport([0, 1], [(0.0, 0.0) if target == "player" else (0.0, -20.0), (-(reach + gap), 0.0)], "test")
+        w.data.qvel[w.scene.player_dof[1]] = (3.0, 0.0)  # running into the target at 3 m/s
         ref = mujoco.MjData(w.model)
         ref.qpos[:], ref.qvel[:], ref.qfrc_applied[:] = w.data.qpos, w.data.qvel, w.data.qfrc_applied
         ff = w.free_flight
         _, involved, _ = ff.prove(20)
-        assert involved[1:3].all() and not involved[0]  # the two players, not the ball
+        assert involved[:3].tolist() == ([False, True, True] if target == "player" else [True, False, True])
         states = ff.step(20, involved, goals=False)
         kept.append(0 if states is None else len(states[0]))
         if states is not None:
             mujoco.mj_step(w.model, ref, nstep=kept[-1] * w.config.contact.substeps)
-            q = w.scene.player_qpos
+            q = np.concatenate([w.scene.player_qpos.ravel(), w.scene.ball_qpos + np.arange(7)])
+            if target == "player":  # the ball far away is in closed form (MuJoCo lets it settle by micrometres)
+                q = w.scene.player_qpos
             assert np.abs(w.data.qpos[q] - ref.qpos[q]).max() < 1e-9  # what MuJoCo itself does
             assert w.step_index == 0 and w.data.time == pytest.approx(kept[-1] * DT)
     assert 1 <= kept[0] < 20 and kept[1] == 0, kept
