@@ -363,7 +363,7 @@ class Referee:
         """The held ball on its spot, at rest; a player standing on the spot steps aside."""
         w, b = self.world, self.config.bodies
         pos = np.array([self.spot[0], self.spot[1], b.ball_radius])
-        if np.all(np.abs(w.ball_pos - pos) <= 1e-3) and np.all(np.abs(w.ball_vel) <= 1e-2):  # still there
+        if np.abs(w.ball_pos - pos).max() <= 1e-3 and np.abs(w.ball_vel).max() <= 1e-2:  # still there
             return
         d = np.linalg.norm(w.player_pos[:, :2] - self.spot, axis=1)
         for i in np.flatnonzero(d < b.agent_radius + b.ball_radius + 0.05):
@@ -385,7 +385,8 @@ class Referee:
         """Players of `side` within the clear radius of `centre` move 15.15-17.15 m away from it."""
         w, rules = self.world, self.rules
         pos = w.player_pos[:, :2]
-        d = np.linalg.norm(pos - centre, axis=1)
+        rel = pos - centre
+        d = np.sqrt(np.add.reduce(rel * rel, axis=1))  # np.linalg.norm, without its overhead
         for i in np.flatnonzero((w.side == side) & (d < rules.clear_radius)):
             away = pos[i] - centre
             n = np.linalg.norm(away)
