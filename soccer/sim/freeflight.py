@@ -118,8 +118,7 @@ class FreeFlight:
         # views of the world's state: the ball's position, quaternion, velocity and spin, the players' x, y
         self.q_ball, self.v_ball = d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3]
         self.q_spin, self.v_spin = d.qpos[s.ball_qpos + 3 : s.ball_qpos + 7], d.qvel[s.ball_dof + 3 : s.ball_dof + 6]
-        self.q_play, self.v_play = world._player_q, world._player_v
-        self.f_play = d.qfrc_applied[s.player_blocks()[1]].reshape(-1, 2)
+        self.q_play, self.v_play, self.f_play = world._player_q, world._player_v, world._player_f
         self.f_kick = d.xfrc_applied[s.ball_body, :3]
         bodies = len(self.moving_geoms)
         self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first

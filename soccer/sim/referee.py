@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from localization.geometry import norm
+
 from ..protocol.constants import DT, STEPS_PER_SECOND
 from ..protocol.playmodes import PLAY_MODES, SET_PIECES, mode_kind, mode_name
 from ..protocol.side import Side
@@ -385,8 +387,7 @@ class Referee:
         """Players of `side` within the clear radius of `centre` move 15.15-17.15 m away from it."""
         w, rules = self.world, self.rules
         pos = w.player_pos[:, :2]
-        rel = pos - centre
-        d = np.sqrt(np.add.reduce(rel * rel, axis=1))  # np.linalg.norm, without its overhead
+        d = norm(pos - centre)
         for i in np.flatnonzero((w.side == side) & (d < rules.clear_radius)):
             away = pos[i] - centre
             n = np.linalg.norm(away)

@@ -17,6 +17,8 @@ from typing import Callable
 import mujoco
 import numpy as np
 
+from localization.geometry import norm
+
 from ..protocol.actions import clip_drive
 from ..protocol.constants import (BATTERY_DRAIN, DT, KICK_POWER_MAX, KICK_POWER_MIN, KICK_STEPS, PAN_LIMIT,
                                   PAN_STEP_MAX, STEPS_PER_SECOND, TILT_LIMIT, TILT_STEP_MAX)
@@ -114,7 +116,6 @@ class World:
         q, v = s.player_blocks()
         self._player_q, self._player_v = self.data.qpos[q].reshape(-1, 2), self.data.qvel[v].reshape(-1, 2)  # views
         self._player_f = self.data.qfrc_applied[v].reshape(-1, 2)
-        self._warnings = self.data.warning.number
         self.free_flight = FreeFlight(self) if config.physics == "event" else None
         self.reset()
 
@@ -495,7 +496,7 @@ class World:
     def _event_steps(self, k: int, recorder: Recorder | None) -> None:
         """k server steps of constant forces, event-driven: stretches proven free in closed form,
         the bodies that might touch something in a cluster model. A stretch is kept up to where a
-        player of the cluster went beyond its bound; a stretch that keeps nothing is tried again
+        body of the cluster went beyond its bound; a stretch that keeps nothing is tried again
         shorter, and a single step that still fails is MuJoCo's for everyone."""
         ff = self.free_flight
         done, limit = 0, k
@@ -508,7 +509,7 @@ class World:
             states = ff.step(h, involved, goals)
             if states is not None:
                 self._stepped(*states, recorder)
-                done += len(states[0])  # fewer than h if a player of the cluster went beyond its bound
+                done += len(states[0])  # fewer than h if a body of the cluster went beyond its bound
                 limit = k  # the next stretch may be long again
             elif h > 1:
                 limit = max(1, h // 4)
@@ -555,7 +556,7 @@ class World:
             stop = end
             if acting.any():
                 stop = min(stop, int(self.kick_until[acting].min()))
-            force = np.sqrt(np.add.reduce(self.drive_force * self.drive_force, axis=1))  # np.linalg.norm, without its overhead
+            force = norm(self.drive_force)
             driving = (force > 0) & (self.battery > 0)
             if driving.any():
                 # steps until a battery runs out, capped before the cast (a tiny drive would overflow it)
@@ -580,7 +581,7 @@ class World:
         checked right after it stepped), or the state is not finite."""
         d = self.data
         for data in (d, *clusters):
-            number = self._warnings if data is d else data.warning.number
+            number = data.warning.number
             if number.any():
                 i = int(np.flatnonzero(number)[0])
                 text = mujoco.mju_warningText(mujoco.mjtWarning(i), data.warning[i].lastinfo)

@@ -212,6 +212,6 @@ def test_a_stretch_is_kept_up_to_where_a_pushed_body_went_beyond_its_bound(targe
             q = np.concatenate([w.scene.player_qpos.ravel(), w.scene.ball_qpos + np.arange(7)])
             if target == "player":  # the ball far away is in closed form (MuJoCo lets it settle by micrometres)
                 q = w.scene.player_qpos
-            assert np.abs(w.data.qpos[q] - ref.qpos[q]).max() < 1e-9  # what MuJoCo itself does
+            assert np.array_equal(w.data.qpos[q], ref.qpos[q])  # what MuJoCo itself does, bit for bit (a bare model)
             assert w.step_index == 0 and w.data.time == pytest.approx(kept[-1] * DT)
     assert 1 <= kept[0] < 20 and kept[1] == 0, kept
