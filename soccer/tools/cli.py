@@ -1,7 +1,8 @@
 """`soccer <command>`: matches, scenarios, experiments, the coefficient fit, benchmarks and the scene's
 MJCF. Exit status: 0 done; 1 the simulation failed (its log is kept, marked incomplete); 2 bad input
 or a file that cannot be read or written (one line on stderr, nothing written); 130 / 143 stopped by
-Ctrl-C / SIGTERM (the log is kept, marked incomplete)."""
+Ctrl-C / SIGTERM (the log is kept, marked incomplete). Every command runs in the portable mode
+(`soccer.portable`: the same seed gives the same game on every x86-64 CPU) unless given `--native`."""
 
 from __future__ import annotations
 
@@ -11,9 +12,10 @@ import signal
 import sys
 from pathlib import Path
 
-from .. import __version__
+from .. import portable
 from ..protocol.constants import in_range
 from ..protocol.field import Field
+from ..provenance import describe, provenance
 from ..seeding import check_seed
 from ..sim.config import PHYSICS, GameConfig, parse_field
 from .files import output_dir, output_path
@@ -103,9 +105,14 @@ def _human(value):
     return value
 
 
+def _json(result: dict) -> None:
+    """The result as JSON, with what made it (`soccer.provenance`) under `versions`."""
+    print(json.dumps({**result, "versions": provenance()}, indent=2))
+
+
 def _print(result: dict, as_json: bool) -> None:
     if as_json:
-        print(json.dumps(result, indent=2))
+        _json(result)
     else:
         for k, v in result.items():
             print(f"{k}: {_human(v)}")
@@ -122,7 +129,7 @@ def cmd_match(args) -> int:
     cfg = match_config(args.half, _config(args))
     result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, progress=not args.quiet)
     if args.json:
-        print(json.dumps(result, indent=2))
+        _json(result)
     else:
         pos = result["possession"]
         err = result["localization_error_median"]
@@ -158,10 +165,20 @@ def cmd_scenario(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import bench_decision, bench_localization, bench_match, bench_world
 
+    if args.seconds is not None and args.what not in ("world", "match"):
+        raise ValueError(f"--seconds applies to bench world and bench match, not to bench {args.what}")
+    if args.workers != 1 and args.what != "world":
+        raise ValueError(f"--workers applies to bench world only, not to bench {args.what}")
+    if args.what == "world":
+        import importlib.util
+
+        if importlib.util.find_spec("dm_control") is None:
+            raise ValueError("bench world measures dm_control's soccer beside the world: install the bench extra "
+                             "(`make bench` does, or `pip install -e '.[bench]'`)")
     if args.what == "match":
-        _print(bench_match(seed=args.seed), args.json)
+        _print(bench_match(half=(args.seconds or 600.0) / 2, seed=args.seed), args.json)
     elif args.what == "world":
-        _print(bench_world(seconds=args.seconds, seed=args.seed, workers=args.workers), args.json)
+        _print(bench_world(seconds=args.seconds or 20.0, seed=args.seed, workers=args.workers), args.json)
     elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
     else:
@@ -174,7 +191,7 @@ def cmd_fit(args) -> int:
 
     result = fit_logs(args.logs)
     if args.json:
-        print(json.dumps(result, indent=2))
+        _json(result)
         return 0
     for name in ("F_dmax", "xi_A", "F_kmax", "xi_B"):
         v, paper, ci = result[name], result["paper"][name], result.get(name + "_ci")
@@ -185,6 +202,8 @@ def cmd_fit(args) -> int:
             text = f"{v:.6g}  {band}   (paper {paper:g}, {100 * (v / paper - 1):+.3f} %)"
         print(f"{name:7s} {text}")
     print("segments:", result["segments"])
+    for log, made in zip(result["logs"], result["log_versions"]):
+        print(f"log {log}: " + (describe(made) if made else "made before logs named their versions"))
     for note in result["notes"]:
         print("note:", note)
     return 0
@@ -196,7 +215,12 @@ def cmd_experiment(args) -> int:
 
 def _passing(args) -> int:
     from .files import output_dir, write_text
-    from .passing_experiment import STRATEGIES, load_episodes, passing_experiment, save_episodes
+    from .passing_experiment import (
+        STRATEGIES,
+        load_episodes,
+        passing_experiment,
+        save_episodes,
+    )
 
     models_dir = output_dir(args.models, "--models") if args.models is not None else None
     training = load_episodes(args.episodes) if args.episodes is not None else None
@@ -211,7 +235,7 @@ def _passing(args) -> int:
     if models_dir is not None:
         result["model_files"] = [str(write_text(models_dir / f"{k}.json", v)) for k, v in models.items()]
     if args.json:
-        print(json.dumps(result, indent=2))
+        _json(result)
         return 0
     print(f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
           f"(seed {result['seed']})")
@@ -243,7 +267,7 @@ def _localization(args) -> int:
     if recording is not None:
         result["recording"] = str(recording.path)
     if args.json:
-        print(json.dumps(result, indent=2))
+        _json(result)
         return 0
     paper3, paper4 = result["paper"]["table_3_mcl"]["x"], result["paper"]["table_4"]
     mcl = result["mcl"]["x"]
@@ -277,7 +301,7 @@ def _motion(args) -> int:
     if plots is not None:
         table["figures"] = [str(p) for p in write_figures(result, plots)]
     if args.json:
-        print(json.dumps(table, indent=2))
+        _json(table)
         return 0
     print(f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free pure-MuJoCo "
           "world, m")
@@ -301,7 +325,7 @@ def cmd_soak(args) -> int:
 
     result = soak(args.minutes, seed=args.seed, progress=not args.json)
     if args.json:
-        print(json.dumps(result, indent=2))
+        _json(result)
     else:
         print(f"{result['minutes']:.1f} simulated minutes in {result['wall_seconds']:.0f} s ({result['games']} games): "
               + ", ".join(f"{k} {v}" for k, v in result["counts"].items()))
@@ -320,10 +344,33 @@ def cmd_scene(args) -> int:
     return 0
 
 
+class _Version(argparse.Action):
+    """`--version`: the project's version and those of the libraries its numbers depend on."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        p = provenance()
+        lines = [f"soccer3d {p.pop('soccer3d')}"] + [f"{k} {v}" for k, v in p.items() if k != "cpu"]
+        c = p["cpu"]
+        lines.append(f"cpu {c['machine']}: " + ("portable mode (numpy at its baseline " + " ".join(c["numpy_baseline"])
+                                                 + f", OpenBLAS {c['openblas_kernel']}, glibc's generic libm)"
+                                                 if c["portable"] else "native (numpy dispatching to "
+                                                 + (" ".join(c["numpy_dispatched"]) or "its baseline") + ")"))
+        print("\n".join(lines))
+        parser.exit()
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="soccer", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--version", action="version", version=f"soccer3d {__version__}")
+    p.add_argument("--version", action=_Version, nargs=0,
+                   help="print the versions of soccer3d and of the libraries its games depend on, and the CPU mode")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--portable", dest="portable", action="store_true", default=True,
+                      help="compute in the portable mode: the same seed gives the same game on every x86-64 CPU "
+                           "(the default)")
+    mode.add_argument("--native", dest="portable", action="store_false",
+                      help="let numpy, glibc and OpenBLAS pick their fastest code for this CPU: the same seed gives "
+                           "the same game on CPUs of this one's family only")
     sub = p.add_subparsers(dest="command", required=True)
 
     m = sub.add_parser("match", help="play a headless match between two team policies")
@@ -367,8 +414,9 @@ def parser() -> argparse.ArgumentParser:
                         "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
                         "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
                         "the world alone, and its cycle by layer")
-    b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=20.0,
-                   help="world: simulated seconds per measurement, 0.2-3600 (default 20)")
+    b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=None,
+                   help="world: simulated seconds of random play per measurement (default 20); match: game time of "
+                        "the match, in two halves (default 600); 0.2-3600")
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
     b.add_argument("--workers", type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
                    default=1, help="world: also play 2 W random games on W processes against 1 (default 1: not)")
@@ -425,6 +473,13 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line of `argv` (default: this process's). Run as a program (`argv` None), it first
+    restarts itself in the portable mode unless given `--native`; called with `argv`, it computes in
+    whatever mode its process runs."""
+    as_program = argv is None
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if as_program and "--native" not in argv and not portable.started():
+        portable.execute([sys.executable, "-m", "soccer", *argv])
     args = parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:

@@ -39,6 +39,7 @@ from scipy.optimize import minimize_scalar
 from scipy.stats import t as student_t
 
 from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients
+from ..provenance import differences
 from .trajectory import body_track, read_log
 
 MIN_AGENT_STEPS = 10
@@ -299,8 +300,13 @@ def fit_logs(paths) -> dict:
     kick_pieces, kick_mass, free_pieces, free_mass = [], [], [], []
     guesses_a, guesses_b = [], []
     steps, substeps, drive_noise, kick_noise = set(), set(), set(), set()
+    made, notes = [], []
     for path in paths:
         table, consts = read_log(path)
+        made.append(consts["versions"])
+        changed = differences(consts["versions"])
+        if changed:
+            notes.append(f"{path} was made with " + ", ".join(changed))
         if table.num_rows < MIN_ROWS:
             raise ValueError(f"{path} has {table.num_rows} rows; a fit needs at least {MIN_ROWS}")
         for key in ("agent_mass", "ball_mass"):
@@ -348,7 +354,6 @@ def fit_logs(paths) -> dict:
     if not agent_pieces and not kick_pieces and not free_pieces:
         raise ValueError(f"no usable segment in {', '.join(map(str, paths))}: no agent under a constant drive "
                          "and no free ball after a kick")
-    notes = []
     # the integration step of the world that wrote the logs, for the model-mismatch term
     h = dt / substeps.pop() if len(substeps) == 1 and None not in substeps else 0.0
     if h == 0.0:
@@ -397,6 +402,8 @@ def fit_logs(paths) -> dict:
     paper = Coefficients()
     result["paper"] = {"F_dmax": paper.F_dmax, "xi_A": paper.xi_A, "F_kmax": paper.F_kmax, "xi_B": paper.xi_B}
     result["dt"] = dt
+    result["logs"] = [str(p) for p in paths]
+    result["log_versions"] = made
     result["segments"] = segments
     result["residuals"] = residuals
     result["notes"] = notes + [

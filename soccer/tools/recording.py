@@ -4,12 +4,14 @@ Static: the field's lines, the goals and the landmarks. Per frame: the players' 
 by team and the ball; every agent's particle cloud (all agents in one entity, one class id per agent,
 brighter for heavier particles), its estimated position and its 2-sigma covariance ellipse; the
 localization error of every agent as a time series; the play mode and score as text when they change.
-All in the global frame. The file is written beside its target and moved into place by `close()`,
+All in the global frame. The recording's property `versions` holds what made it (`soccer.provenance`).
+The file is written beside its target and moved into place by `close()`,
 which a context manager calls on Ctrl-C or an error too, so a recording is valid up to where it stopped.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 
@@ -17,6 +19,7 @@ import numpy as np
 import rerun as rr
 
 from ..protocol.field import Field
+from ..provenance import provenance
 from .files import output_path, partial_path
 
 TEAM_COLORS = np.array([[40, 80, 240, 255], [240, 50, 40, 255]], dtype=np.uint8)
@@ -51,6 +54,9 @@ class Recording:
         self._tmp = partial_path(self.path)
         self.rec = rr.RecordingStream(application)
         self.rec.save(str(self._tmp))
+        p = provenance()
+        self.rec.send_property("versions", rr.AnyValues(**{k: json.dumps(v) if isinstance(v, dict) else v
+                                                           for k, v in p.items()}))
         self.frames = 0
         self._text = None
         self.rec.log("field/lines", rr.LineStrips3D(_field_lines(field), colors=[220, 220, 220]), static=True)
@@ -110,3 +116,15 @@ class Recording:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def read_versions(path: str | os.PathLike) -> dict | None:
+    """What made a recording (`soccer.provenance`), from its `versions` property; None if it has none."""
+    from rerun.chunk import RrdReader
+
+    for chunk in RrdReader(str(path)).stream().to_chunks():
+        if str(chunk.entity_path) == "/__properties/versions":
+            batch = chunk.to_record_batch()
+            values = {n: batch.column(n).to_pylist()[0][0] for n in batch.schema.names if not n.startswith("rerun.")}
+            return {k: json.loads(v) if k == "cpu" else v for k, v in values.items()}
+    return None

@@ -2,7 +2,8 @@
 
 Columns `t, object, x, y, z, vx, vy, vz` (`t` in seconds of simulated time, `object` is `ball`,
 `left_1` ... `right_11`, global frame, SI units). The game's constants are JSON in the file's
-metadata under the key `soccer3d`, and whether the run completed under `complete` ("true"/"false";
+metadata under the key `soccer3d`, what made the log (`soccer.provenance`: the versions and the CPU
+features) under `soccer3d_versions`, and whether the run completed under `complete` ("true"/"false";
 with `error` when it stopped on one). A log is written to a temporary file beside its target and
 renamed when closed (`soccer.tools.files`), so a run that fails before it starts leaves nothing, and
 one interrupted or failing midway leaves a valid log of what it did, marked incomplete.
@@ -19,10 +20,12 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from ..provenance import provenance
 from .files import output_path, partial_path
 
 METADATA_KEY = b"soccer3d"
 EVENTS_KEY = b"soccer3d_events"
+VERSIONS_KEY = b"soccer3d_versions"
 COLUMNS = ("t", "object", "x", "y", "z", "vx", "vy", "vz")
 _SCHEMA = pa.schema(
     [("t", pa.float64()), ("object", pa.dictionary(pa.int16(), pa.string()))]
@@ -40,7 +43,7 @@ class TrajectoryWriter:
         self.bodies = tuple(bodies)
         self.constants = dict(constants)
         self._tmp = partial_path(self.path)
-        meta = {METADATA_KEY: json.dumps(self.constants).encode()}
+        meta = {METADATA_KEY: json.dumps(self.constants).encode(), VERSIONS_KEY: json.dumps(provenance()).encode()}
         try:
             self._writer = pq.ParquetWriter(self._tmp, _SCHEMA.with_metadata(meta))
         except OSError as e:
@@ -106,7 +109,9 @@ class TrajectoryWriter:
 
 
 def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
-    """The log's table and its constants. Raises ValueError for a file that is not such a log."""
+    """The log's table and its constants, with `complete` (False for a log whose run was stopped, or that
+    lacks the key), `error` (why it stopped, if it did) and `versions` (what made it, `soccer.provenance`;
+    None for logs written before it was stored). Raises ValueError for a file that is not such a log."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no such log file: {path}")
@@ -123,6 +128,7 @@ def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
         raise ValueError(f"{path} has no '{METADATA_KEY.decode()}' metadata with the game's constants")
     constants = json.loads(meta[METADATA_KEY])
     constants["complete"] = meta.get(b"complete", b"true") == b"true"  # logs before this key were complete
+    constants["versions"] = json.loads(meta[VERSIONS_KEY]) if VERSIONS_KEY in meta else None
     if b"error" in meta:
         constants["error"] = meta[b"error"].decode()
     return table, constants

@@ -63,6 +63,7 @@ def test_unwritable_targets_and_a_file_for_a_folder_are_one_line_errors(tmp_path
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig, code):
     out = tmp_path / "cut.parquet"
@@ -100,6 +101,10 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
     (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
     (["bench", "world", "--seconds", "-1"], "--seconds must be in \\[0.2, 3600\\] s, got -1"),
     (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
+    (["bench", "localization", "--seconds", "5"], "--seconds applies to bench world and bench match, not to bench "
+                                                  "localization"),
+    (["bench", "decision", "--seconds", "5"], "--seconds applies to bench world and bench match, not to bench decision"),
+    (["bench", "match", "--workers", "2"], "--workers applies to bench world only, not to bench match"),
     (["scenario", "sprint", "--seconds", "0", "--out", "x.parquet"], "--seconds must be in \\[0.01, 600\\] s, got 0"),
     (["scenario", "kick", "--power", "150", "--out", "x.parquet"], "--power must be in \\[1, 100\\] %, got 150"),
     (["scene", "--left", "12", "--out", "x.xml"], "--left must be in \\[0, 11\\], got 12"),
@@ -119,7 +124,8 @@ def test_absurd_values_are_refused_with_the_value_and_the_range(argv, message, c
 def test_version_and_help_on_every_option(capsys):
     with pytest.raises(SystemExit):
         main(["--version"])
-    assert capsys.readouterr().out.strip() == f"soccer3d {__version__}"
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"soccer3d {__version__}" and any(line.startswith("mujoco ") for line in lines)
     commands = parser()._subparsers._group_actions[0].choices
     for name, sub in commands.items():
         for action in sub._actions:

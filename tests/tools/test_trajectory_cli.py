@@ -7,8 +7,15 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+from soccer.provenance import provenance
 from soccer.tools.cli import main
-from soccer.tools.trajectory import COLUMNS, TrajectoryWriter, body_track, read_log
+from soccer.tools.trajectory import (
+    COLUMNS,
+    VERSIONS_KEY,
+    TrajectoryWriter,
+    body_track,
+    read_log,
+)
 
 
 def test_scenario_logs_have_the_format(tmp_path, capsys):
@@ -22,6 +29,7 @@ def test_scenario_logs_have_the_format(tmp_path, capsys):
     for key in ("ball_mass", "agent_mass", "field_length", "field_width", "F_dmax", "xi_A", "F_kmax", "xi_B", "seed"):
         assert key in consts
     assert consts["agent_mass"] == 75.0 and consts["seed"] == 2 and 0.41 <= consts["ball_mass"] <= 0.45
+    assert consts["versions"] == provenance()  # what made the log, in its metadata
     a = body_track(table, "left_1")
     assert np.all(np.diff(a["x"]) >= 0) and a["vx"][-1] > 1.6
 
@@ -107,3 +115,41 @@ def test_scene_command_writes_mjcf(tmp_path):
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.site("F1R").pos.tolist() == [50.0, 32.0, 0.0]
     assert m.geom("crossbar_r").pos[2] == pytest.approx(1.6 + 0.04)
+
+
+def test_a_log_names_the_versions_that_made_it_and_fit_reports_them(tmp_path, capsys):
+    out = tmp_path / "sprint.parquet"
+    assert main(["scenario", "sprint", "--out", str(out)]) == 0
+    capsys.readouterr()
+    # the same log as an older install wrote it: other versions, and before that no versions at all
+    table = pq.read_table(out)
+    meta = dict(table.schema.metadata)
+    older = {**provenance(), "mujoco": "3.3.0"}
+    pq.write_table(table.replace_schema_metadata({**meta, VERSIONS_KEY: json.dumps(older).encode()}),
+                   tmp_path / "older.parquet")
+    pq.write_table(table.replace_schema_metadata({k: v for k, v in meta.items() if k != VERSIONS_KEY}),
+                   tmp_path / "oldest.parquet")
+    assert read_log(tmp_path / "oldest.parquet")[1]["versions"] is None
+    logs = [str(tmp_path / n) for n in ("sprint.parquet", "older.parquet", "oldest.parquet")]
+    assert main(["fit", *logs, "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["logs"] == logs and r["log_versions"] == [provenance(), older, None]
+    assert r["versions"] == provenance()
+    assert f"{logs[1]} was made with mujoco 3.3.0 (installed: {provenance()['mujoco']})" in r["notes"]
+    assert not any(n.startswith((logs[0], logs[2])) for n in r["notes"])
+    assert main(["fit", *logs]) == 0
+    text = capsys.readouterr().out
+    assert f"log {logs[1]}: soccer3d" in text and "mujoco 3.3.0" in text
+    assert f"log {logs[2]}: made before logs named their versions" in text
+
+
+def test_a_match_names_its_versions_in_its_json_log_and_recording(tmp_path, capsys):
+    from soccer.tools.recording import read_versions
+
+    log, rrd = tmp_path / "m.parquet", tmp_path / "m.rrd"
+    assert main(["match", "--players", "2", "--half", "1", "--quiet", "--json", "--log", str(log), "--rrd",
+                 str(rrd)]) == 0
+    p = provenance()
+    assert json.loads(capsys.readouterr().out)["versions"] == p
+    assert read_log(log)[1]["versions"] == p
+    assert read_versions(rrd) == p
