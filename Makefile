@@ -1,32 +1,73 @@
-# Each target bootstraps .venv on a fresh machine (python3 and make are all it needs).
+# Each target bootstraps .venv on a fresh machine (python3 and make are all it needs), with exactly the
+# versions of the lock files in requirements/ (every file hash-checked). `make lock` updates them on purpose.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed-stamp
+UV := $(BIN)/uv
+# uv never downloads a Python of its own here, and reads no configuration of the machine it runs on
+export UV_PYTHON_DOWNLOADS := never
+export UV_NO_CONFIG := 1
+# the tests and the trained models hold in the portable mode (soccer/portable.py): the same bits on every x86-64 CPU
+PORTABLE := $(BIN)/python -m soccer.portable
+LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strategy fewest --quiet
 
-.PHONY: match test bench models clean
+.PHONY: match test test-fast test-latest bench models notebooks lock clean
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
-	touch $(STAMP)
+# uv from its hash-checked wheel, then an exact sync of the lock (removing anything else), then the project
+$(BIN)/.test: requirements/test.txt requirements/uv.txt pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements/uv.txt
+	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes requirements/test.txt
+	$(UV) pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
+	rm -f $(BIN)/.bench $(BIN)/.notebooks
+	touch $@
 
-match: $(STAMP)
+# the extras beside it, from locks constrained to the same versions (added, nothing else changes)
+$(BIN)/.bench: requirements/bench.txt $(BIN)/.test
+	$(UV) pip install --quiet --python $(BIN)/python --require-hashes -r requirements/bench.txt
+	touch $@
+
+$(BIN)/.notebooks: requirements/notebooks.txt $(BIN)/.test
+	$(UV) pip install --quiet --python $(BIN)/python --require-hashes -r requirements/notebooks.txt
+	touch $@
+
+match: $(BIN)/.test
 	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
-test: $(STAMP)
-	$(BIN)/python -m pytest -q
+test: $(BIN)/.test
+	$(PORTABLE) $(BIN)/python -m pytest -q -n 2 --dist loadfile
 
-bench: $(STAMP)
+# the inner loop: everything but the tests marked slow
+test-fast: $(BIN)/.test
+	$(PORTABLE) $(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow"
+
+# the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked
+# `locked` (answers bound to the locked physics) skip there and say why
+test-latest: $(BIN)/.test
+	test -x .venv-latest/bin/python || $(UV) venv --quiet --python $(BIN)/python .venv-latest
+	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
+	.venv-latest/bin/python -m soccer.portable .venv-latest/bin/python -m pytest -q
+
+bench: $(BIN)/.bench
 	$(BIN)/soccer bench world --json
 	$(BIN)/soccer bench localization --json
 	$(BIN)/soccer bench decision --json
 	$(BIN)/soccer bench match --json
 
 # the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0
-models: $(STAMP)
+models: $(BIN)/.test
 	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data
 
+# JupyterLab on the notebooks; open the address it prints
+notebooks: $(BIN)/.notebooks
+	$(BIN)/jupyter lab --no-browser notebooks
+
+# the lock files again, from the newest versions the ranges allow (with the uv of the lock)
+lock: $(BIN)/.test
+	$(UV) pip compile pyproject.toml --extra test --extra dev -c requirements/lock.in $(LOCK_FLAGS) -o requirements/test.txt
+	$(UV) pip compile requirements/uv.in -c requirements/test.txt $(LOCK_FLAGS) -o requirements/uv.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements/test.txt $(LOCK_FLAGS) -o requirements/bench.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements/test.txt $(LOCK_FLAGS) -o requirements/notebooks.txt
+
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) .venv-latest build *.egg-info

@@ -1,13 +1,17 @@
-"""Shared fixtures: real MuJoCo worlds, never mocks."""
+"""Shared fixtures: real MuJoCo worlds, never mocks; and the `locked` mark's rule."""
 
 import dataclasses
+import re
 import signal
 import subprocess
 import sys
+from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from soccer import portable
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
 from soccer.sim.config import GameConfig
@@ -61,3 +65,37 @@ def quiet_world():
 def physics(request) -> str:
     """Both ways of stepping the world: event-driven (the default) and MuJoCo's steps throughout."""
     return request.param
+
+
+LOCK = Path(__file__).resolve().parents[1] / "requirements" / "test.txt"
+# the distributions whose versions a game's bits depend on
+PHYSICS_LIBRARIES = ("mujoco", "numpy")
+
+
+def locked_differences() -> list[str]:
+    """Why this process cannot give the locked answers: the physics libraries installed differ from
+    the lock file's, or the process is not in the portable mode (empty when neither)."""
+    if not LOCK.is_file():
+        return [f"no lock file at {LOCK}"]
+    text = LOCK.read_text()
+    out = []
+    for dist in PHYSICS_LIBRARIES:
+        m = re.search(rf"^{dist}==([^\s;\\]+)", text, flags=re.MULTILINE)
+        installed = metadata.version(dist)
+        if m is None or m.group(1) != installed:
+            out.append(f"{dist} {m.group(1) if m else '?'} is locked, {installed} installed")
+    if not portable.active():
+        out.append("not in the portable mode (run through `make test` or `python -m soccer.portable`)")
+    return out
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked `locked` (answers bound to the locked physics and the portable mode) skip, with the
+    reason, where this process differs from the lock."""
+    why = locked_differences()
+    if not why:
+        return
+    skip = pytest.mark.skip(reason="bound to the locked physics: " + "; ".join(why))
+    for item in items:
+        if "locked" in item.keywords:
+            item.add_marker(skip)

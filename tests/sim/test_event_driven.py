@@ -148,6 +148,7 @@ def test_the_proof_never_misses_a_contact():
     assert checked >= 20  # the trials did produce contacts
 
 
+@pytest.mark.slow
 def test_a_scripted_match_stays_sound_on_both_physics():
     """60 s of 11 v 11 chasers with every noise on: no NaN, nobody outside the walls or inside
     another player, on both modes; most steps are not MuJoCo's on the event-driven one."""

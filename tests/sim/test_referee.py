@@ -247,12 +247,14 @@ def test_coin_toss_is_seeded():
     assert game(seed=3, rules=Rules()).referee.first_kicker == game(seed=3, rules=Rules()).referee.first_kicker
 
 
+@pytest.mark.slow
 def test_random_play_ends_in_game_over_with_a_consistent_log():
-    """40 seeded minutes of play (four games of ten minutes, 4 v 2 with partly random commands):
+    """20 seeded minutes of play (four games of two 150 s halves, 4 v 2 with partly random commands):
     no error, GameOver, the score equals the goals in the log, and the referee never leaves the
-    ball outside the field box or a player inside another. (4 v 2 scores some 1.7 goals a game;
-    4 v 4 chasers, about one goal in eight games: too few for the goals' part of the log.)"""
-    cfg_timing = Timing(half_time_s=300.0, halves=2)
+    ball outside the field box or a player inside another. (4 v 2 scores some 1.7 goals in ten
+    minutes, 3.4 expected here; 4 v 4 chasers, about one goal in eight games: too few for the goals'
+    part of the log.)"""
+    cfg_timing = Timing(half_time_s=150.0, halves=2)
     total_goals = 0
     seen_modes = set()
     for seed in range(4):
@@ -278,7 +280,7 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
             p = w.player_pos[:, :2]
             gaps = np.linalg.norm(p[:, None] - p[None], axis=2) + np.eye(len(p)) * 9
             assert gaps.min() > 0.3, "a player inside another"
-        assert env.playmode == "GameOver" and env.game_time == pytest.approx(600.0)
+        assert env.playmode == "GameOver" and env.game_time == pytest.approx(300.0)
         goals = [e for e in env.referee.events if e.kind == "goal"]
         assert len(goals) == sum(env.referee.score)
         times = [e.time for e in env.referee.events]

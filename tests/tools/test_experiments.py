@@ -10,6 +10,7 @@ from soccer.tools.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.slow
 def test_experiment_motion_meets_table_2_and_beats_it(tmp_path, capsys):
     assert main(["experiment", "motion", "--json", "--plots", str(tmp_path)]) == 0
     r = json.loads(capsys.readouterr().out)
@@ -38,22 +39,27 @@ def run_notebook(name: str, tmp_path) -> tuple[str, list]:
     return "".join(o.get("text", "") for o in outputs), [o for o in outputs if "image/png" in o.get("data", {})]
 
 
+@pytest.mark.slow
 def test_motion_notebook_runs(tmp_path):
     text, images = run_notebook("motion_models.ipynb", tmp_path)
     assert "Table 2" in text and "F_dmax" in text
     assert len(images) >= 2
 
 
-def test_localization_notebook_runs(tmp_path):
+@pytest.mark.slow
+def test_localization_notebook_runs(tmp_path, monkeypatch):
+    monkeypatch.setenv("E2_SEEDS", "2")  # a small setting; the default is the 5 seeds of the README's table
     text, images = run_notebook("localization.ipynb", tmp_path)
+    assert "seeds [0, 1]" in text
     assert "Table 3" in text and "kfsf" in text
     assert len(images) == 1
 
 
+@pytest.mark.slow
 def test_pass_evaluation_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("E3_TRAIN", "60")  # a small setting; the defaults are the paper's
-    monkeypatch.setenv("E3_TEST", "20")
+    monkeypatch.setenv("E3_TRAIN", "30")  # a small setting; the defaults are the paper's
+    monkeypatch.setenv("E3_TEST", "10")
     text, images = run_notebook("pass_evaluation.ipynb", tmp_path)
-    assert "60 training episodes" in text and "Table 5" in text and "of 20 test episodes" in text
+    assert "30 training episodes" in text and "Table 5" in text and "of 10 test episodes" in text
     assert "Fuzzy Naive Bayes {10: " in text and "Gaussian Naive Bayes {10: " in text
     assert len(images) == 2

@@ -134,6 +134,7 @@ def test_fit_command_reports_errors(tmp_path, capsys):
     assert "no such log file" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_fit_works_on_whole_noisy_matches(tmp_path):
     """Scripted players drive mostly at full power and kick flat at full power; all noise is on.
     Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments. Two
@@ -177,6 +178,7 @@ def test_intervals_cover_the_coefficients_on_noise_free_scenario_logs(tmp_path, 
     assert r["F_dmax_systematic"] > 0 and r["xi_B_systematic"] > 0
 
 
+@pytest.mark.slow
 def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
     """The intervals of 4 noisy matches (up to 16; F_kmax needs a clean kick): if each covered with
     exactly 0.95, fewer than the binomial's 5 % quantile would cover with probability under 5 %; the

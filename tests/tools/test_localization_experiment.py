@@ -27,6 +27,7 @@ def e2(tmp_path_factory):
     return json.loads(out.getvalue()), rrd
 
 
+@pytest.mark.slow
 def test_e2_reproduces_table_4_and_its_ordering(e2):
     r, _ = e2
     assert r["seeds"] == [0, 1, 2, 3, 4]
@@ -39,6 +40,7 @@ def test_e2_reproduces_table_4_and_its_ordering(e2):
     assert r["paper"]["table_4"]["kfsf"]["mean"] == 0.033
 
 
+@pytest.mark.slow
 def test_e2_kidnap_recovery(e2):
     r, _ = e2
     rec = r["kidnap_recovery_percepts"]
@@ -59,12 +61,14 @@ def particle_frames(path, entity):
     return frames
 
 
+@pytest.mark.slow
 def test_e2_recording_holds_one_cloud_per_variant_and_percept(e2):
     r, rrd = e2
     frames = particle_frames(rrd, "/kfsf/particles")
     assert len(frames) > 250 and all(f == {0: 100} for f in frames)
 
 
+@pytest.mark.slow
 def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_path, capsys):
     rrd = tmp_path / "m.rrd"
     assert main(["match", "--half", "30", "--seed", "1", "--quiet", "--json", "--rrd", str(rrd)]) == 0
@@ -76,6 +80,7 @@ def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_pat
     assert all(f == {a: 100 for a in range(22)} for f in frames)
 
 
+@pytest.mark.slow
 def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
     rrd, log = tmp_path / "cut.rrd", tmp_path / "cut.parquet"
     proc = soccer_process(["match", "--half", "300", "--quiet", "--log", log, "--rrd", rrd], tmp_path)

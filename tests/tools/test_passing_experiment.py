@@ -18,7 +18,8 @@ from soccer.agent.passing import FEATURES
 from soccer.tools.cli import main
 from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
 
-N_TRAIN, N_TEST = 300, 150
+# the fixture trains on seed 0's 1,000 training episodes, what `make models` plays for the shipped classifiers
+N_TRAIN, N_TEST = 1000, 100
 
 
 def run_json(argv):
@@ -30,6 +31,7 @@ def run_json(argv):
 
 @pytest.fixture(scope="module")
 def e3(tmp_path_factory):
+    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 100 test episodes."""
     folder = tmp_path_factory.mktemp("e3")
     episodes, models = folder / "episodes.parquet", folder / "models"
     result = run_json(["experiment", "passing", "--train", str(N_TRAIN), "--test", str(N_TEST), "--seed", "0",
@@ -37,6 +39,7 @@ def e3(tmp_path_factory):
     return result, episodes, models
 
 
+@pytest.mark.slow
 def test_e3_table_5(e3):
     r, _, _ = e3
     assert r["n_train"] == N_TRAIN and r["n_test"] == N_TEST
@@ -44,14 +47,15 @@ def test_e3_table_5(e3):
         lo, hi = r[s]["ci"]
         assert lo <= r[s]["success"] <= hi and r[s]["success"] == 100 * r[s]["wins"] / N_TEST
     assert (r["fnb"]["paper"], r["gnb"]["paper"], r["random"]["paper"]) == (80.8, 79.6, 56.6)
-    # about 87 % here: 75 % is more than 4 standard errors (2.7 points at n = 150) below
-    assert r["fnb"]["success"] >= 75 and r["gnb"]["success"] >= 75
+    # about 87 % here: 73 % is more than 4 standard errors (3.4 points at n = 100) below
+    assert r["fnb"]["success"] >= 73 and r["gnb"]["success"] >= 73
     # the random receiver clearly below: the paired 95 % interval of the difference excludes 0
     assert r["differences"]["fnb-random"]["ci"][0] > 0 and r["differences"]["gnb-random"]["ci"][0] > 0
     # the learned fuzzy sets are not worse than the hand-set ones (at 95 %, paired)
     assert r["differences"]["fnb_learned-fnb"]["ci"][1] >= 0
 
 
+@pytest.mark.slow
 def test_saved_episodes_and_models(e3):
     r, episodes, models = e3
     table = pq.read_table(episodes)
@@ -69,6 +73,7 @@ def test_saved_episodes_and_models(e3):
     assert [p.as_dict() for p in learned.partitions] == r["learned_partitions"]
 
 
+@pytest.mark.slow
 def test_training_on_saved_episodes_gives_the_same_models(e3, tmp_path):
     _, episodes, models = e3
     again = run_json(["experiment", "passing", "--episodes", str(episodes), "--test", "2", "--workers", "1",
@@ -118,11 +123,31 @@ def test_paired_difference():
     assert paired_difference(a, a) == {"difference": 0.0, "ci": [0.0, 0.0]}
 
 
-def test_the_shipped_classifiers_are_what_make_models_trains(tmp_path):
+SHIPPED = Path(soccer.agent.__file__).parent / "data"
+
+
+@pytest.mark.slow
+@pytest.mark.locked
+def test_the_shipped_classifiers_are_what_make_models_trains(e3):
     """soccer/agent/data holds the models the agents play with, not the episodes: playing E3's 1,000
-    training episodes of seed 0 again (what `make models` runs) gives those models, to the byte."""
-    data = Path(soccer.agent.__file__).parent / "data"
-    run_json(["experiment", "passing", "--seed", "0", "--train", "1000", "--test", "1", "--workers", "2", "--json",
-              "--models", str(tmp_path)])
+    training episodes of seed 0 again (what `make models` runs) gives those models, to the byte, on the
+    locked versions in the portable mode (on any x86-64 CPU)."""
+    _, _, models = e3
     for name in ("fnb", "gnb", "fnb_learned"):
-        assert (tmp_path / f"{name}.json").read_text() == (data / f"{name}.json").read_text(), name
+        assert (models / f"{name}.json").read_text() == (SHIPPED / f"{name}.json").read_text(), name
+
+
+@pytest.mark.slow
+def test_the_shipped_classifiers_hold_the_statistics_of_this_world(e3):
+    """On any versions and CPU: a Gaussian Naive Bayes trained again on seed 0's 1,000 episodes has the
+    shipped one's class counts and class means within 4 standard errors of their difference (taken as
+    of two independent samples; the episodes share their placements, which only makes it smaller)."""
+    _, _, models = e3
+    new, old = (NaiveBayes.load((d / "gnb.json").read_text()) for d in (models, SHIPPED))
+    assert list(new.classes_) == list(old.classes_) == list(CLASSES)
+    n = old.class_count_.sum()
+    assert new.class_count_.sum() == n == N_TRAIN
+    p = old.class_count_[1] / n
+    assert abs(new.class_count_[1] - old.class_count_[1]) <= 4 * math.sqrt(2 * n * p * (1 - p))
+    se = np.sqrt(old.var_ / old.class_count_[:, None] + new.var_ / new.class_count_[:, None])
+    assert np.all(np.abs(new.theta_ - old.theta_) <= 4 * se), (new.theta_, old.theta_, se)
