@@ -90,8 +90,15 @@ def locked_differences() -> list[str]:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Tests marked `locked` (answers bound to the locked physics and the portable mode) skip, with the
-    reason, where this process differs from the lock."""
+    """Modules with the most tests marked `slow` first, each module's tests together and in their order
+    (so that `pytest -n 2` starts the longest modules at once instead of last); and tests marked `locked`
+    (answers bound to the locked physics and the portable mode) skip, with the reason, where this process
+    differs from the lock."""
+    slow: dict[str, int] = {}
+    for item in items:
+        slow[item.module.__name__] = slow.get(item.module.__name__, 0) + ("slow" in item.keywords)
+    rank = {name: k for k, name in enumerate(sorted(slow, key=lambda name: -slow[name]))}
+    items.sort(key=lambda item: rank[item.module.__name__])
     why = locked_differences()
     if not why:
         return
