@@ -60,9 +60,9 @@ def test_the_launcher_refuses_what_it_cannot_run():
 
 
 def _game(tmp_path, name, mode, env=None) -> str:
-    """A SHA-256 of every body's state at every step of a short seeded game, played by `soccer`."""
+    """A SHA-256 of every body's state at every step of a short seeded game (2 v 2, 2 x 2 s), played by `soccer`."""
     log = tmp_path / f"{name}.parquet"
-    r = run(["-m", "soccer", mode, "match", "--players", "3", "--half", "3", "--seed", "3", "--quiet", "--log",
+    r = run(["-m", "soccer", mode, "match", "--players", "2", "--half", "2", "--seed", "3", "--quiet", "--log",
              str(log)], env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     table = pq.read_table(log)

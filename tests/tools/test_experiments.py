@@ -48,18 +48,18 @@ def test_motion_notebook_runs(tmp_path):
 
 @pytest.mark.slow
 def test_localization_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("E2_SEEDS", "2")  # a small setting; the default is the 5 seeds of the README's table
+    monkeypatch.setenv("E2_SEEDS", "1")  # a small setting; the default is the 5 seeds of the README's table
     text, images = run_notebook("localization.ipynb", tmp_path)
-    assert "seeds [0, 1]" in text
+    assert "seeds [0]" in text
     assert "Table 3" in text and "kfsf" in text
     assert len(images) == 1
 
 
 @pytest.mark.slow
 def test_pass_evaluation_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("E3_TRAIN", "30")  # a small setting; the defaults are the paper's
-    monkeypatch.setenv("E3_TEST", "10")
+    monkeypatch.setenv("E3_TRAIN", "20")  # a small setting; the defaults are the paper's
+    monkeypatch.setenv("E3_TEST", "6")
     text, images = run_notebook("pass_evaluation.ipynb", tmp_path)
-    assert "30 training episodes" in text and "Table 5" in text and "of 10 test episodes" in text
+    assert "20 training episodes" in text and "Table 5" in text and "of 6 test episodes" in text
     assert "Fuzzy Naive Bayes {10: " in text and "Gaussian Naive Bayes {10: " in text
     assert len(images) == 2

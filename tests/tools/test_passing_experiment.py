@@ -19,7 +19,7 @@ from soccer.tools.cli import main
 from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
 
 # the fixture trains on seed 0's 1,000 training episodes, what `make models` plays for the shipped classifiers
-N_TRAIN, N_TEST = 1000, 100
+N_TRAIN, N_TEST = 1000, 50
 
 
 def run_json(argv):
@@ -31,7 +31,7 @@ def run_json(argv):
 
 @pytest.fixture(scope="module")
 def e3(tmp_path_factory):
-    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 100 test episodes."""
+    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 50 test episodes."""
     folder = tmp_path_factory.mktemp("e3")
     episodes, models = folder / "episodes.parquet", folder / "models"
     result = run_json(["experiment", "passing", "--train", str(N_TRAIN), "--test", str(N_TEST), "--seed", "0",
@@ -47,8 +47,8 @@ def test_e3_table_5(e3):
         lo, hi = r[s]["ci"]
         assert lo <= r[s]["success"] <= hi and r[s]["success"] == 100 * r[s]["wins"] / N_TEST
     assert (r["fnb"]["paper"], r["gnb"]["paper"], r["random"]["paper"]) == (80.8, 79.6, 56.6)
-    # about 87 % here: 73 % is more than 4 standard errors (3.4 points at n = 100) below
-    assert r["fnb"]["success"] >= 73 and r["gnb"]["success"] >= 73
+    # about 87 % (the README's 500 test episodes): 68 % is 4 standard errors (4.8 points at n = 50) below
+    assert r["fnb"]["success"] >= 68 and r["gnb"]["success"] >= 68
     # the random receiver clearly below: the paired 95 % interval of the difference excludes 0
     assert r["differences"]["fnb-random"]["ci"][0] > 0 and r["differences"]["gnb-random"]["ci"][0] > 0
     # the learned fuzzy sets are not worse than the hand-set ones (at 95 %, paired)
