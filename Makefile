@@ -7,8 +7,6 @@ UV := $(BIN)/uv
 # uv never downloads a Python of its own here, and reads no configuration of the machine it runs on
 export UV_PYTHON_DOWNLOADS := never
 export UV_NO_CONFIG := 1
-# the tests and the trained models hold in the portable mode (soccer/portable.py): the same bits on every x86-64 CPU
-PORTABLE := $(BIN)/python -m soccer.portable
 LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strategy fewest --quiet
 
 .PHONY: match test test-fast test-latest bench models notebooks lock clean
@@ -35,18 +33,18 @@ match: $(BIN)/.test
 	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
 test: $(BIN)/.test
-	$(PORTABLE) $(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
 # the inner loop: everything but the tests marked slow
 test-fast: $(BIN)/.test
-	$(PORTABLE) $(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow"
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow"
 
 # the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked
 # `locked` (answers bound to the locked physics) skip there and say why
 test-latest: $(BIN)/.test
 	test -x .venv-latest/bin/python || $(UV) venv --quiet --python $(BIN)/python .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
-	.venv-latest/bin/python -m soccer.portable .venv-latest/bin/python -m pytest -q
+	.venv-latest/bin/python -m pytest -q -n 2 --dist loadfile
 
 bench: $(BIN)/.bench
 	$(BIN)/soccer bench world --json
@@ -54,7 +52,8 @@ bench: $(BIN)/.bench
 	$(BIN)/soccer bench decision --json
 	$(BIN)/soccer bench match --json
 
-# the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0
+# the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0 (soccer computes in
+# the portable mode, so that the same bits come out on every x86-64 CPU)
 models: $(BIN)/.test
 	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data
 

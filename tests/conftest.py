@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from soccer import portable
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
 from soccer.sim.config import GameConfig
@@ -73,8 +72,9 @@ PHYSICS_LIBRARIES = ("mujoco", "numpy")
 
 
 def locked_differences() -> list[str]:
-    """Why this process cannot give the locked answers: the physics libraries installed differ from
-    the lock file's, or the process is not in the portable mode (empty when neither)."""
+    """Why the locked answers cannot be given here: the physics libraries installed differ from the
+    lock file's (empty when they agree). The tests compute those answers through `soccer`, which runs
+    in the portable mode, so they hold on any x86-64 CPU."""
     if not LOCK.is_file():
         return [f"no lock file at {LOCK}"]
     text = LOCK.read_text()
@@ -84,15 +84,13 @@ def locked_differences() -> list[str]:
         installed = metadata.version(dist)
         if m is None or m.group(1) != installed:
             out.append(f"{dist} {m.group(1) if m else '?'} is locked, {installed} installed")
-    if not portable.active():
-        out.append("not in the portable mode (run through `make test` or `python -m soccer.portable`)")
     return out
 
 
 def pytest_collection_modifyitems(config, items):
     """Modules with the most tests marked `slow` first, each module's tests together and in their order
     (so that `pytest -n 2` starts the longest modules at once instead of last); and tests marked `locked`
-    (answers bound to the locked physics and the portable mode) skip, with the reason, where this process
+    (answers bound to the locked physics) skip, with the reason, where this process
     differs from the lock."""
     slow: dict[str, int] = {}
     for item in items:

@@ -4,6 +4,8 @@ import contextlib
 import io
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,11 +33,16 @@ def run_json(argv):
 
 @pytest.fixture(scope="module")
 def e3(tmp_path_factory):
-    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 50 test episodes."""
+    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 50 test episodes: run as
+    `soccer` runs, in the portable mode (the command restarts itself in it), as `make models` does."""
     folder = tmp_path_factory.mktemp("e3")
     episodes, models = folder / "episodes.parquet", folder / "models"
-    result = run_json(["experiment", "passing", "--train", str(N_TRAIN), "--test", str(N_TEST), "--seed", "0",
-                       "--workers", "2", "--json", "--save-episodes", str(episodes), "--models", str(models)])
+    done = subprocess.run([sys.executable, "-m", "soccer", "experiment", "passing", "--train", str(N_TRAIN), "--test",
+                           str(N_TEST), "--seed", "0", "--workers", "2", "--json", "--save-episodes", str(episodes),
+                           "--models", str(models)], capture_output=True, text=True, check=False, timeout=1800)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["versions"]["cpu"]["portable"] is True
     return result, episodes, models
 
 
@@ -131,7 +138,7 @@ SHIPPED = Path(soccer.agent.__file__).parent / "data"
 def test_the_shipped_classifiers_are_what_make_models_trains(e3):
     """soccer/agent/data holds the models the agents play with, not the episodes: playing E3's 1,000
     training episodes of seed 0 again (what `make models` runs) gives those models, to the byte, on the
-    locked versions in the portable mode (on any x86-64 CPU)."""
+    locked versions (in the portable mode, which `soccer` computes in: on any x86-64 CPU)."""
     _, _, models = e3
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (models / f"{name}.json").read_text() == (SHIPPED / f"{name}.json").read_text(), name
