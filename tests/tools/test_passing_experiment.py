@@ -24,6 +24,17 @@ from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
 N_TRAIN, N_TEST = 1000, 50
 
 
+def soccer_json(argv) -> dict:
+    """`soccer ARGV` run as a program, in the portable mode (where models come out the same on any CPU):
+    its JSON."""
+    done = subprocess.run([sys.executable, "-m", "soccer", *argv], capture_output=True, text=True, check=False,
+                          timeout=1800)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["versions"]["cpu"]["portable"] is True
+    return result
+
+
 def run_json(argv):
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
@@ -37,12 +48,8 @@ def e3(tmp_path_factory):
     `soccer` runs, in the portable mode (the command restarts itself in it), as `make models` does."""
     folder = tmp_path_factory.mktemp("e3")
     episodes, models = folder / "episodes.parquet", folder / "models"
-    done = subprocess.run([sys.executable, "-m", "soccer", "experiment", "passing", "--train", str(N_TRAIN), "--test",
-                           str(N_TEST), "--seed", "0", "--workers", "2", "--json", "--save-episodes", str(episodes),
-                           "--models", str(models)], capture_output=True, text=True, check=False, timeout=1800)
-    assert done.returncode == 0, done.stderr
-    result = json.loads(done.stdout)
-    assert result["versions"]["cpu"]["portable"] is True
+    result = soccer_json(["experiment", "passing", "--train", str(N_TRAIN), "--test", str(N_TEST), "--seed", "0",
+                          "--workers", "2", "--json", "--save-episodes", str(episodes), "--models", str(models)])
     return result, episodes, models
 
 
@@ -83,8 +90,9 @@ def test_saved_episodes_and_models(e3):
 @pytest.mark.slow
 def test_training_on_saved_episodes_gives_the_same_models(e3, tmp_path):
     _, episodes, models = e3
-    again = run_json(["experiment", "passing", "--episodes", str(episodes), "--test", "2", "--workers", "1",
-                      "--json", "--models", str(tmp_path)])
+    # in the fixture's mode: a model's last digits depend on the code numpy runs (the portable mode's point)
+    again = soccer_json(["experiment", "passing", "--episodes", str(episodes), "--test", "2", "--workers", "1",
+                         "--json", "--models", str(tmp_path)])
     assert again["n_train"] == N_TRAIN and again["n_test"] == 2
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (tmp_path / f"{name}.json").read_text() == (models / f"{name}.json").read_text()
