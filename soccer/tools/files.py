@@ -8,18 +8,39 @@ target and renamed over it when complete, so a failed command leaves no half-wri
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import hashlib
 import os
+import signal
 import stat
+import threading
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 
 def output_path(path: str | os.PathLike, what: str = "output") -> Path:
-    """The file to write for `path` (a symlink's target), or ValueError saying why it cannot be."""
+    """The file to write for `path` (a symlink's target), or ValueError saying why it cannot be: a name
+    that ends in a separator (a directory), a symlink loop, a name too long, something that exists and
+    is not a regular file, or a directory that is missing or not writable."""
+    text = os.fspath(path)
+    if isinstance(text, str) and text.endswith(("/", os.sep)):
+        raise ValueError(f"{what} {text} names a directory: give a file path")
     path = Path(path)
-    real = Path(os.path.realpath(path))
-    if real.exists() and not stat.S_ISREG(real.stat().st_mode):
-        kind = "a directory" if real.is_dir() else "not a regular file"
+    if any(len(os.fsencode(part)) > 255 for part in path.parts):
+        raise ValueError(f"{what} {path}: the file name is longer than 255 bytes")
+    try:
+        real = Path(os.path.realpath(path))
+        mode = real.stat().st_mode if real.exists() else None
+        if mode is None and path.is_symlink():
+            os.stat(path)  # a loop raises ELOOP here
+    except FileNotFoundError:
+        mode = None  # a dangling link: written through to its target
+    except OSError as e:
+        why = "is a symlink loop" if e.errno == errno.ELOOP else f"cannot be used ({e.strerror})"
+        raise ValueError(f"{what} {path} {why}") from None
+    if mode is not None and not stat.S_ISREG(mode):
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file"
         shown = f"{path} (a link to {real})" if real != path.absolute() else str(path)
         raise ValueError(f"{what} {shown} exists and is {kind}: give a file path")
     parent = real.parent
@@ -31,8 +52,18 @@ def output_path(path: str | os.PathLike, what: str = "output") -> Path:
 
 
 def partial_path(target: Path) -> Path:
-    """The temporary file beside `target` that becomes it when complete."""
-    return target.with_name(f".{target.name}.partial")
+    """The temporary file beside `target` that becomes it when complete: `.NAME.partial`, or, for a
+    name that is not UTF-8 (rerun and pyarrow take only UTF-8 paths) or too long for the suffix, a
+    name made from its hash."""
+    name = f".{target.name}.partial"
+    raw = os.fsencode(name)
+    try:
+        raw.decode("utf-8")
+        if len(raw) <= 255:
+            return target.with_name(name)
+    except UnicodeDecodeError:
+        pass
+    return target.with_name(f".soccer3d-{hashlib.sha256(os.fsencode(target.name)).hexdigest()[:16]}.partial")
 
 
 def write_file(path: str | os.PathLike, write: Callable[[Path], object], what: str = "output") -> Path:
@@ -41,7 +72,13 @@ def write_file(path: str | os.PathLike, write: Callable[[Path], object], what: s
     tmp = partial_path(target)
     try:
         write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())  # on disk before it replaces the previous file
         os.replace(tmp, target)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        kept = "the previous file is kept" if target.exists() else "nothing was written"
+        raise OSError(f"cannot write {what} {target}: {e.strerror or e}; {kept}") from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -64,3 +101,59 @@ def output_dir(path: str | os.PathLike, what: str = "output directory") -> Path:
     if not os.access(path, os.W_OK):
         raise ValueError(f"{what} {path}: cannot write in it")
     return path
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """SIGINT and SIGTERM wait while the block runs and arrive after it: a second Ctrl-C while files
+    are being finished must not abandon them half-written."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def finish_all(*closers: Callable[[], object]) -> None:
+    """Call every closer with the signals held, even when one fails; a failure to write (OSError) is
+    raised after all have run, naming every file that failed."""
+    failures = []
+    with signals_held():
+        for close in closers:
+            try:
+                close()
+            except OSError as e:
+                failures.append(str(e))
+    if failures:
+        raise OSError("; ".join(failures))
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: what was done so far is kept."""
+
+
+@contextlib.contextmanager
+def stop_once() -> Iterator[None]:
+    """Inside the block, the first SIGINT raises KeyboardInterrupt and the first SIGTERM `Terminated`;
+    any signal after that is ignored, so that a second Ctrl-C cannot interrupt the finishing of what
+    the first one stopped, wherever it lands."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    stopping = []
+
+    def handler(signum, frame):
+        if stopping:
+            return
+        stopping.append(signum)
+        raise Terminated("terminated") if signum == signal.SIGTERM else KeyboardInterrupt()
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)

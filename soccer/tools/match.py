@@ -15,8 +15,10 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import math
+import os
 import sys
 import time
+import traceback
 from importlib import resources
 from pathlib import Path
 
@@ -27,7 +29,7 @@ from decision.naive_bayes import NaiveBayes
 from ..agent.chaser import Chasers
 from ..agent.motion import MotionModel
 from ..agent.team import PaperTeam
-from ..agent.teams import Policy, TwoTeams
+from ..agent.teams import Policy, PolicyError, TwoTeams
 from ..protocol.side import Side
 from ..seeding import stream
 from ..sim.config import GameConfig
@@ -35,6 +37,7 @@ from ..sim.game import Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
 from .recording import Recording
+from .files import finish_all
 from .trajectory import TrajectoryWriter
 
 POLICIES = ("fnb", "gnb", "random", "chaser")
@@ -49,8 +52,18 @@ def classifier(name: str) -> NaiveBayes:
     return NaiveBayes.load(text)
 
 
+def _where(e: BaseException, path: str) -> str:
+    """`FILE:LINE: ` of the deepest frame of `e`'s traceback in the file at `path`, or `FILE: `."""
+    lines = [f.lineno for f in traceback.extract_tb(e.__traceback__) if Path(f.filename).resolve() == Path(path).resolve()]
+    if isinstance(e, SyntaxError) and e.lineno is not None:
+        lines.append(e.lineno)
+    return f"{path}:{lines[-1]}: " if lines else f"{path}: "
+
+
 def make_policy(spec: str, rng: np.random.Generator) -> Policy:
-    """The policy POLICY names (see the module's docstring), with its random stream."""
+    """The policy POLICY names (see the module's docstring), with its random stream. A file that
+    cannot be loaded, or a class that cannot be built, raises ValueError naming FILE:LINE and the error
+    (the original exception is the cause)."""
     if spec in ("fnb", "gnb"):
         return PaperTeam(rng, classifier(spec))
     if spec == "random":
@@ -64,11 +77,23 @@ def make_policy(spec: str, rng: np.random.Generator) -> Policy:
         raise ValueError(f"policy {spec!r}: no such file {path}")
     module_spec = importlib.util.spec_from_file_location(f"soccer3d_policy_{Path(path).stem}", path)
     module = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(module)
+    try:
+        module_spec.loader.exec_module(module)
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # SystemExit too: loading a policy cannot end the command
+        what = e.msg if isinstance(e, SyntaxError) else str(e)
+        raise ValueError(f"policy {spec!r} cannot be loaded: {_where(e, path)}{type(e).__name__}: {what}") from e
     cls = getattr(module, name, None)
     if cls is None or not callable(getattr(cls, "act", None)):
         raise ValueError(f"policy {spec!r}: {path} has no class {name!r} with an act(percepts) method")
-    return cls(rng)
+    try:
+        return cls(rng)
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:
+        raise ValueError(f"policy {spec!r} cannot be built as {name}(rng): {_where(e, path)}{type(e).__name__}: "
+                         f"{e}") from e
 
 
 def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
@@ -83,7 +108,8 @@ def run_match(config: GameConfig, left: str = "fnb", right: str = "gnb", players
               log: str | Path | None = None, rrd: str | Path | None = None, progress: bool = True) -> dict:
     """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
     `log` and record the game and every agent's particle cloud to `rrd`, if given. A summary."""
-    teams = TwoTeams(make_policy(left, stream(config.seed, "team", 0)), make_policy(right, stream(config.seed, "team", 1)))
+    teams = TwoTeams(make_policy(left, stream(config.seed, "team", 0)), make_policy(right, stream(config.seed, "team", 1)),
+                     names=(left, right))
     result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd)
     result["left"], result["right"] = left, right
     return result
@@ -175,9 +201,10 @@ def _progress(game: Game, width: int = 30) -> str:
 
 def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: bool = True,
          rrd: str | Path | None = None) -> dict:
-    """Play `game` to GameOver with two team policies (`TwoTeams`). Ctrl-C, SIGTERM or a failure of the
-    physics stops it with the log and the recording valid and marked incomplete (`stopped` says
-    why); any other error too, and is raised on."""
+    """Play `game` to GameOver with two team policies (`TwoTeams`). Ctrl-C, SIGTERM, a failure of the
+    physics or of a policy (`PolicyError`) stops it with the log and the recording valid and marked
+    incomplete (`stopped` says why, `failed` names physics or policy); any other error too, and is raised
+    on."""
     config = game.config
     start = time.perf_counter()
     log = TrajectoryWriter(out, game.world.body_names, config.constants()) if out is not None else None
@@ -190,7 +217,7 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
                 log.abort()
             raise
     game.recorder = log
-    complete, stopped = False, None
+    complete, stopped, failed = False, None, None
     errors = []
     tally = Tally(game.world, MotionModel(config.ball_mass, config.coefficients), config.field.half_length,
                   config.field.goal_width)
@@ -214,17 +241,20 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     except KeyboardInterrupt as e:
         stopped = str(e) or "interrupted"
     except PhysicsError as e:
-        stopped = str(e)
+        stopped, failed = str(e), "physics"
+    except PolicyError as e:
+        stopped, failed = str(e), "policy"
+        if os.environ.get("SOCCER3D_DEBUG") == "1":
+            traceback.print_exception(e, file=sys.stderr)
     except BaseException as e:  # any other error: the files keep what was played, then it goes on
         stopped = repr(e)
         raise
     finally:
         game.recorder = None
-        if log is not None:
-            log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)
-        if recording is not None:
-            recording.close()
-    if stopped is not None and progress:
+        events = [e.as_dict() for e in game.referee.events]
+        finish_all(*([lambda: log.close(complete=complete, events=events, error=stopped)] if log is not None else []),
+                   *([recording.close] if recording is not None else []))
+    if stopped is not None and progress and failed != "policy":  # the command reports a policy's failure
         print(f"stopped: {stopped}; the log keeps what was played", file=sys.stderr)
     wall = time.perf_counter() - start
     w = game.world
@@ -233,6 +263,7 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     return {
         "complete": complete,
         "stopped": stopped,
+        "failed": failed,
         "score": list(game.score),
         "game_time": game.game_time,
         "sim_time": w.time,

@@ -10,9 +10,10 @@ plays seeded games headless and reports the aggregate simulated seconds per wall
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
@@ -20,14 +21,30 @@ import numpy as np
 POLICIES = ("random", "chasers")
 
 
+def _worker_start() -> None:
+    """A worker leaves Ctrl-C to its parent, which stops every worker at once, and ends quietly on the
+    SIGTERM that does it (not with the parent's handler, which a fork copies)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def parallel_map(fn: Callable, items: Sequence, workers: int | None = None) -> list:
     """[fn(item) for item in items], in order, over `workers` processes (default: one per core);
-    `fn` must be a module-level function. One worker runs in this process."""
+    `fn` must be a module-level function. One worker runs in this process. Ctrl-C, SIGTERM or an
+    error stops every worker at once, dropping the items in flight."""
     workers = workers or os.cpu_count() or 1
     if workers <= 1 or len(items) <= 1:
         return [fn(x) for x in items]
-    with ProcessPoolExecutor(min(workers, len(items))) as pool:
-        return list(pool.map(fn, items))
+    pool = multiprocessing.get_context("fork").Pool(min(workers, len(items)), initializer=_worker_start)
+    try:
+        out = pool.map(fn, items, chunksize=1)
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.close()
+        pool.join()
+    return out
 
 
 def random_actions(rng: np.random.Generator, n: int):

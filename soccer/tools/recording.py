@@ -5,8 +5,10 @@ by team and the ball; every agent's particle cloud (all agents in one entity, on
 brighter for heavier particles), its estimated position and its 2-sigma covariance ellipse; the
 localization error of every agent as a time series; the play mode and score as text when they change.
 All in the global frame. The recording's property `versions` holds what made it (`soccer.provenance`).
-The file is written beside its target and moved into place by `close()`,
-which a context manager calls on Ctrl-C or an error too, so a recording is valid up to where it stopped.
+The file is written beside its target and moved into place by `close()`, which a context manager calls on
+Ctrl-C or an error too, so a recording is valid up to where it stopped. rerun writes it on a thread of its
+own and only prints its write errors, so `close()` checks the finished file with rerun's own reader: one
+without its footer (a full disk) is removed, the previous file kept, and OSError raised.
 """
 
 from __future__ import annotations
@@ -14,13 +16,14 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 import rerun as rr
 
 from ..protocol.field import Field
 from ..provenance import provenance
-from .files import output_path, partial_path
+from .files import finish_all, output_path, partial_path
 
 TEAM_COLORS = np.array([[40, 80, 240, 255], [240, 50, 40, 255]], dtype=np.uint8)
 _ELLIPSE = np.linspace(0.0, 2 * math.pi, 25)
@@ -53,7 +56,11 @@ class Recording:
         self.path = output_path(path, "recording")
         self._tmp = partial_path(self.path)
         self.rec = rr.RecordingStream(application)
-        self.rec.save(str(self._tmp))
+        try:
+            self.rec.save(str(self._tmp))
+        except (RuntimeError, OSError) as e:  # rerun reports a file it cannot create as RuntimeError
+            self._tmp.unlink(missing_ok=True)
+            raise OSError(f"cannot write the recording {self.path}: {e}") from None
         p = provenance()
         self.rec.send_property("versions", rr.AnyValues(**{k: json.dumps(v) if isinstance(v, dict) else v
                                                            for k, v in p.items()}))
@@ -106,16 +113,47 @@ class Recording:
         self.rec.log(base + "error", rr.Scalars(error))
 
     def close(self) -> os.PathLike:
-        """Finish the file and move it into place."""
+        """Finish the file, check it and move it into place; OSError (the previous file kept) if rerun
+        could not write it whole."""
         self.rec.disconnect()
-        os.replace(self._tmp, self.path)
+        problem = _unfinished(self._tmp)
+        if problem is not None:
+            self._tmp.unlink(missing_ok=True)
+            kept = "the previous file is kept" if self.path.exists() else "nothing was written"
+            raise OSError(f"cannot write the recording {self.path}: {problem}; {kept}")
+        try:
+            with open(self._tmp, "rb+") as f:
+                os.fsync(f.fileno())  # on disk before it replaces the previous file
+            os.replace(self._tmp, self.path)
+        except OSError as e:
+            self._tmp.unlink(missing_ok=True)
+            raise OSError(f"cannot write the recording {self.path}: {e.strerror or e}") from None
         return self.path
 
     def __enter__(self) -> "Recording":
         return self
 
     def __exit__(self, *exc) -> None:
-        self.close()
+        finish_all(self.close)
+
+
+def _unfinished(path) -> str | None:
+    """Why the recording at `path` is not a whole .rrd file (rerun's reader warns of a missing footer,
+    or fails), or None if it is."""
+    from rerun.chunk import RrdReader
+
+    if not os.path.isfile(path):
+        return "the file was not written"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            RrdReader(str(path))
+        except Exception as e:  # rerun's reader raises RuntimeError and others for a broken file
+            return f"rerun cannot read what it wrote ({e})"
+    for w in caught:
+        if "footer" in str(w.message):
+            return "rerun could not finish the file (no space left on the device?)"
+    return None
 
 
 def read_versions(path: str | os.PathLike) -> dict | None:

@@ -21,7 +21,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from ..provenance import provenance
-from .files import output_path, partial_path
+from .files import output_path, partial_path, signals_held
 
 METADATA_KEY = b"soccer3d"
 EVENTS_KEY = b"soccer3d_events"
@@ -44,14 +44,19 @@ class TrajectoryWriter:
         self.constants = dict(constants)
         self._tmp = partial_path(self.path)
         meta = {METADATA_KEY: json.dumps(self.constants).encode(), VERSIONS_KEY: json.dumps(provenance()).encode()}
+        self._file = self._writer = None
         try:
-            self._writer = pq.ParquetWriter(self._tmp, _SCHEMA.with_metadata(meta))
+            # a Python file: any name the OS takes, and its write errors (a full disk) raised as OSError
+            self._file = open(self._tmp, "wb")
+            self._writer = pq.ParquetWriter(self._file, _SCHEMA.with_metadata(meta))
         except OSError as e:
-            raise OSError(f"cannot write the log {self.path}: {e}") from None
+            self._discard()
+            raise OSError(f"cannot write the log {self.path}: {e.strerror or e}") from None
         self._flush_steps = flush_steps
         self._chunks: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending = 0
         self._names = pa.array(self.bodies, pa.string())
+        self._failed: OSError | None = None
         self.rows = 0
 
     def __call__(self, t: np.ndarray, pos: np.ndarray, vel: np.ndarray) -> None:
@@ -64,6 +69,10 @@ class TrajectoryWriter:
             self.flush()
 
     def flush(self) -> None:
+        """Write the buffered steps as one row group. A write that fails (a full disk) raises OSError,
+        and the log can then only be discarded: `close` keeps the previous file."""
+        if self._failed is not None:
+            raise self._failed
         chunks, self._chunks, self._pending = self._chunks, [], 0
         if not chunks:
             return
@@ -74,43 +83,71 @@ class TrajectoryWriter:
         idx = np.tile(np.arange(b, dtype=np.int16), len(steps))
         cols = [pa.array(t), pa.DictionaryArray.from_arrays(pa.array(idx), self._names)]
         cols += [pa.array(states[:, k]) for k in range(6)]
-        self._writer.write_table(pa.Table.from_arrays(cols, schema=self._writer.schema))
+        try:
+            self._writer.write_table(pa.Table.from_arrays(cols, schema=self._writer.schema))
+        except OSError as e:
+            self._failed = self._error(e)
+            raise self._failed from None
         self.rows += len(t)
+
+    def _error(self, e: OSError) -> OSError:
+        kept = "the previous file is kept" if self.path.exists() else "nothing was written"
+        return OSError(f"cannot write the log {self.path}: {e.strerror or e}; {kept}")
+
+    def _discard(self) -> None:
+        """Drop the partial file, whatever state its writer is in."""
+        for close in (getattr(self._writer, "close", None), getattr(self._file, "close", None)):
+            try:
+                if close is not None:
+                    close()
+            except (OSError, ValueError):
+                pass
+        self._tmp.unlink(missing_ok=True)
 
     def close(self, complete: bool = True, events: list[dict] | None = None, error: str | None = None) -> Path:
         """Write what is buffered, finish the file and move it into place. `events` (the referee's,
-        as dicts) go into the file's metadata under `soccer3d_events`; `error` says why a run stopped."""
-        self.flush()
-        meta = {"complete": "true" if complete else "false"}
-        if error is not None:
-            meta["error"] = error
-        self._writer.add_key_value_metadata(meta)
-        if events is not None:
-            self._writer.add_key_value_metadata({EVENTS_KEY.decode(): json.dumps(events)})
-        self._writer.close()
+        as dicts) go into the file's metadata under `soccer3d_events`; `error` says why a run stopped.
+        A write that fails (now or earlier) removes the partial file, keeps the previous one and
+        raises OSError saying so."""
+        try:
+            self.flush()
+            meta = {"complete": "true" if complete else "false"}
+            if error is not None:
+                meta["error"] = error
+            self._writer.add_key_value_metadata(meta)
+            if events is not None:
+                self._writer.add_key_value_metadata({EVENTS_KEY.decode(): json.dumps(events)})
+            self._writer.close()
+            self._file.flush()
+            os.fsync(self._file.fileno())  # on disk before it replaces the previous file
+            self._file.close()
+        except OSError as e:
+            failed = self._failed or self._error(e)
+            self._discard()
+            raise failed from None
         os.replace(self._tmp, self.path)
         return self.path
 
     def abort(self) -> None:
         """Drop the partial file."""
-        self._writer.close()
-        self._tmp.unlink(missing_ok=True)
+        self._discard()
 
     def __enter__(self) -> "TrajectoryWriter":
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
-        if exc_type is None:
-            self.close()
-        elif issubclass(exc_type, KeyboardInterrupt):
-            self.close(complete=False, error="interrupted")
-        else:
-            self.abort()
+        with signals_held():
+            if exc_type is None:
+                self.close()
+            elif issubclass(exc_type, KeyboardInterrupt):
+                self.close(complete=False, error="interrupted")
+            else:
+                self.abort()
 
 
 def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
-    """The log's table and its constants, with `complete` (False for a log whose run was stopped, or that
-    lacks the key), `error` (why it stopped, if it did) and `versions` (what made it, `soccer.provenance`;
+    """The log's table and its constants, with `complete` (False for a log whose run was stopped, or
+    that lacks the key, as a partial file that was never finished does), `error` (why it stopped, if it did) and `versions` (what made it, `soccer.provenance`;
     None for logs written before it was stored). Raises ValueError for a file that is not such a log."""
     path = Path(path)
     if not path.is_file():
@@ -127,7 +164,7 @@ def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
     if METADATA_KEY not in meta:
         raise ValueError(f"{path} has no '{METADATA_KEY.decode()}' metadata with the game's constants")
     constants = json.loads(meta[METADATA_KEY])
-    constants["complete"] = meta.get(b"complete", b"true") == b"true"  # logs before this key were complete
+    constants["complete"] = meta.get(b"complete") == b"true"  # a file without the key was never finished
     constants["versions"] = json.loads(meta[VERSIONS_KEY]) if VERSIONS_KEY in meta else None
     if b"error" in meta:
         constants["error"] = meta[b"error"].decode()

@@ -1,0 +1,209 @@
+"""Faults a user meets: a full disk under every writer, a second Ctrl-C while files are finished,
+outputs that name one file, names the filesystem refuses. Nothing that was there before is lost, and
+nothing half-written is left."""
+
+import contextlib
+import os
+import random
+import resource
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import pytest
+
+from soccer.tools.files import write_text
+from soccer.tools.trajectory import read_log
+
+pytestmark = pytest.mark.slow
+
+
+@contextlib.contextmanager
+def small_disk(folder: Path, size: str = "1m"):
+    """A filesystem of `size` at `folder` (a tmpfs; root only), or None where none can be mounted."""
+    folder.mkdir()
+    mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs",
+                                                    str(folder)], capture_output=True, check=False).returncode == 0
+    try:
+        yield folder if mounted else None
+    finally:
+        if mounted:
+            subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+def limit_writes(nbytes: int):
+    """For a child process: files cannot grow past `nbytes` (EFBIG, as a full disk gives ENOSPC)."""
+    def start():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
+    return start
+
+
+def soccer(args, cwd, preexec=None, timeout=300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "soccer", *map(str, args)], cwd=cwd, capture_output=True,
+                          timeout=timeout, preexec_fn=preexec or (lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)),
+                          check=False)
+
+
+def one_line(err: bytes) -> str:
+    text = err.decode(errors="replace")
+    assert text.count("\n") == 1 and "Traceback" not in text, text
+    return text
+
+
+def partials(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".partial"))
+
+
+def rrd_whole(path: Path) -> bool:
+    from rerun.chunk import RrdReader
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        RrdReader(str(path))
+    return not any("footer" in str(w.message) for w in caught)
+
+
+@pytest.fixture
+def full(tmp_path):
+    """(folder, preexec): a folder whose filesystem fills up after about 1 MB of new data."""
+    with small_disk(tmp_path / "disk") as disk:
+        if disk is not None:
+            yield disk, None
+        else:
+            folder = tmp_path / "limited"
+            folder.mkdir()
+            yield folder, limit_writes(1 << 20)
+
+
+BIG_MATCH = ["--players", "11", "--half", "20", "--quiet"]
+
+
+@pytest.mark.parametrize("option", ["--log", "--rrd"])
+def test_a_full_disk_keeps_the_previous_file(full, option):
+    folder, preexec = full
+    name = "m.parquet" if option == "--log" else "m.rrd"
+    first = soccer(["match", "--players", "1", "--half", "0.5", "--quiet", option, name], folder)
+    assert first.returncode == 0, first.stderr
+    before = (folder / name).read_bytes()
+    second = soccer(["match", *BIG_MATCH, option, name], folder, preexec)
+    assert second.returncode == 2
+    err = one_line(second.stderr)
+    assert f"cannot write the {'log' if option == '--log' else 'recording'}" in err and "previous file is kept" in err
+    assert (folder / name).read_bytes() == before
+    assert partials(folder) == []
+
+
+def test_a_full_disk_under_every_other_writer_loses_nothing(full):
+    folder, preexec = full
+    for args, name in ((["scene", "--out", "s.xml"], "s.xml"), (["scenario", "sprint", "--out", "k.parquet"], "k.parquet")):
+        assert soccer(args, folder).returncode == 0
+    if preexec is None:  # the tmpfs filled up to its last byte
+        with contextlib.suppress(OSError), open(folder / "filler", "wb", buffering=0) as filler:
+            while True:
+                filler.write(b"\0" * 4096)
+    for args, name in ((["scene", "--out", "s.xml"], "s.xml"),
+                       (["scenario", "sprint", "--seconds", "600", "--out", "k.parquet"], "k.parquet")):
+        before = (folder / name).read_bytes()
+        r = soccer(args, folder, limit_writes(2000) if preexec is not None else None)
+        assert r.returncode == 2, (args, r.stderr)
+        assert "previous file is kept" in one_line(r.stderr)
+        assert (folder / name).read_bytes() == before
+    assert partials(folder) == []
+
+
+def test_write_text_on_a_full_disk_keeps_the_previous_file(tmp_path):
+    with small_disk(tmp_path / "disk", "64k") as disk:
+        if disk is None:
+            pytest.skip("no tmpfs can be mounted here (not root)")
+        write_text(disk / "models.json", "{}")
+        with pytest.raises(OSError, match="previous file is kept"):
+            write_text(disk / "models.json", "x" * (1 << 20), "--models")
+        assert (disk / "models.json").read_text() == "{}" and partials(disk) == []
+
+
+def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
+    """Twenty matches each stopped by two SIGINTs, the second 20-100 ms after the first: every one
+    leaves a whole log marked incomplete and a whole recording, and no partial file."""
+    rng = random.Random(0)
+    for k in range(20):
+        folder = tmp_path / str(k)
+        folder.mkdir()
+        proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log",
+                                 "m.parquet", "--rrd", "m.rrd"], cwd=folder, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        deadline = time.monotonic() + 60
+        while not (folder / ".m.rrd.partial").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5 + rng.random())
+        proc.send_signal(signal.SIGINT)
+        time.sleep(rng.uniform(0.02, 0.1))
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+        _, consts = read_log(folder / "m.parquet")
+        assert consts["complete"] is False
+        assert rrd_whole(folder / "m.rrd")
+        assert partials(folder) == []
+
+
+def test_a_log_that_was_never_finished_is_not_complete(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from soccer.tools.trajectory import METADATA_KEY, VERSIONS_KEY, _SCHEMA
+
+    table = pa.table({c: pa.array([0.0]) for c in ("t", "x", "y", "z", "vx", "vy", "vz")})
+    table = table.add_column(1, "object", pa.array(["ball"]).dictionary_encode().cast(_SCHEMA.field("object").type))
+    pq.write_table(table.replace_schema_metadata({METADATA_KEY: b"{}", VERSIONS_KEY: b"{}"}), tmp_path / "p.parquet")
+    assert read_log(tmp_path / "p.parquet")[1]["complete"] is False
+
+
+@pytest.mark.parametrize("second", ["./m.out", "link.out", "sub/../m.out"])
+def test_outputs_that_name_one_file_are_refused_before_anything_runs(tmp_path, second):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "link.out").symlink_to(tmp_path / "m.out")
+    start = time.monotonic()
+    r = soccer(["match", "--log", "m.out", "--rrd", second], tmp_path)
+    assert r.returncode == 2 and "--log and --rrd name the same file" in one_line(r.stderr)
+    assert time.monotonic() - start < 30 and not (tmp_path / "m.out").exists() and partials(tmp_path) == []
+
+
+WRITERS = [["match", "--quiet", "--half", "0.2", "--players", "1", "--log"], ["scenario", "sprint", "--out"],
+           ["scene", "--out"], ["experiment", "localization", "--seeds", "1", "--rrd"]]
+
+
+@pytest.mark.parametrize("command", WRITERS, ids=lambda c: c[0])
+def test_names_the_filesystem_refuses_are_one_line_errors(tmp_path, command):
+    (tmp_path / "loop").symlink_to(tmp_path / "loop")
+    for name, why in (("x" * 300, "longer than 255 bytes"), ("loop", "is a symlink loop"),
+                      ("newdir/", "names a directory")):
+        r = soccer([*command, name], tmp_path)
+        assert r.returncode == 2 and why in one_line(r.stderr), (name, r.stderr)
+    assert (tmp_path / "loop").is_symlink() and sorted(p.name for p in tmp_path.iterdir()) == ["loop"]
+
+
+@pytest.mark.parametrize("command", WRITERS[:3], ids=lambda c: c[0])
+def test_a_file_name_that_is_not_utf8_works(tmp_path, command):
+    name = os.fsdecode(b"caf\xe9.out")
+    r = soccer([*command, name], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert os.listdir(os.fsencode(tmp_path)) == [b"caf\xe9.out"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_the_passing_experiment_stops_within_a_second_or_two_of_a_signal(tmp_path, sig):
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "experiment", "passing", "--train", "2000", "--test",
+                             "1000", "--workers", "2"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(8)  # playing its training episodes on two workers
+    start = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    took = time.monotonic() - start
+    assert proc.returncode == (130 if sig == signal.SIGINT else 143) and "Traceback" not in err.decode()
+    assert took < 2.5, took
