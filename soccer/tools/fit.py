@@ -31,16 +31,19 @@ The interval is the estimate +- (the quantile times the standard error + the sys
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 from scipy.optimize import minimize_scalar
 from scipy.stats import t as student_t
 
-from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients
+from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients, Noise, in_range
 from ..provenance import differences
-from .trajectory import body_track, read_log
+from ..sim.config import Bodies, GameConfig
+from .trajectory import COLUMNS, body_track, read_log
 
 MIN_AGENT_STEPS = 10
 MIN_FREE_STEPS = 20
@@ -277,17 +280,72 @@ def _interval(value: float, se: float, dof: float, systematic: float) -> list[fl
     return [value - half, value + half]
 
 
-def _log_dt(path, table, consts) -> float:
-    """The log's step from its metadata, checked against its time column."""
-    if "dt" not in consts:
-        raise ValueError(f"{path}: the metadata lacks 'dt', the time between rows")
-    dt = float(consts["dt"])
-    t = np.unique(table.column("t").to_numpy())
-    if len(t) > 1:
-        step = float(np.median(np.diff(t)))
-        if not math.isclose(step, dt, rel_tol=1e-6):
-            raise ValueError(f"{path}: the metadata's dt {dt:g} s disagrees with the time column's step {step:g} s")
-    return dt
+def _field_range(cls, name: str) -> tuple:
+    """(lo, hi, unit, integer) of a ranged field of a config dataclass: the world's own rule."""
+    return next(f.metadata["range"] for f in dataclasses.fields(cls) if f.name == name)
+
+
+# the metadata a fit reads, and the values the world itself accepts for them; None: may be absent
+METADATA = {
+    "agent_mass": _field_range(Bodies, "agent_mass"),
+    "ball_mass": _field_range(GameConfig, "ball_mass"),
+    "dt": (1e-4, 1.0, "s", False),
+    "substeps": None,
+    "agent_radius": None,
+    "ball_radius": None,
+    "kick_margin": None,
+    "noise_drive": None,
+    "noise_kick_power": None,
+}
+OPTIONAL = {"substeps": (1, 1000, "", True), "agent_radius": _field_range(Bodies, "agent_radius"),
+            "ball_radius": _field_range(Bodies, "ball_radius"), "kick_margin": _field_range(Bodies, "kick_margin"),
+            "noise_drive": _field_range(Noise, "drive"), "noise_kick_power": _field_range(Noise, "kick_power")}
+
+
+# what a log that does not say is taken for the kick's reach: the world's defaults
+KICK_REACH_DEFAULTS = {"agent_radius": Bodies().agent_radius, "ball_radius": Bodies().ball_radius,
+                       "kick_margin": KICK_MARGIN}
+
+
+def _checked_log(path) -> tuple:
+    """The log at `path` with its constants, checked as a fit needs it: its columns' types, the
+    metadata's values (within the ranges the world accepts) and its rows (finite; every body's time
+    increasing by the metadata's dt). ValueError naming the file and the field otherwise."""
+    table, consts = read_log(path)
+    t_type = table.schema.field("object").type
+    if not (pa.types.is_string(t_type) or pa.types.is_large_string(t_type)
+            or (pa.types.is_dictionary(t_type) and pa.types.is_string(t_type.value_type))):
+        raise ValueError(f"{path}: column 'object' must hold body names (strings), got {t_type}")
+    for c in COLUMNS:
+        if c != "object" and not pa.types.is_floating(table.schema.field(c).type):
+            raise ValueError(f"{path}: column {c!r} must hold numbers (float64), got {table.schema.field(c).type}")
+    for key, rule in METADATA.items():
+        rule = rule or OPTIONAL[key]
+        if key not in consts:
+            if METADATA[key] is None:
+                continue
+            raise ValueError(f"{path}: the metadata lacks {key!r}")
+        if consts[key] is None and METADATA[key] is None:
+            continue
+        consts[key] = in_range(f"{path}: metadata {key}", consts[key], *rule[:3], integer=rule[3])
+    for c in COLUMNS:
+        if c == "object":
+            continue
+        values = table.column(c).to_numpy(zero_copy_only=False)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            raise ValueError(f"{path}: column {c!r} has a value that is not finite ({values[bad][0]}) in row "
+                             f"{int(np.flatnonzero(bad)[0])}")
+    dt = consts["dt"]
+    for name in sorted(set(table.column("object").to_pylist())):
+        t = body_track(table, name)["t"]
+        step = np.diff(t)
+        off = np.flatnonzero(np.abs(step - dt) > 1e-6 * dt + 1e-12)
+        if len(off):
+            k = int(off[0])
+            raise ValueError(f"{path}: the times of {name} must increase by the metadata's dt {dt:g} s, but go from "
+                             f"{t[k]:g} to {t[k + 1]:g} s")
+    return table, consts
 
 
 def fit_logs(paths) -> dict:
@@ -302,27 +360,25 @@ def fit_logs(paths) -> dict:
     steps, substeps, drive_noise, kick_noise = set(), set(), set(), set()
     made, notes = [], []
     for path in paths:
-        table, consts = read_log(path)
+        table, consts = _checked_log(path)
         made.append(consts["versions"])
         changed = differences(consts["versions"])
         if changed:
             notes.append(f"{path} was made with " + ", ".join(changed))
         if table.num_rows < MIN_ROWS:
             raise ValueError(f"{path} has {table.num_rows} rows; a fit needs at least {MIN_ROWS}")
-        for key in ("agent_mass", "ball_mass"):
-            if key not in consts:
-                raise ValueError(f"{path}: the metadata lacks {key!r}")
-        dt = _log_dt(path, table, consts)
+        dt = consts["dt"]
         steps.add(dt)
         substeps.add(consts.get("substeps"))
-        drive_noise.add(consts.get("noise_drive", 0.0))
-        kick_noise.add(consts.get("noise_kick_power", 0.0) / 100.0)  # power units: percent of F_kmax
+        drive_noise.add(consts.get("noise_drive") or 0.0)
+        kick_noise.add((consts.get("noise_kick_power") or 0.0) / 100.0)  # power units: percent of F_kmax
         names = sorted(set(table.column("object").to_pylist()))
         tracks = {name: body_track(table, name) for name in names}
         rows = len(tracks["ball"]["t"]) if "ball" in tracks else 0
+        # the players beside the ball, row for row (a log without the ball's rows fits its players only)
         players = np.array([np.stack([tr["x"], tr["y"], tr["z"]], axis=1) for name, tr in tracks.items()
-                            if name != "ball" and len(tr["t"]) == rows]).reshape(-1, rows, 3)
-        reach = consts.get("agent_radius", 0.22) + consts.get("ball_radius", 0.111) + consts.get("kick_margin", KICK_MARGIN)
+                            if name != "ball" and len(tr["t"]) == rows]).reshape(-1, rows, 3) if rows else None
+        reach = sum(KICK_REACH_DEFAULTS[k] if consts.get(k) is None else consts[k] for k in KICK_REACH_DEFAULTS)
         for name, track in tracks.items():
             if len(track["t"]) < MIN_ROWS:
                 continue

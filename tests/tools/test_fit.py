@@ -191,3 +191,71 @@ def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
         hits += covered(fit_logs([out]), Coefficients()).values()
     assert len(hits) >= 12
     assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits
+
+
+# ---------------------------------------------------------------- logs fit did not write
+@pytest.fixture(scope="module")
+def scenario_logs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("hostile")
+    cfg = GameConfig.draw(4)
+    return scenarios.sprint(folder / "sprint.parquet", cfg), scenarios.kick(folder / "kick.parquet", cfg)
+
+
+def _rewrite(src, dst, meta=None, columns=None):
+    """`src` written to `dst` with metadata constants changed (`meta`) and columns replaced (`columns`)."""
+    table = pq.read_table(src)
+    schema_meta = dict(table.schema.metadata)
+    if meta is not None:
+        consts = json.loads(schema_meta[b"soccer3d"])
+        consts.update(meta)
+        schema_meta[b"soccer3d"] = json.dumps(consts).encode()
+    for name, values in (columns or {}).items():
+        table = table.set_column(table.column_names.index(name), name, values)
+    pq.write_table(table.replace_schema_metadata(schema_meta), dst)
+    return dst
+
+
+def _nan_like(table, name):
+    return pa.array(np.full(table.num_rows, np.nan))
+
+
+HOSTILE = [
+    ("sprint", {"dt": None}, None, "metadata dt must be a number"),
+    ("sprint", {"agent_mass": 0}, None, "metadata agent_mass must be in [20, 300] kg, got 0"),
+    ("sprint", {"agent_mass": -75}, None, "metadata agent_mass must be in [20, 300] kg, got -75"),
+    ("kick", {"ball_mass": 1e308}, None, "metadata ball_mass must be in [0.2, 2] kg, got 1e+308"),
+    ("sprint", {"substeps": 2.5}, None, "metadata substeps must be an integer in [1, 1000]"),
+    ("kick", {"noise_kick_power": float("nan")}, None, "metadata noise_kick_power must be finite"),
+    ("sprint", None, {"object": lambda t: pa.array(np.zeros(t.num_rows, np.int64))},
+     "column 'object' must hold body names (strings), got int64"),
+    ("sprint", None, {"t": lambda t: pa.array([str(v) for v in t.column("t").to_pylist()])},
+     "column 't' must hold numbers (float64), got string"),
+    ("sprint", None, {"t": _nan_like}, "column 't' has a value that is not finite (nan) in row 0"),
+    ("kick", None, {"t": _nan_like}, "column 't' has a value that is not finite (nan) in row 0"),
+    ("kick", None, {"vx": lambda t: pa.array(np.where(np.arange(t.num_rows) == 7, np.inf, 0.0))},
+     "column 'vx' has a value that is not finite (inf) in row 7"),
+    ("sprint", None, {"t": lambda t: pa.array(t.column("t").to_numpy() * 2)},
+     "the times of ball must increase by the metadata's dt 0.01 s, but go from 0 to 0.02 s"),
+]
+
+
+@pytest.mark.parametrize("which, meta, columns, message", HOSTILE)
+def test_fit_refuses_a_hostile_log_naming_the_file_and_the_field(scenario_logs, tmp_path, capsys, which, meta,
+                                                                 columns, message):
+    src = scenario_logs[0 if which == "sprint" else 1]
+    table = pq.read_table(src)
+    cols = {k: f(table, k) if f is _nan_like else f(table) for k, f in (columns or {}).items()}
+    bad = _rewrite(src, tmp_path / "bad.parquet", meta, cols)
+    assert main(["fit", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(bad) in err and message in err, err
+
+
+def test_a_log_of_players_only_fits_what_it_holds(scenario_logs, tmp_path):
+    table = pq.read_table(scenario_logs[0])
+    players = table.filter(pa.compute.not_equal(table.column("object").cast(pa.string()), "ball"))
+    pq.write_table(players, tmp_path / "players.parquet")
+    r = fit_logs([tmp_path / "players.parquet"])
+    paper = Coefficients()
+    assert r["F_dmax"] == pytest.approx(paper.F_dmax, rel=0.01) and r["xi_A"] == pytest.approx(paper.xi_A, rel=0.01)
+    assert r["F_kmax"] is None and r["xi_B"] is None
