@@ -227,7 +227,7 @@ class Actions:
     @classmethod
     def drives(cls, drive) -> "Actions":
         """Everybody drives with these commands (A, 3)."""
-        drive = np.asarray(drive, float)
+        drive = np.asarray(drive)  # checked as every Actions' arrays are: real numbers only
         return dataclasses_replace(cls.none(len(drive)), drive=drive, drive_mask=np.ones(len(drive), bool))
 
     def __getitem__(self, i: int) -> Action:
@@ -265,8 +265,11 @@ def _mask(name: str, value, n: int) -> np.ndarray:
 
 
 def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "biuf":  # strings, complex numbers and objects are not commands
+        raise ValueError(f"{name} must be an array of real numbers of shape {shape}, got {raw.dtype}")
     try:
-        v = np.asarray(value, dtype=np.float64)
+        v = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of numbers of shape {shape}, got {value!r}") from None
     if v.shape != shape:

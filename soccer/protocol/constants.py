@@ -78,8 +78,15 @@ def in_range(name: str, value, lo: float, hi: float, unit: str = "", integer: bo
             raise ValueError(f"{name} must be a number, got {value!r}")
         value = finite(name, value)
     if not lo <= value <= hi:
-        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}]{unit and ' ' + unit}, got {value:g}")
+        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}]{unit and ' ' + unit}, got {shown(value)}")
     return value
+
+
+def shown(value: float) -> str:
+    """A number as it was given: the shortest text that reads back as the same float (0.1999999 stays
+    0.1999999, where :g shows 0.2), without a trailing .0."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
 
 
 def ranged(default, lo: float, hi: float, unit: str = "", integer: bool = False):

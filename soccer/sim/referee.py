@@ -144,8 +144,10 @@ class Referee:
     # ------------------------------------------------------------------ the cycle
     def after_cycle(self) -> None:
         """Apply the rules to the cycle just simulated."""
+        # the teleports made before the rules act (a trainer's, beams) come first in the log, which is
+        # in the order of (time, step)
+        self._log_teleports()
         if not self.config.rules:
-            self._log_teleports()
             return
         world = self.world
         path = np.array(world.ball_path)  # (n+1, 3): positions before and after every step

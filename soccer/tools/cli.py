@@ -1,14 +1,15 @@
 """`soccer <command>`: matches, scenarios, experiments, the coefficient fit, benchmarks and the scene's
 MJCF. Exit status: 0 done; 1 the simulation failed (its log is kept, marked incomplete); 2 bad input
-or a file that cannot be read or written (one line on stderr, nothing written); 130 / 143 stopped by
-Ctrl-C / SIGTERM (the log is kept, marked incomplete). Every command runs in the portable mode
+or a file that cannot be read or written (one line on stderr, nothing written); 3 a team policy failed
+during the match (one line naming it and the cycle; the log and recording kept, marked incomplete);
+130 / 143 stopped by Ctrl-C / SIGTERM (the log is kept, marked incomplete). `--debug` (or SOCCER3D_DEBUG=1)
+adds the traceback behind an error. Every command runs in the portable mode
 (`soccer.portable`: the same seed gives the same game on every x86-64 CPU) unless given `--native`."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 from pathlib import Path
 
@@ -18,15 +19,7 @@ from ..protocol.field import Field
 from ..provenance import describe, provenance
 from ..seeding import check_seed
 from ..sim.config import PHYSICS, GameConfig, parse_field
-from .files import output_dir, output_path
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled as Ctrl-C is: what was done so far is kept."""
-
-
-def _on_sigterm(signum, frame) -> None:
-    raise Terminated("terminated")
+from .files import Terminated, finish_all, output_dir, output_path, stop_once
 
 
 # ---------------------------------------------------------------------- option types
@@ -122,10 +115,17 @@ def _print(result: dict, as_json: bool) -> None:
 def cmd_match(args) -> int:
     import numpy as np
 
+    from ..agent.teams import PolicyError, TwoTeams
     from .match import make_policy, match_config, run_match
 
-    for spec in (args.left, args.right):  # a bad policy fails before anything is written
-        make_policy(spec, np.random.default_rng(0))
+    if args.log is not None and args.log == args.rrd:  # both already resolved through links and ./
+        raise ValueError(f"--log and --rrd name the same file {args.log}: give two files")
+    # a policy that cannot be loaded, built or joined fails before anything is written
+    policies = [make_policy(spec, np.random.default_rng(0)) for spec in (args.left, args.right)]
+    try:
+        TwoTeams(*policies, names=(args.left, args.right))
+    except PolicyError as e:
+        raise ValueError(str(e)) from e
     cfg = match_config(args.half, _config(args))
     result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, progress=not args.quiet)
     if args.json:
@@ -135,6 +135,8 @@ def cmd_match(args) -> int:
         err = result["localization_error_median"]
         print(f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
               + ("" if result["complete"] else f"  (stopped: {result['stopped']})"))
+    if result["failed"] == "policy":
+        print(f"soccer match: error: {result['stopped']}; the log and recording keep what was played", file=sys.stderr)
         for k, name in enumerate((result["left"], result["right"])):
             print(f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
                   f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
@@ -146,6 +148,8 @@ def cmd_match(args) -> int:
                 print(f"  {what}: {result[what]}")
     if result["complete"]:
         return 0
+    if result["failed"] == "policy":
+        return 3
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
 
 
@@ -263,7 +267,7 @@ def _localization(args) -> int:
         result = localization_experiment(args.seeds, recording, progress)
     finally:
         if recording is not None:
-            recording.close()
+            finish_all(recording.close)
     if recording is not None:
         result["recording"] = str(recording.path)
     if args.json:
@@ -344,6 +348,13 @@ def cmd_scene(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the README's one-line errors: the usage is on --help."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 class _Version(argparse.Action):
     """`--version`: the project's version and those of the libraries its numbers depend on."""
 
@@ -360,10 +371,10 @@ class _Version(argparse.Action):
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="soccer", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = _Parser(prog="soccer", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action=_Version, nargs=0,
                    help="print the versions of soccer3d and of the libraries its games depend on, and the CPU mode")
+    p.add_argument("--debug", action="store_true", help="print the traceback behind an error (also SOCCER3D_DEBUG=1)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--portable", dest="portable", action="store_true", default=True,
                       help="compute in the portable mode: the same seed gives the same game on every x86-64 CPU "
@@ -472,30 +483,54 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _traceback(args, e: BaseException) -> None:
+    """With --debug or SOCCER3D_DEBUG=1: the traceback of `e` (and of what caused it) on stderr."""
+    import os
+    import traceback
+
+    if getattr(args, "debug", False) or os.environ.get("SOCCER3D_DEBUG") == "1":
+        traceback.print_exception(e, file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """The command line of `argv` (default: this process's). Run as a program (`argv` None), it first
     restarts itself in the portable mode unless given `--native`; called with `argv`, it computes in
     whatever mode its process runs."""
     as_program = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
-    if as_program and "--native" not in argv and not portable.started():
-        portable.execute([sys.executable, "-m", "soccer", *argv])
-    args = parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        return args.func(args)
+        if as_program and "--native" not in argv and not portable.started():
+            portable.execute([sys.executable, "-m", "soccer", *argv])
+    except KeyboardInterrupt:
+        print("soccer: interrupted", file=sys.stderr)
+        return 130
+    for stream in (sys.stdout, sys.stderr):  # a file name that is not UTF-8 prints as the bytes it is
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="surrogateescape")
+    args = parser().parse_args(argv)
+    import os
+
+    if args.debug:
+        os.environ["SOCCER3D_DEBUG"] = "1"
+    elif os.environ.get("SOCCER3D_DEBUG") != "1":
+        # rerun's own log lines (its write errors among them) would repeat, unformatted, what a recording's
+        # close() checks and reports in one line; --debug keeps them
+        os.environ.setdefault("RUST_LOG", "off")
+    try:
+        with stop_once():
+            return args.func(args)
     except ValueError as e:
+        _traceback(args, e)
         print(f"soccer {args.command}: error: {e}", file=sys.stderr)
         return 2
     except OSError as e:
+        _traceback(args, e)
         text = f"{e.filename}: {e.strerror}" if e.filename and e.strerror else str(e)
         print(f"soccer {args.command}: error: {text}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as e:
-        print(f"soccer {args.command}: {e or 'interrupted'}", file=sys.stderr)
+        print(f"soccer {args.command}: {str(e) or 'interrupted'}", file=sys.stderr)
         return 143 if isinstance(e, Terminated) else 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -330,3 +330,25 @@ def test_a_player_cleared_from_a_corner_towards_the_outside_finds_a_spot_in_the_
         p = w.player_pos[i, :2]
         assert np.linalg.norm(p - spot) >= 9.15
         assert np.all(np.abs(p) <= [L / 2 + env.config.field.border, W / 2 + env.config.field.border])
+
+
+def test_the_event_log_is_in_the_order_of_time_and_step():
+    """A trainer's teleports made between cycles are logged before the play-mode changes of the cycle
+    that follows them: the whole log is in the order of (time, step), as its readers assume."""
+    env = game(left=3, right=3, seed=2, rules=Rules())
+    teams = TwoTeams(Chasers(stream(2, "team", 0)), Chasers(stream(2, "team", 1)))
+    rng = np.random.default_rng(2)
+    percepts = env.reset()
+    for k in range(400):
+        if k % 7 == 0:  # the trainer moves a player to a free spot before this cycle
+            i = int(rng.integers(env.n_agents))
+            spot = rng.uniform([-40, -25], [40, 25])
+            if np.min(np.linalg.norm(env.world.player_pos[:, :2] - spot, axis=1)) > 1.0 and \
+                    np.linalg.norm(env.world.ball_pos[:2] - spot) > 1.0:
+                env.world.teleport([i], [spot], "trainer")
+        percepts = env.step(teams.act(percepts))
+    events = env.referee.events
+    kinds = {e.kind for e in events}
+    assert {"teleport", "playmode"} <= kinds
+    keys = [(e.time, e.step) for e in events]
+    assert keys == sorted(keys), next((a, b) for a, b in zip(keys, keys[1:]) if b < a)

@@ -5,6 +5,7 @@ import os
 import re
 import signal
 import stat
+import sys
 import time
 from pathlib import Path
 
@@ -26,7 +27,7 @@ def run(argv, capsys):
 
 
 def one_line_error(err: str, pattern: str) -> None:
-    lines = [line for line in err.strip().splitlines() if not line.startswith(("usage:", " "))]
+    lines = err.strip().splitlines()
     assert len(lines) == 1 and re.search(pattern, lines[0]), err
 
 
@@ -89,7 +90,8 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
     (["match", "--field", "105x8"], "field width must be in \\[45, 90\\] m, got 8"),
     (["match", "--field", "100000x100000"], "field length must be in \\[90, 120\\] m, got 100000"),
     (["match", "--ball-mass", "1e-3"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.001"),
-    (["match", "--ball-mass", "1e9"], "ball_mass must be in \\[0.2, 2\\] kg, got 1e\\+09"),
+    (["match", "--ball-mass", "1e9"], "ball_mass must be in \\[0.2, 2\\] kg, got 1000000000"),
+    (["match", "--ball-mass", "0.1999999"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.1999999$"),
     (["match", "--ball-mass", "1e-9"], "ball_mass must be in \\[0.2, 2\\] kg"),
     (["match", "--goal-height", "100"], "goal_height must be in \\[0.5, 5\\] m, got 100"),
     (["match", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
@@ -165,3 +167,26 @@ def test_fit_json_reports_intervals(tmp_path, capsys):
     code, text, _ = run(["fit", str(out), "--json"], capsys)
     r = json.loads(text)
     assert code == 0 and r["F_dmax_ci"][0] < r["F_dmax"] < r["F_dmax_ci"][1] and r["F_kmax"] is None
+
+
+def test_ctrl_c_before_the_game_starts_is_one_line(tmp_path):
+    """SIGINT while the command loads its modules, restarts or builds the teams: one line, exit 130."""
+    import signal
+    import subprocess
+
+    for delay in (0.2, 0.6, 1.2):
+        proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--quiet"], cwd=tmp_path,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130 and err.count("\n") == 1 and err.endswith(": interrupted\n"), (delay, err)
+
+
+@pytest.mark.parametrize("drive", [np.full((1, 3), "1.0"), np.full((1, 3), 1 + 1j), np.array([[None, 0, 0]])])
+def test_commands_of_strings_or_complex_numbers_are_refused(drive):
+    from soccer.protocol.actions import Actions
+
+    with pytest.raises(ValueError, match="drive must be an array of real numbers of shape \\(1, 3\\)"):
+        Actions.drives(drive)
