@@ -20,7 +20,6 @@ import numpy as np
 from ..protocol.actions import FIELDS, Actions
 from ..protocol.percepts import Percepts
 
-
 INTENTS = ("pass", "shot", "dribble", "clear")
 
 

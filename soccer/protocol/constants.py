@@ -85,8 +85,7 @@ def in_range(name: str, value, lo: float, hi: float, unit: str = "", integer: bo
 def shown(value: float) -> str:
     """A number as it was given: the shortest text that reads back as the same float (0.1999999 stays
     0.1999999, where :g shows 0.2), without a trailing .0."""
-    text = repr(float(value))
-    return text[:-2] if text.endswith(".0") else text
+    return repr(float(value)).removesuffix(".0")
 
 
 def ranged(default, lo: float, hi: float, unit: str = "", integer: bool = False):

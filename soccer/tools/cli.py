@@ -135,8 +135,6 @@ def cmd_match(args) -> int:
         err = result["localization_error_median"]
         print(f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
               + ("" if result["complete"] else f"  (stopped: {result['stopped']})"))
-    if result["failed"] == "policy":
-        print(f"soccer match: error: {result['stopped']}; the log and recording keep what was played", file=sys.stderr)
         for k, name in enumerate((result["left"], result["right"])):
             print(f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
                   f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
@@ -149,6 +147,7 @@ def cmd_match(args) -> int:
     if result["complete"]:
         return 0
     if result["failed"] == "policy":
+        print(f"soccer match: error: {result['stopped']}; the log and recording keep what was played", file=sys.stderr)
         return 3
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
 

@@ -15,8 +15,8 @@ import os
 import signal
 import stat
 import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 
 def output_path(path: str | os.PathLike, what: str = "output") -> Path:

@@ -312,6 +312,8 @@ def _checked_log(path) -> tuple:
     metadata's values (within the ranges the world accepts) and its rows (finite; every body's time
     increasing by the metadata's dt). ValueError naming the file and the field otherwise."""
     table, consts = read_log(path)
+    if table.num_rows < MIN_ROWS:
+        raise ValueError(f"{path} has {table.num_rows} rows; a fit needs at least {MIN_ROWS}")
     t_type = table.schema.field("object").type
     if not (pa.types.is_string(t_type) or pa.types.is_large_string(t_type)
             or (pa.types.is_dictionary(t_type) and pa.types.is_string(t_type.value_type))):
@@ -340,6 +342,9 @@ def _checked_log(path) -> tuple:
     for name in sorted(set(table.column("object").to_pylist())):
         t = body_track(table, name)["t"]
         step = np.diff(t)
+        if len(step) and not math.isclose(float(np.median(step)), dt, rel_tol=1e-6):
+            raise ValueError(f"{path}: the metadata's dt {dt:g} s disagrees with the time column's step "
+                             f"{float(np.median(step)):g} s")
         off = np.flatnonzero(np.abs(step - dt) > 1e-6 * dt + 1e-12)
         if len(off):
             k = int(off[0])
@@ -365,8 +370,6 @@ def fit_logs(paths) -> dict:
         changed = differences(consts["versions"])
         if changed:
             notes.append(f"{path} was made with " + ", ".join(changed))
-        if table.num_rows < MIN_ROWS:
-            raise ValueError(f"{path} has {table.num_rows} rows; a fit needs at least {MIN_ROWS}")
         dt = consts["dt"]
         steps.add(dt)
         substeps.add(consts.get("substeps"))

@@ -36,8 +36,8 @@ from ..sim.config import GameConfig
 from ..sim.game import Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
-from .recording import Recording
 from .files import finish_all
+from .recording import Recording
 from .trajectory import TrajectoryWriter
 
 POLICIES = ("fnb", "gnb", "random", "chaser")

@@ -44,14 +44,14 @@ class TrajectoryWriter:
         self.constants = dict(constants)
         self._tmp = partial_path(self.path)
         meta = {METADATA_KEY: json.dumps(self.constants).encode(), VERSIONS_KEY: json.dumps(provenance()).encode()}
-        self._file = self._writer = None
+        self._writer = None
         try:
-            # a Python file: any name the OS takes, and its write errors (a full disk) raised as OSError
-            self._file = open(self._tmp, "wb")
-            self._writer = pq.ParquetWriter(self._file, _SCHEMA.with_metadata(meta))
+            # written from C++ (a signal cannot cut a write in two, as it can a Python file's), to a partial
+            # name that is UTF-8 whatever the target's (`partial_path`)
+            self._writer = pq.ParquetWriter(str(self._tmp), _SCHEMA.with_metadata(meta))
         except OSError as e:
             self._discard()
-            raise OSError(f"cannot write the log {self.path}: {e.strerror or e}") from None
+            raise self._error(e) from None
         self._flush_steps = flush_steps
         self._chunks: list[tuple[np.ndarray, np.ndarray]] = []
         self._pending = 0
@@ -90,18 +90,17 @@ class TrajectoryWriter:
             raise self._failed from None
         self.rows += len(t)
 
-    def _error(self, e: OSError) -> OSError:
+    def _error(self, e: Exception) -> OSError:
         kept = "the previous file is kept" if self.path.exists() else "nothing was written"
-        return OSError(f"cannot write the log {self.path}: {e.strerror or e}; {kept}")
+        return OSError(f"cannot write the log {self.path}: {getattr(e, 'strerror', None) or e}; {kept}")
 
     def _discard(self) -> None:
         """Drop the partial file, whatever state its writer is in."""
-        for close in (getattr(self._writer, "close", None), getattr(self._file, "close", None)):
-            try:
-                if close is not None:
-                    close()
-            except (OSError, ValueError):
-                pass
+        try:
+            if self._writer is not None:
+                self._writer.close()
+        except (OSError, ValueError):
+            pass
         self._tmp.unlink(missing_ok=True)
 
     def close(self, complete: bool = True, events: list[dict] | None = None, error: str | None = None) -> Path:
@@ -118,10 +117,10 @@ class TrajectoryWriter:
             if events is not None:
                 self._writer.add_key_value_metadata({EVENTS_KEY.decode(): json.dumps(events)})
             self._writer.close()
-            self._file.flush()
-            os.fsync(self._file.fileno())  # on disk before it replaces the previous file
-            self._file.close()
-        except OSError as e:
+            _ = pq.ParquetFile(self._tmp).metadata  # a whole file: its footer reads back
+            with open(self._tmp, "rb+") as f:
+                os.fsync(f.fileno())  # on disk before it replaces the previous file
+        except (OSError, pa.ArrowInvalid) as e:
             failed = self._failed or self._error(e)
             self._discard()
             raise failed from None

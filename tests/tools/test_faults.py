@@ -44,7 +44,8 @@ def limit_writes(nbytes: int):
 
 
 def soccer(args, cwd, preexec=None, timeout=300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "soccer", *map(str, args)], cwd=cwd, capture_output=True,
+    """`soccer --native ARGS` (the faults, not the CPU mode, are tested here: one interpreter start, not two)."""
+    return subprocess.run([sys.executable, "-m", "soccer", "--native", *map(str, args)], cwd=cwd, capture_output=True,
                           timeout=timeout, preexec_fn=preexec or (lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)),
                           check=False)
 
@@ -133,13 +134,14 @@ def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
     for k in range(20):
         folder = tmp_path / str(k)
         folder.mkdir()
-        proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--half", "300", "--quiet", "--log",
+        proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", "match", "--players", "1", "--half", "300",
+                                 "--quiet", "--log",
                                  "m.parquet", "--rrd", "m.rrd"], cwd=folder, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         deadline = time.monotonic() + 60
         while not (folder / ".m.rrd.partial").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
-        time.sleep(0.5 + rng.random())
+        time.sleep(rng.uniform(0.2, 0.8))
         proc.send_signal(signal.SIGINT)
         time.sleep(rng.uniform(0.02, 0.1))
         proc.send_signal(signal.SIGINT)
@@ -155,7 +157,7 @@ def test_a_log_that_was_never_finished_is_not_complete(tmp_path):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from soccer.tools.trajectory import METADATA_KEY, VERSIONS_KEY, _SCHEMA
+    from soccer.tools.trajectory import _SCHEMA, METADATA_KEY, VERSIONS_KEY
 
     table = pa.table({c: pa.array([0.0]) for c in ("t", "x", "y", "z", "vx", "vy", "vz")})
     table = table.add_column(1, "object", pa.array(["ball"]).dictionary_encode().cast(_SCHEMA.field("object").type))
@@ -197,10 +199,10 @@ def test_a_file_name_that_is_not_utf8_works(tmp_path, command):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_the_passing_experiment_stops_within_a_second_or_two_of_a_signal(tmp_path, sig):
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "experiment", "passing", "--train", "2000", "--test",
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", "experiment", "passing", "--train", "2000", "--test",
                              "1000", "--workers", "2"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(8)  # playing its training episodes on two workers
+    time.sleep(5)  # playing its training episodes on two workers
     start = time.monotonic()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)

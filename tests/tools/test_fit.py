@@ -235,7 +235,9 @@ HOSTILE = [
     ("kick", None, {"vx": lambda t: pa.array(np.where(np.arange(t.num_rows) == 7, np.inf, 0.0))},
      "column 'vx' has a value that is not finite (inf) in row 7"),
     ("sprint", None, {"t": lambda t: pa.array(t.column("t").to_numpy() * 2)},
-     "the times of ball must increase by the metadata's dt 0.01 s, but go from 0 to 0.02 s"),
+     "the metadata's dt 0.01 s disagrees with the time column's step 0.02 s"),
+    ("sprint", None, {"t": lambda t: pa.array(np.where(np.arange(t.num_rows) == 40, -1.0, t.column("t").to_numpy()))},
+     "the times of ball must increase by the metadata's dt 0.01 s, but go from -1 to 0 s"),
 ]
 
 

@@ -17,6 +17,8 @@ HEAD = "import numpy as np\nfrom soccer.protocol.actions import Actions\n\n"
 def soccer(args, cwd, env=None):
     import os
 
+    # --native: what is checked here is the error handling, not the CPU mode (and it starts one interpreter, not two)
+    args = ["--native", *args]
     return subprocess.run([sys.executable, "-m", "soccer", *map(str, args)], cwd=cwd, capture_output=True, text=True,
                           timeout=300, env={**os.environ, **(env or {})}, check=False,
                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
