@@ -165,13 +165,25 @@ def test_a_log_that_was_never_finished_is_not_complete(tmp_path):
     assert read_log(tmp_path / "p.parquet")[1]["complete"] is False
 
 
+def in_process(args, capsys) -> tuple[int, bytes]:
+    """`soccer ARGS` run by this process's `main` (exit status, stderr): the checks before anything runs."""
+    from soccer.tools.cli import main
+
+    try:
+        code = main(list(map(str, args)))
+    except SystemExit as e:
+        code = e.code
+    return code, capsys.readouterr().err.encode(errors="surrogateescape")
+
+
 @pytest.mark.parametrize("second", ["./m.out", "link.out", "sub/../m.out"])
-def test_outputs_that_name_one_file_are_refused_before_anything_runs(tmp_path, second):
+def test_outputs_that_name_one_file_are_refused_before_anything_runs(tmp_path, second, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "sub").mkdir()
     (tmp_path / "link.out").symlink_to(tmp_path / "m.out")
     start = time.monotonic()
-    r = soccer(["match", "--log", "m.out", "--rrd", second], tmp_path)
-    assert r.returncode == 2 and "--log and --rrd name the same file" in one_line(r.stderr)
+    code, err = in_process(["match", "--log", "m.out", "--rrd", second], capsys)
+    assert code == 2 and "--log and --rrd name the same file" in one_line(err)
     assert time.monotonic() - start < 30 and not (tmp_path / "m.out").exists() and partials(tmp_path) == []
 
 
@@ -180,12 +192,13 @@ WRITERS = [["match", "--quiet", "--half", "0.2", "--players", "1", "--log"], ["s
 
 
 @pytest.mark.parametrize("command", WRITERS, ids=lambda c: c[0])
-def test_names_the_filesystem_refuses_are_one_line_errors(tmp_path, command):
+def test_names_the_filesystem_refuses_are_one_line_errors(tmp_path, command, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "loop").symlink_to(tmp_path / "loop")
     for name, why in (("x" * 300, "longer than 255 bytes"), ("loop", "is a symlink loop"),
                       ("newdir/", "names a directory")):
-        r = soccer([*command, name], tmp_path)
-        assert r.returncode == 2 and why in one_line(r.stderr), (name, r.stderr)
+        code, err = in_process([*command, name], capsys)
+        assert code == 2 and why in one_line(err), (name, err)
     assert (tmp_path / "loop").is_symlink() and sorted(p.name for p in tmp_path.iterdir()) == ["loop"]
 
 

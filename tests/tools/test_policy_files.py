@@ -2,26 +2,32 @@
 FILE:LINE (exit 2, nothing written); one that fails during play stops the match with one line naming
 the policy and the cycle, the log and recording kept and marked incomplete with that reason (exit 3)."""
 
-import signal
-import subprocess
-import sys
 import textwrap
 
 import pytest
 
+from soccer.tools.cli import main
 from soccer.tools.trajectory import read_log
 
 HEAD = "import numpy as np\nfrom soccer.protocol.actions import Actions\n\n"
 
 
-def soccer(args, cwd, env=None):
-    import os
+@pytest.fixture
+def soccer(monkeypatch, capsys, tmp_path):
+    """`soccer ARGS` in this process, in tmp_path: (exit status, stderr). What is checked here is the
+    error handling; the same code runs as a program (tests/tools/test_cli.py starts it so)."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("SOCCER3D_DEBUG", raising=False)
 
-    # --native: what is checked here is the error handling, not the CPU mode (and it starts one interpreter, not two)
-    args = ["--native", *args]
-    return subprocess.run([sys.executable, "-m", "soccer", *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=300, env={**os.environ, **(env or {})}, check=False,
-                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    def run(args, env=None):
+        for k, v in (env or {}).items():
+            monkeypatch.setenv(k, v)
+        try:
+            code = main(list(map(str, args)))
+        except SystemExit as e:
+            code = e.code
+        return code, capsys.readouterr().err
+    return run
 
 
 def write(tmp_path, body: str) -> str:
@@ -48,11 +54,11 @@ LOAD_FAILURES = [
 
 
 @pytest.mark.parametrize("body, message", LOAD_FAILURES)
-def test_a_policy_that_cannot_be_loaded_is_one_line_and_writes_nothing(tmp_path, body, message):
+def test_a_policy_that_cannot_be_loaded_is_one_line_and_writes_nothing(tmp_path, soccer, body, message):
     spec = write(tmp_path, body)
-    r = soccer(["match", "--left", spec, "--players", "2", "--half", "1", "--quiet", "--log", "m.parquet", "--rrd",
-                "m.rrd"], tmp_path)
-    assert r.returncode == 2 and message in one_line(r.stderr)
+    code, err = soccer(["match", "--left", spec, "--players", "2", "--half", "1", "--quiet", "--log", "m.parquet",
+                        "--rrd", "m.rrd"])
+    assert code == 2 and message in one_line(err)
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "__pycache__") == ["team.py"]  # Python's own cache
 
 
@@ -78,23 +84,23 @@ PLAY_FAILURES = [
 
 
 @pytest.mark.parametrize("method, message", PLAY_FAILURES)
-def test_a_policy_that_fails_in_play_stops_the_match_with_its_files_kept(tmp_path, method, message):
+def test_a_policy_that_fails_in_play_stops_the_match_with_its_files_kept(tmp_path, soccer, method, message):
     spec = write(tmp_path, "class Team:\n    def __init__(self, rng):\n        pass\n\n"
                  + textwrap.indent(method, "    ") + "\n")
-    r = soccer(["match", "--left", "chaser", "--right", spec, "--players", "2", "--half", "1", "--quiet", "--log",
-                "m.parquet", "--rrd", "m.rrd"], tmp_path)
-    assert r.returncode == 3, r.stderr
-    err = one_line(r.stderr)
+    code, err = soccer(["match", "--left", "chaser", "--right", spec, "--players", "2", "--half", "1", "--quiet",
+                        "--log", "m.parquet", "--rrd", "m.rrd"])
+    assert code == 3, err
+    err = one_line(err)
     assert f"policy {spec} failed in cycle 1: " in err and message in err and "the log and recording keep" in err
     _, consts = read_log(tmp_path / "m.parquet")
     assert consts["complete"] is False and message in consts["error"] and spec in consts["error"]
     assert (tmp_path / "m.rrd").stat().st_size > 0
 
 
-def test_debug_shows_the_traceback(tmp_path):
+def test_debug_shows_the_traceback(tmp_path, soccer):
     spec = write(tmp_path, "class Team:\n    def __init__(self, rng):\n        pass\n\n    def act(self, p):\n"
                            "        return 1 / 0\n")
     for args, env in ((["--debug"], None), ([], {"SOCCER3D_DEBUG": "1"})):
-        r = soccer([*args, "match", "--right", spec, "--players", "1", "--half", "0.5", "--quiet"], tmp_path, env)
-        assert r.returncode == 3 and "Traceback" in r.stderr and "team.py\", line 9" in r.stderr
-        assert r.stderr.strip().splitlines()[-1].startswith("soccer match: error: policy team.py:Team failed")
+        code, err = soccer([*args, "match", "--right", spec, "--players", "1", "--half", "0.5", "--quiet"], env)
+        assert code == 3 and "Traceback" in err and "team.py\", line 9" in err
+        assert err.strip().splitlines()[-1].startswith("soccer match: error: policy team.py:Team failed")
