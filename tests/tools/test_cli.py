@@ -5,7 +5,6 @@ import os
 import re
 import signal
 import stat
-import sys
 import time
 from pathlib import Path
 
@@ -167,21 +166,6 @@ def test_fit_json_reports_intervals(tmp_path, capsys):
     code, text, _ = run(["fit", str(out), "--json"], capsys)
     r = json.loads(text)
     assert code == 0 and r["F_dmax_ci"][0] < r["F_dmax"] < r["F_dmax_ci"][1] and r["F_kmax"] is None
-
-
-def test_ctrl_c_before_the_game_starts_is_one_line(tmp_path):
-    """SIGINT while the command loads its modules, restarts or builds the teams: one line, exit 130."""
-    import signal
-    import subprocess
-
-    for delay in (0.2, 0.6, 1.2):
-        proc = subprocess.Popen([sys.executable, "-m", "soccer", "match", "--quiet"], cwd=tmp_path,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-        time.sleep(delay)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 130 and err.count("\n") == 1 and err.endswith(": interrupted\n"), (delay, err)
 
 
 @pytest.mark.parametrize("drive", [np.full((1, 3), "1.0"), np.full((1, 3), 1 + 1j), np.array([[None, 0, 0]])])

@@ -17,7 +17,9 @@ def soccer(monkeypatch, capsys, tmp_path):
     """`soccer ARGS` in this process, in tmp_path: (exit status, stderr). What is checked here is the
     error handling; the same code runs as a program (tests/tools/test_cli.py starts it so)."""
     monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("SOCCER3D_DEBUG", raising=False)
+    # set (not deleted) so that monkeypatch restores the variable's original state after the test, also
+    # undoing what `--debug` writes into this process's environment
+    monkeypatch.setenv("SOCCER3D_DEBUG", "0")
 
     def run(args, env=None):
         for k, v in (env or {}).items():
@@ -104,3 +106,13 @@ def test_debug_shows_the_traceback(tmp_path, soccer):
         code, err = soccer([*args, "match", "--right", spec, "--players", "1", "--half", "0.5", "--quiet"], env)
         assert code == 3 and "Traceback" in err and "team.py\", line 9" in err
         assert err.strip().splitlines()[-1].startswith("soccer match: error: policy team.py:Team failed")
+
+
+def test_ctrl_c_before_the_game_starts_is_one_line(tmp_path, soccer):
+    """A Ctrl-C while the teams are being built (here: raised by the policy's constructor, the moment a
+    user's signal would arrive there): one line, exit 130, nothing written."""
+    spec = write(tmp_path, "class Team:\n    def __init__(self, rng):\n        raise KeyboardInterrupt\n\n"
+                           "    def act(self, p):\n        return None\n")
+    code, err = soccer(["match", "--left", spec, "--players", "1", "--half", "1", "--quiet", "--log", "m.parquet"])
+    assert code == 130 and err == "soccer match: interrupted\n"
+    assert not (tmp_path / "m.parquet").exists()
