@@ -42,7 +42,7 @@ test-fast: $(BIN)/.test
 # the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked
 # `locked` (answers bound to the locked physics) skip there and say why
 test-latest: $(BIN)/.test
-	test -x .venv-latest/bin/python || $(UV) venv --quiet --python $(BIN)/python .venv-latest
+	test -x .venv-latest/bin/pip || $(UV) venv --quiet --seed --allow-existing --python $(BIN)/python .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
 	.venv-latest/bin/python -m pytest -q -n 2 --dist loadfile
 
@@ -57,9 +57,9 @@ bench: $(BIN)/.bench
 models: $(BIN)/.test
 	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data
 
-# JupyterLab on the notebooks; open the address it prints
+# JupyterLab on the notebooks; open the address it prints (--allow-root: containers run as root)
 notebooks: $(BIN)/.notebooks
-	$(BIN)/jupyter lab --no-browser notebooks
+	$(BIN)/jupyter lab --no-browser --allow-root notebooks
 
 # the lock files again, from the newest versions the ranges allow (with the uv of the lock)
 lock: $(BIN)/.test
