@@ -12,10 +12,10 @@ LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strateg
 .PHONY: match test test-fast test-latest bench models notebooks lock clean
 
 # uv from its hash-checked wheel, then an exact sync of the lock (removing anything else), then the project
-$(BIN)/.test: requirements/test.txt requirements/uv.txt pyproject.toml
+$(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements/uv.txt
-	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes requirements/test.txt
+	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes requirements.txt
 	$(UV) pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
 	rm -f $(BIN)/.bench $(BIN)/.notebooks
 	touch $@
@@ -63,10 +63,10 @@ notebooks: $(BIN)/.notebooks
 
 # the lock files again, from the newest versions the ranges allow (with the uv of the lock)
 lock: $(BIN)/.test
-	$(UV) pip compile pyproject.toml --extra test --extra dev -c requirements/lock.in $(LOCK_FLAGS) -o requirements/test.txt
-	$(UV) pip compile requirements/uv.in -c requirements/test.txt $(LOCK_FLAGS) -o requirements/uv.txt
-	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements/test.txt $(LOCK_FLAGS) -o requirements/bench.txt
-	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements/test.txt $(LOCK_FLAGS) -o requirements/notebooks.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
+	$(UV) pip compile requirements/uv.in -c requirements.txt $(LOCK_FLAGS) -o requirements/uv.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements.txt $(LOCK_FLAGS) -o requirements/bench.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements.txt $(LOCK_FLAGS) -o requirements/notebooks.txt
 
 clean:
 	rm -rf $(VENV) .venv-latest build *.egg-info

@@ -66,7 +66,7 @@ def physics(request) -> str:
     return request.param
 
 
-LOCK = Path(__file__).resolve().parents[1] / "requirements" / "test.txt"
+LOCK = Path(__file__).resolve().parents[1] / "requirements.txt"
 # the distributions whose versions a game's bits depend on
 PHYSICS_LIBRARIES = ("mujoco", "numpy")
 

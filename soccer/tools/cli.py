@@ -19,7 +19,7 @@ from ..protocol.field import Field
 from ..provenance import describe, provenance
 from ..seeding import check_seed
 from ..sim.config import PHYSICS, GameConfig, parse_field
-from .files import Terminated, finish_all, output_dir, output_path, stop_once
+from .files import Terminated, output_dir, output_path, stop_once
 
 
 # ---------------------------------------------------------------------- option types
@@ -266,7 +266,7 @@ def _localization(args) -> int:
         result = localization_experiment(args.seeds, recording, progress)
     finally:
         if recording is not None:
-            finish_all(recording.close)
+            recording.close()
     if recording is not None:
         result["recording"] = str(recording.path)
     if args.json:

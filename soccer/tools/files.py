@@ -103,30 +103,15 @@ def output_dir(path: str | os.PathLike, what: str = "output directory") -> Path:
     return path
 
 
-@contextlib.contextmanager
-def signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM wait while the block runs and arrive after it: a second Ctrl-C while files
-    are being finished must not abandon them half-written."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
 def finish_all(*closers: Callable[[], object]) -> None:
-    """Call every closer with the signals held, even when one fails; a failure to write (OSError) is
-    raised after all have run, naming every file that failed."""
+    """Call every closer, even when one fails; a failure to write (OSError) is raised after all have
+    run, naming every file that failed. (A second signal meanwhile is `stop_once`'s to ignore.)"""
     failures = []
-    with signals_held():
-        for close in closers:
-            try:
-                close()
-            except OSError as e:
-                failures.append(str(e))
+    for close in closers:
+        try:
+            close()
+        except OSError as e:
+            failures.append(str(e))
     if failures:
         raise OSError("; ".join(failures))
 

@@ -285,21 +285,18 @@ def _field_range(cls, name: str) -> tuple:
     return next(f.metadata["range"] for f in dataclasses.fields(cls) if f.name == name)
 
 
-# the metadata a fit reads, and the values the world itself accepts for them; None: may be absent
+# the metadata a fit reads: (the values the world itself accepts, whether a log must have it)
 METADATA = {
-    "agent_mass": _field_range(Bodies, "agent_mass"),
-    "ball_mass": _field_range(GameConfig, "ball_mass"),
-    "dt": (1e-4, 1.0, "s", False),
-    "substeps": None,
-    "agent_radius": None,
-    "ball_radius": None,
-    "kick_margin": None,
-    "noise_drive": None,
-    "noise_kick_power": None,
+    "agent_mass": (_field_range(Bodies, "agent_mass"), True),
+    "ball_mass": (_field_range(GameConfig, "ball_mass"), True),
+    "dt": ((1e-4, 1.0, "s", False), True),
+    "substeps": ((1, 1000, "", True), False),
+    "agent_radius": (_field_range(Bodies, "agent_radius"), False),
+    "ball_radius": (_field_range(Bodies, "ball_radius"), False),
+    "kick_margin": (_field_range(Bodies, "kick_margin"), False),
+    "noise_drive": (_field_range(Noise, "drive"), False),
+    "noise_kick_power": (_field_range(Noise, "kick_power"), False),
 }
-OPTIONAL = {"substeps": (1, 1000, "", True), "agent_radius": _field_range(Bodies, "agent_radius"),
-            "ball_radius": _field_range(Bodies, "ball_radius"), "kick_margin": _field_range(Bodies, "kick_margin"),
-            "noise_drive": _field_range(Noise, "drive"), "noise_kick_power": _field_range(Noise, "kick_power")}
 
 
 # what a log that does not say is taken for the kick's reach: the world's defaults
@@ -321,15 +318,12 @@ def _checked_log(path) -> tuple:
     for c in COLUMNS:
         if c != "object" and not pa.types.is_floating(table.schema.field(c).type):
             raise ValueError(f"{path}: column {c!r} must hold numbers (float64), got {table.schema.field(c).type}")
-    for key, rule in METADATA.items():
-        rule = rule or OPTIONAL[key]
-        if key not in consts:
-            if METADATA[key] is None:
-                continue
+    for key, ((lo, hi, unit, integer), required) in METADATA.items():
+        if key not in consts and required:
             raise ValueError(f"{path}: the metadata lacks {key!r}")
-        if consts[key] is None and METADATA[key] is None:
+        if consts.get(key) is None and not required:
             continue
-        consts[key] = in_range(f"{path}: metadata {key}", consts[key], *rule[:3], integer=rule[3])
+        consts[key] = in_range(f"{path}: metadata {key}", consts[key], lo, hi, unit, integer=integer)
     for c in COLUMNS:
         if c == "object":
             continue

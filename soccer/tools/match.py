@@ -251,9 +251,11 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
         raise
     finally:
         game.recorder = None
-        events = [e.as_dict() for e in game.referee.events]
-        finish_all(*([lambda: log.close(complete=complete, events=events, error=stopped)] if log is not None else []),
-                   *([recording.close] if recording is not None else []))
+        closers = [] if log is None else [
+            lambda: log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)]
+        if recording is not None:
+            closers.append(recording.close)
+        finish_all(*closers)
     if stopped is not None and progress and failed != "policy":  # the command reports a policy's failure
         print(f"stopped: {stopped}; the log keeps what was played", file=sys.stderr)
     wall = time.perf_counter() - start

@@ -23,7 +23,7 @@ import rerun as rr
 
 from ..protocol.field import Field
 from ..provenance import provenance
-from .files import finish_all, output_path, partial_path
+from .files import output_path, partial_path
 
 TEAM_COLORS = np.array([[40, 80, 240, 255], [240, 50, 40, 255]], dtype=np.uint8)
 _ELLIPSE = np.linspace(0.0, 2 * math.pi, 25)
@@ -134,7 +134,7 @@ class Recording:
         return self
 
     def __exit__(self, *exc) -> None:
-        finish_all(self.close)
+        self.close()
 
 
 def _unfinished(path) -> str | None:

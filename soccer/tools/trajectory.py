@@ -21,7 +21,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from ..provenance import provenance
-from .files import output_path, partial_path, signals_held
+from .files import output_path, partial_path
 
 METADATA_KEY = b"soccer3d"
 EVENTS_KEY = b"soccer3d_events"
@@ -135,13 +135,12 @@ class TrajectoryWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
-        with signals_held():
-            if exc_type is None:
-                self.close()
-            elif issubclass(exc_type, KeyboardInterrupt):
-                self.close(complete=False, error="interrupted")
-            else:
-                self.abort()
+        if exc_type is None:
+            self.close()
+        elif issubclass(exc_type, KeyboardInterrupt):
+            self.close(complete=False, error="interrupted")
+        else:
+            self.abort()
 
 
 def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
