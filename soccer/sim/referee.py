@@ -364,8 +364,10 @@ class Referee:
         return self.config.field.inside(p)
 
     def _place_ball(self) -> None:
-        """The held ball on its spot, at rest; a player standing on the spot steps aside."""
+        """The held ball on its spot, at rest; a player standing on the spot steps aside (before and at
+        a kick-off, into its own half)."""
         w, b = self.world, self.config.bodies
+        kick_off = mode_kind(self.playmode)[0] in ("BeforeKickOff", "KickOff")
         pos = np.array([self.spot[0], self.spot[1], b.ball_radius])
         if np.abs(w.ball_pos - pos).max() <= 1e-3 and np.abs(w.ball_vel).max() <= 1e-2:  # still there
             return
@@ -374,7 +376,8 @@ class Referee:
             away = w.player_pos[i, :2] - self.spot
             n = np.linalg.norm(away)
             away = away / n if n > 1e-9 else np.array([-w.team_sign[i], 0.0])
-            w.place(i, self.spot + away * PLAYER_GAP, "ball placed", keep_from=[(self.spot, PLAYER_GAP)])
+            w.place(i, self.spot + away * PLAYER_GAP, "ball placed", keep_from=[(self.spot, PLAYER_GAP)],
+                    own_half=kick_off)
         w.set_ball(pos)
 
     def _keep_halves(self) -> None:
@@ -383,7 +386,8 @@ class Referee:
         pos = w.player_pos
         team_x = pos[:, 0] * w.team_sign
         for i in np.flatnonzero(team_x > 0):
-            w.place(i, np.array([-w.team_sign[i] * (self.config.bodies.agent_radius + 0.05), pos[i, 1]]), "own half")
+            w.place(i, np.array([-w.team_sign[i] * (self.config.bodies.agent_radius + 0.05), pos[i, 1]]), "own half",
+                    own_half=True)
 
     def _clear_around(self, centre, side: int, own_half: bool = False) -> None:
         """Players of `side` within the clear radius of `centre` move 15.15-17.15 m away from it."""
@@ -397,7 +401,7 @@ class Referee:
             if own_half and away[0] * w.team_sign[i] > 0:
                 away[0] = -away[0]
             target = centre + away * self.rng.uniform(*rules.clear_to)
-            w.place(i, target, "cleared", keep_from=[(centre, rules.clear_radius)])
+            w.place(i, target, "cleared", keep_from=[(centre, rules.clear_radius)], own_half=own_half)
 
     # ------------------------------------------------------------------ log
     def _event(self, kind: str, detail: str) -> None:

@@ -261,10 +261,11 @@ class World:
             mujoco.mj_forward(m, d)
             raise ValueError(f"{what} cannot be placed inside another body ({names} would overlap)")
 
-    def place(self, i: int, target, reason: str, keep_from=()) -> None:
+    def place(self, i: int, target, reason: str, keep_from=(), own_half: bool = False) -> None:
         """Teleport player i to the free spot nearest `target` (global x, y) inside the walls: no other
-        player within PLAYER_GAP, not on the ball, not in a goal, and outside every (centre, radius)
-        of `keep_from`. Every player the rules move is placed this way."""
+        player within PLAYER_GAP, not on the ball, not in a goal, outside every (centre, radius) of
+        `keep_from`, and with `own_half` in its own half (team-frame x <= 0). Every player the rules
+        move is placed this way."""
         f, b = self.config.field, self.config.bodies
         lim = np.array([f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05])
         others = np.delete(self.player_pos[:, :2], i, axis=0)
@@ -279,6 +280,8 @@ class World:
                 ok &= np.linalg.norm(p[:, None] - others[None], axis=2).min(axis=1) >= PLAYER_GAP
             for centre, rad in keep:
                 ok &= np.linalg.norm(p - centre, axis=1) >= rad
+            if own_half:
+                ok &= p[:, 0] * self.team_sign[i] <= 0
             for k in np.flatnonzero(ok):
                 try:
                     self.teleport([i], [p[k]], reason)

@@ -241,6 +241,22 @@ def test_kick_off_clears_the_circle_and_halves_and_game_over():
     assert env.game_over and env.playmode == "GameOver" and env.game_time == pytest.approx(8.0)
 
 
+@pytest.mark.parametrize("physics", ["event", "mujoco"])
+def test_a_crowd_beamed_into_the_opponent_half_ends_in_its_own_half_at_the_kick_off(physics):
+    """All 22 beam to team-frame (30, 0): the referee moves them back into their own halves, 22
+    players onto one spot of the halfway line. Found by fuzzing: the free spot nearest that line was
+    sometimes across it (right_8 at team-frame x = +0.23 at KickOff_Right)."""
+    for seed in range(4):
+        env = game(11, 11, seed=seed, rules=Rules(), physics=physics)
+        env.step(Actions.of([Action(beam=(30.0, 0.0, 0.0))] * 22))
+        for _ in range(6):
+            env.step(idle(22))
+            w = env.world
+            team_x = w.player_pos[:, 0] * w.team_sign
+            assert team_x.max() <= 0, (seed, env.playmode, w.names[int(team_x.argmax())], team_x.max())
+        assert env.playmode.startswith("KickOff")
+
+
 def test_coin_toss_is_seeded():
     first = {game(seed=s, rules=Rules()).referee.first_kicker for s in range(12)}
     assert first == {0, 1}
