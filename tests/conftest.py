@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
@@ -17,6 +18,11 @@ from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
 from soccer.sim.world import World
+
+# property tests draw the same examples on every run (a fixed seed, no example database), with no
+# per-example deadline (CI machines differ in speed); a failure prints the example that made it
+settings.register_profile("soccer3d", derandomize=True, database=None, deadline=None)
+settings.load_profile("soccer3d")
 
 
 def config(seed=0, noise=None, **kwargs) -> GameConfig:

@@ -6,7 +6,8 @@ from .constants import Coefficients, Noise
 from .field import Field
 from .percepts import GameInfo, Heard, Percept, Percepts
 from .playmodes import PLAY_MODES
+from .sexp import ProtocolError
 from .side import Side
 
 __all__ = ["Action", "Actions", "Coefficients", "Field", "GameInfo", "Heard", "Noise", "PLAY_MODES", "Percept",
-           "Percepts", "Side", "legal_message"]
+           "Percepts", "ProtocolError", "Side", "legal_message"]

@@ -89,8 +89,14 @@ def shown(value: float) -> str:
 
 
 def ranged(default, lo: float, hi: float, unit: str = "", integer: bool = False):
-    """A dataclass field with its valid range, which `check_ranges` enforces and `ranges` lists."""
+    """A dataclass field with its valid range, which `check_ranges` enforces and `ranges` lists
+    (`dataclasses.MISSING` as the default: a field without one)."""
     return dataclasses.field(default=default, metadata={"range": (lo, hi, unit, integer)})
+
+
+def range_of(cls, name: str) -> tuple[float, float, str, bool]:
+    """(lo, hi, unit, integer) of a ranged field of a dataclass: to state a rule once and use it twice."""
+    return next(f.metadata["range"] for f in dataclasses.fields(cls) if f.name == name)
 
 
 def check_ranges(obj, what: str) -> None:

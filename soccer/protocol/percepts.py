@@ -15,12 +15,15 @@ speaker team every 0.4 s, so a 0.2 s percept never holds more. An empty text mea
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass
 
 import numpy as np
 
-from .constants import CATCH_MARGIN, DT, KICK_MARGIN, STEPS_PER_PERCEPT, TEMPERATURE
+from .constants import (CATCH_MARGIN, DT, KICK_MARGIN, MAX_TEAM_SIZE, PAN_LIMIT, STEPS_PER_PERCEPT,
+                        TEMPERATURE, TILT_LIMIT, check_ranges, range_of, ranged)
+from .actions import check_message
 from .field import Field
 from .playmodes import PLAY_MODES, mode_index
 from .side import Side
@@ -28,32 +31,42 @@ from .side import Side
 OWN, OPPONENTS = 0, 1  # the two hear slots
 
 
+def _scaled(rule: tuple, k: float) -> tuple:
+    lo, hi, unit, integer = rule
+    return lo * k, hi * k, unit, integer
+
+
 @dataclass(frozen=True)
 class GameInfo:
     """The constants the first GameState carries (m, kg), and who the agent is. The last four are
     not in the 2006 GameState (the server's fixed values are their defaults): the physics step, the
-    percept interval and the kick and catch reach beyond contact."""
+    percept interval and the kick and catch reach beyond contact. Every value must lie in the range
+    the world accepts for it (the field's ranges are `Field`'s; the bodies' ranges are stated here
+    and used by the world's configuration); ValueError naming the value and the range otherwise."""
 
-    unum: int
+    unum: int = ranged(MISSING, 1, MAX_TEAM_SIZE, integer=True)
     side: Side
-    field_length: float
-    field_width: float
-    field_height: float
-    goal_width: float
-    goal_depth: float
-    goal_height: float
-    border_size: float
-    agent_mass: float
-    agent_radius: float
-    agent_max_speed: float
-    ball_radius: float
-    ball_mass: float
-    step: float = DT
-    percept_interval: float = DT * STEPS_PER_PERCEPT
-    kick_margin: float = KICK_MARGIN
-    catch_margin: float = CATCH_MARGIN
+    field_length: float = ranged(MISSING, *range_of(Field, "length"))
+    field_width: float = ranged(MISSING, *range_of(Field, "width"))
+    field_height: float = ranged(MISSING, *range_of(Field, "wall_height"))
+    goal_width: float = ranged(MISSING, *range_of(Field, "goal_width"))
+    goal_depth: float = ranged(MISSING, *range_of(Field, "goal_depth"))
+    goal_height: float = ranged(MISSING, *range_of(Field, "goal_height"))
+    border_size: float = ranged(MISSING, *_scaled(range_of(Field, "border"), 2.0))  # walls to walls minus lines
+    agent_mass: float = ranged(MISSING, 20.0, 300.0, "kg")
+    agent_radius: float = ranged(MISSING, 0.1, 0.5, "m")
+    agent_max_speed: float = ranged(MISSING, 1.0, 20.0, "m/s")
+    ball_radius: float = ranged(MISSING, 0.05, 0.3, "m")
+    # within a factor of about two of a football: below 0.2 kg a full kick exceeds the 30 m/s up to
+    # which the contacts are tested not to let the ball through posts and nets
+    ball_mass: float = ranged(MISSING, 0.2, 2.0, "kg")
+    step: float = ranged(DT, 1e-4, 1.0, "s")
+    percept_interval: float = ranged(DT * STEPS_PER_PERCEPT, DT, 100 * DT, "s")
+    kick_margin: float = ranged(KICK_MARGIN, 0.0, 0.5, "m")
+    catch_margin: float = ranged(CATCH_MARGIN, 0.0, 2.0, "m")
 
     def __post_init__(self) -> None:
+        check_ranges(self, "GameInfo")
         object.__setattr__(self, "side", Side.parse(self.side))
 
     @property
@@ -94,6 +107,12 @@ class Heard:
     direction: float | None
     message: str
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "time", _number("hear time", self.time, 0.0, math.inf))
+        if self.direction is not None:
+            object.__setattr__(self, "direction", _number("hear direction", self.direction, -math.pi, math.pi))
+        check_message(self.message)
+
 
 @dataclass(frozen=True, eq=False)
 class Percept:
@@ -111,6 +130,21 @@ class Percept:
     hear: tuple[Heard, ...] = ()
     info: GameInfo | None = None
     teleported: bool = False  # moved by the rules since the last percept (not in the 2006 protocol)
+
+    def __post_init__(self) -> None:
+        _check_common(self, ())
+        if self.agent_state:
+            object.__setattr__(self, "temperature", _number("temperature", self.temperature, -math.inf, math.inf))
+        elif not math.isnan(self.temperature):
+            raise ValueError(f"temperature must be NaN in a percept without AgentState, got {self.temperature!r}")
+        if not isinstance(self.hear, tuple) or not all(isinstance(h, Heard) for h in self.hear):
+            raise ValueError(f"hear must be a tuple of Heard, got {self.hear!r}")
+        if len(self.hear) > 2 or sum(h.direction is None for h in self.hear) > 1:
+            raise ValueError(f"a percept holds at most two heard messages (one per team), one of them the agent's "
+                             f"own, got {len(self.hear)}")
+        if self.info is not None and not isinstance(self.info, GameInfo):
+            raise ValueError(f"info must be a GameInfo or None, got {self.info!r}")
+        _check_bool("teleported", self.teleported, ())
 
     def polar(self, name: str) -> np.ndarray | None:
         """(d, theta, phi) of a named object, or None if it was not seen."""
@@ -136,6 +170,17 @@ class Percepts:
     hear_message: np.ndarray  # (A, 2) str, "" when none
     info: tuple[GameInfo, ...] | None  # in the first percept after init only
     teleported: np.ndarray  # (A,) moved by the rules since the last percept
+
+    def __post_init__(self) -> None:
+        a = np.shape(self.vision)[0] if np.ndim(self.vision) == 3 else -1
+        if a < 0:
+            raise ValueError(f"vision must have shape (A, K, 3), got {np.shape(self.vision)}")
+        _check_common(self, (a,))
+        _check_hear(self, a)
+        if self.info is not None and (not isinstance(self.info, tuple) or len(self.info) != a
+                                      or not all(isinstance(g, GameInfo) for g in self.info)):
+            raise ValueError(f"info must be None or a tuple of {a} GameInfo, got {self.info!r}")
+        _check_bool("teleported", self.teleported, (a,))
 
     def __len__(self) -> int:
         return self.vision.shape[0]
@@ -186,10 +231,129 @@ class Percepts:
         """Percepts from a dm_env observation (`objects` names the rows of vision)."""
         info = obs["info"]
         present = np.isfinite(info).all(axis=1)
-        return cls(time=float(obs["time"]), playmode=PLAY_MODES[int(obs["playmode"])], objects=tuple(objects),
+        mode = int(obs["playmode"])
+        if not 0 <= mode < len(PLAY_MODES):
+            raise ValueError(f"playmode must be one of the server's play modes (0-{len(PLAY_MODES) - 1}), got {mode}")
+        return cls(time=float(obs["time"]), playmode=PLAY_MODES[mode], objects=tuple(objects),
                    agent_state=bool(obs["agent_state"]),
                    info=tuple(GameInfo.from_array(row) for row in info) if present.all() else None,
                    **{f: np.asarray(obs[f]) for f in _PER_AGENT})
+
+
+# ---------------------------------------------------------------------- the rules of a percept
+def _number(name: str, value, lo: float, hi: float) -> float:
+    """`value` as a float if it is a real number in [lo, hi], else ValueError naming it and the rule."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not (math.isfinite(v) and lo <= v <= hi):
+        rule = "" if (lo, hi) == (-math.inf, math.inf) else f" in [{lo:g}, {hi:g}]"
+        raise ValueError(f"{name} must be a finite number{rule}, got {v!r}")
+    return v
+
+
+def _array(name: str, value, shape: tuple, kind: str) -> np.ndarray:
+    """`value` as an array of `shape` whose dtype is of `kind` ("f" float, "b" bool), else ValueError."""
+    v = np.asarray(value)
+    ok = v.dtype.kind == "b" if kind == "b" else v.dtype.kind in "fiu"
+    if v.shape != shape or not ok:
+        what = "booleans" if kind == "b" else "real numbers"
+        raise ValueError(f"{name} must be an array of {what} of shape {shape}, got {v.dtype} of shape {v.shape}")
+    return v
+
+
+def _check_bool(name: str, value, shape: tuple) -> None:
+    if shape == ():
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {value!r}")
+    else:
+        _array(name, value, shape, "b")
+
+
+def _within(name: str, values: np.ndarray, lo: float, hi: float) -> None:
+    """ValueError unless every value is finite and in [lo, hi]."""
+    bad = ~(np.isfinite(values) & (values >= lo) & (values <= hi))
+    if bad.any():
+        raise ValueError(f"{name} must be finite and in [{lo:g}, {hi:g}], got {values[bad].flat[0]!r}")
+
+
+@functools.lru_cache(maxsize=64)
+def _vision_bounds(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds of a seen row's (d, theta, phi), repeated for k objects (the largest float excludes inf)."""
+    return np.tile([0.0, -math.pi, -math.pi], k), np.tile([np.finfo(float).max, math.pi, math.pi], k)
+
+_PAN_TILT_LIMIT = np.array([PAN_LIMIT, TILT_LIMIT])
+
+
+def _check_common(p, lead: tuple) -> None:
+    """The rules a `Percept` (lead ()) and a `Percepts` (lead (A,)) share: time, play mode, objects,
+    vision (seen rows finite, d >= 0 m, angles in [-pi, pi]; unseen rows NaN) and AgentState
+    (reported: pan and tilt within their limits, battery 0-100 %; not reported: NaN)."""
+    _number("time", p.time, 0.0, math.inf)
+    if p.playmode not in PLAY_MODES:
+        raise ValueError(f"playmode must be one of the server's play modes, got {p.playmode!r}")
+    k = _check_objects(p.objects)
+    vision = _array("vision", p.vision, (*lead, k, 3), "f")
+    seen = _array("seen", p.seen, (*lead, k), "b")
+    lo, hi = _vision_bounds(k)
+    flat = vision.reshape(*lead, 3 * k)  # (A, 3K): numpy's loops are slow along an axis of 3
+    if not np.where(np.repeat(seen, 3, axis=-1), (flat >= lo) & (flat <= hi), np.isnan(flat)).all():
+        # the common case passes in that one test; this finds the rule that failed
+        rows = vision[seen]
+        _within("a seen object's distance", rows[:, 0], 0.0, math.inf)
+        _within("a seen object's angles", rows[:, 1:], -math.pi, math.pi)
+        raise ValueError("vision must be NaN in the rows of objects not seen")
+    _check_bool("agent_state", p.agent_state, ())
+    pan_tilt = _array("pan_tilt", p.pan_tilt, (*lead, 2), "f")
+    battery = _array("battery", p.battery, lead, "f")
+    if p.agent_state:
+        if (np.abs(pan_tilt) <= _PAN_TILT_LIMIT).all() and ((battery >= 0) & (battery <= 100)).all():
+            return
+        _within("pan", pan_tilt[..., 0], -PAN_LIMIT, PAN_LIMIT)
+        _within("tilt", pan_tilt[..., 1], -TILT_LIMIT, TILT_LIMIT)
+        _within("battery", battery, 0.0, 100.0)
+    elif not (np.isnan(pan_tilt).all() and np.isnan(battery).all()):
+        raise ValueError("pan_tilt and battery must be NaN in a percept without AgentState")
+
+
+def _check_hear(p: "Percepts", a: int) -> None:
+    """The heard-message slots: an empty slot is ("", NaN time and direction, not self); a message
+    is legal, with a finite time >= 0 and a direction in [-pi, pi] (NaN when the agent's own)."""
+    message = _array_of_text("hear_message", p.hear_message, (a, 2))
+    time = _array("hear_time", p.hear_time, (a, 2), "f")
+    direction = _array("hear_direction", p.hear_direction, (a, 2), "f")
+    me = _array("hear_self", p.hear_self, (a, 2), "b")
+    full = message != ""
+    if not full.any() and np.isnan(time).all() and np.isnan(direction).all() and not me.any():
+        return  # no message: the common case
+    if not (np.isnan(time[~full]).all() and np.isnan(direction[~full]).all() and not me[~full].any()):
+        raise ValueError("an empty hear slot must have NaN time and direction and hear_self False")
+    for text in message[full]:
+        check_message(text)
+    _within("hear time", time[full], 0.0, math.inf)
+    _within("hear direction", direction[full & ~me], -math.pi, math.pi)
+    if not np.isnan(direction[full & me]).all():
+        raise ValueError("hear_direction must be NaN for the agent's own message")
+
+
+@functools.lru_cache(maxsize=64)
+def _distinct_names(objects: tuple) -> bool:
+    return all(isinstance(n, str) for n in objects) and len(set(objects)) == len(objects)
+
+
+def _check_objects(objects) -> int:
+    """The number of objects, if they are a tuple of distinct names (a game's few tuples, checked once)."""
+    if not isinstance(objects, tuple) or not _distinct_names(objects):
+        raise ValueError(f"objects must be a tuple of distinct names, got {objects!r}")
+    return len(objects)
+
+
+def _array_of_text(name: str, value, shape: tuple) -> np.ndarray:
+    """An array of texts (its non-empty ones are checked as messages, which refuses what is not text)."""
+    v = np.asarray(value)
+    if v.shape != shape or v.dtype.kind not in "UO":
+        raise ValueError(f"{name} must be an array of texts of shape {shape}, got {v.dtype} of shape {v.shape}")
+    return v
 
 
 _PER_AGENT = ("vision", "seen", "pan_tilt", "battery", "hear_time", "hear_direction", "hear_self", "hear_message",

@@ -7,10 +7,12 @@ keeps 6 significant digits and text -> percept -> text is exact.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
 from .actions import Action
+from .constants import MAX_TEAM_SIZE
 from .percepts import GameInfo, Heard, Percept
 
 _INFO_KEYS = (
@@ -34,6 +36,14 @@ def _deg(x: float) -> str:
 
 # ---------------------------------------------------------------------- reading s-expressions
 MAX_TEXT = 1 << 16  # characters: a longer message is refused (a percept of 22 agents is about 3,000)
+MAX_DEPTH = 8  # nesting of parentheses: the protocol's deepest is 3, (Vision (Player (pol ...)))
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")  # what %g writes; no nan, inf, 1_0
+
+
+class ProtocolError(ValueError):
+    """The one exception for text that is not a well-formed message of the protocol: unbalanced or
+    too deep parentheses, unknown or repeated parts, values that are not what the part holds, and
+    contents the in-process types (`Percept`, `Action`) refuse. Says the position and what is wrong."""
 
 
 class Atom(str):
@@ -55,13 +65,14 @@ def _atom(text: str, pos: int) -> Atom:
 
 
 def parse_sexp(text: str) -> list[Expr]:
-    """The top-level expressions of a message, as nested `Expr` lists of `Atom`s. Raises ValueError,
-    with the position, for unbalanced or empty parentheses, text outside an expression, characters
-    that are not printable ASCII, and messages longer than MAX_TEXT."""
+    """The top-level expressions of a message, as nested `Expr` lists of `Atom`s. Raises
+    ProtocolError, with the position, for unbalanced or empty parentheses, nesting deeper than
+    MAX_DEPTH, text outside an expression, characters that are not printable ASCII, and messages
+    longer than MAX_TEXT. Reads with an explicit stack: no input can exhaust Python's."""
     if not isinstance(text, str):
-        raise ValueError(f"a message must be text, got {type(text).__name__}")
+        raise ProtocolError(f"a message must be text, got {type(text).__name__}")
     if len(text) > MAX_TEXT:
-        raise ValueError(f"a message may have at most {MAX_TEXT} characters, got {len(text)}")
+        raise ProtocolError(f"a message may have at most {MAX_TEXT} characters, got {len(text)}")
     out: list[Expr] = []
     stack: list[Expr] = []
     start = None  # where the current token began
@@ -69,38 +80,77 @@ def parse_sexp(text: str) -> list[Expr]:
         if c in "() \t\n\r":
             if start is not None:
                 if not stack:
-                    raise ValueError(f"text outside an expression at position {start}: {text[start:i]!r}")
+                    raise ProtocolError(f"text outside an expression at position {start}: {text[start:i][:40]!r}")
                 stack[-1].append(_atom(text[start:i], start))
                 start = None
             if c == "(":
+                if len(stack) == MAX_DEPTH:
+                    raise ProtocolError(f"parentheses nested deeper than {MAX_DEPTH} at position {i}")
                 e = Expr()
                 e.pos = i
                 (stack[-1] if stack else out).append(e)
                 stack.append(e)
             elif c == ")":
                 if not stack:
-                    raise ValueError(f"unbalanced ')' at position {i}")
+                    raise ProtocolError(f"unbalanced ')' at position {i}")
                 if not stack[-1]:
-                    raise ValueError(f"empty expression () at position {stack[-1].pos}")
+                    raise ProtocolError(f"empty expression () at position {stack[-1].pos}")
                 if not isinstance(stack[-1][0], Atom):
-                    raise ValueError(f"an expression must start with a name, at position {stack[-1].pos}")
+                    raise ProtocolError(f"an expression must start with a name, at position {stack[-1].pos}")
                 stack.pop()
         elif not 33 <= ord(c) <= 126:
-            raise ValueError(f"character {c!r} at position {i} is not printable ASCII")
+            raise ProtocolError(f"character {c!r} at position {i} is not printable ASCII")
         elif start is None:
             start = i
     if stack:
-        raise ValueError(f"unbalanced '(' at position {stack[-1].pos}")
+        raise ProtocolError(f"unbalanced '(' at position {stack[-1].pos}")
     return out
 
 
-def _bad(expr: Expr, what: str) -> ValueError:
-    return ValueError(f"bad ({expr[0]} ...) at position {expr.pos}: {what}")
+def _bad(expr: Expr, what: str) -> ProtocolError:
+    return ProtocolError(f"bad ({expr[0]} ...) at position {expr.pos}: {what}")
 
 
-def _fields(expr: list) -> dict:
-    """{head: rest} of the sub-expressions of an expression."""
-    return {e[0]: e[1:] for e in expr if isinstance(e, list) and e}
+def _number(expr: Expr, atom) -> float:
+    """A finite number written as %g writes one (no nan, inf, hex or underscores)."""
+    if not isinstance(atom, Atom) or not _NUMBER.fullmatch(atom) or not math.isfinite(float(atom)):
+        shown = atom[:40] if isinstance(atom, Atom) else "(...)"
+        raise _bad(expr, f"expected a finite number, got {shown!r}")
+    return float(atom)
+
+
+def _numbers(expr: Expr, n: int) -> list[float]:
+    """The n numbers that are all of `expr`'s arguments."""
+    if len(expr) != n + 1:
+        raise _bad(expr, f"takes {n} value{'s' * (n != 1)}, got {len(expr) - 1}")
+    return [_number(expr, a) for a in expr[1:]]
+
+
+def _parts(expr: Expr, allowed: tuple[str, ...], required: tuple[str, ...]) -> dict[str, Expr]:
+    """{head: part} of the sub-expressions that are all of `expr`'s arguments: each part's head one of
+    `allowed`, none twice, every one of `required` present, a part's own arguments plain values."""
+    parts: dict[str, Expr] = {}
+    for part in expr[1:]:
+        if not isinstance(part, Expr):
+            raise _bad(expr, f"expected (name ...) parts, got {part[:40]!r}")
+        if part[0] not in allowed:
+            raise _bad(expr, f"unknown part ({part[0][:40]} ...) at position {part.pos}; "
+                             f"allowed: {', '.join(allowed)}")
+        if part[0] in parts:
+            raise _bad(expr, f"({part[0]} ...) given twice, at position {part.pos}")
+        if not all(isinstance(x, Atom) for x in part[1:]):
+            raise _bad(part, "takes plain values, not expressions")
+        parts[part[0]] = part
+    missing = [k for k in required if k not in parts]
+    if missing:
+        raise _bad(expr, f"lacks ({missing[0]} ...)")
+    return parts
+
+
+def _one(part: Expr) -> Atom:
+    if len(part) != 2:
+        raise _bad(part, f"takes 1 value, got {len(part) - 1}")
+    return part[1]
 
 
 # ---------------------------------------------------------------------- percepts
@@ -133,55 +183,108 @@ def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
     return "".join(parts)
 
 
+_UNUM = re.compile(r"[1-9][0-9]?")
+_LANDMARK_ID = re.compile(r"([12])_([lr])")
+_VISION_PARTS = {"Ball": ("pol",), "Flag": ("id", "pol"), "Goal": ("id", "pol"), "Player": ("team", "id", "pol")}
+_STATE_KEYS = ("pan_tilt", "battery", "temp")
+_INFO_REQUIRED = tuple(key for key, attr in _INFO_KEYS if attr not in ("step", "percept_interval", "kick_margin",
+                                                                        "catch_margin"))
+
+
+def _vision_object(obj: Expr, teams: tuple[str, str]) -> tuple[str, Expr]:
+    """The row name ("ball", "F1L", "left_7") of a Vision object, and its (pol ...)."""
+    if obj[0] not in _VISION_PARTS:
+        raise _bad(obj, f"not a kind of seen object (one of {', '.join(_VISION_PARTS)})")
+    f = _parts(obj, _VISION_PARTS[obj[0]], _VISION_PARTS[obj[0]])
+    if obj[0] == "Ball":
+        return "ball", f["pol"]
+    ident = _one(f["id"])
+    if obj[0] == "Player":
+        team = _one(f["team"])
+        if team not in teams:
+            raise _bad(obj, f"team {team[:40]!r} is neither of this game's ({teams[0]}, {teams[1]})")
+        if not _UNUM.fullmatch(ident) or not 1 <= int(ident) <= MAX_TEAM_SIZE:
+            raise _bad(obj, f"a player's id is a number 1-{MAX_TEAM_SIZE}, got {ident[:40]!r}")
+        return f"{'left' if team == teams[0] else 'right'}_{int(ident)}", f["pol"]
+    m = _LANDMARK_ID.fullmatch(ident)
+    if not m:
+        raise _bad(obj, f"a {obj[0].lower()}'s id is 1_l, 2_l, 1_r or 2_r, got {ident[:40]!r}")
+    return f"{obj[0][0]}{m.group(1)}{m.group(2).upper()}", f["pol"]
+
+
 def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -> Percept:
     """A percept from the server's text; `objects` fixes the rows of vision (the environment's
-    `perception.objects`), `teams` the names of the left and right teams."""
+    `perception.objects`), `teams` the names of the left and right teams. The text must hold one
+    Vision, one GameState, at most one AgentState and at most two hear messages, each well-formed,
+    naming only `objects`, and saying what a `Percept` accepts; ProtocolError otherwise."""
+    index = {n: k for k, n in enumerate(objects)}
     vision = np.full((len(objects), 3), np.nan)
     seen = np.zeros(len(objects), dtype=bool)
-    index = {n: k for k, n in enumerate(objects)}
     time, playmode, info = math.nan, "", None
     agent_state, pan_tilt, battery, temp = False, np.full(2, np.nan), math.nan, math.nan
     hear = []
+    done: set[str] = set()
     for expr in parse_sexp(text):
-        try:
-            head = expr[0]
-            if head == "Vision":
-                for obj in expr[1:]:
-                    f = _fields(obj[1:])
-                    kind = obj[0]
-                    if kind == "Ball":
-                        name = "ball"
-                    elif kind in ("Flag", "Goal"):
-                        num, end = f["id"][0].split("_")
-                        name = f"{kind[0]}{num}{end.upper()}"
-                    elif kind == "Player":
-                        side = "left" if f["team"][0] == teams[0] else "right"
-                        name = f"{side}_{f['id'][0]}"
-                    else:
-                        continue
-                    if name in index:
-                        d, th, ph = (float(x) for x in f["pol"])
-                        vision[index[name]] = (d, math.radians(th), math.radians(ph))
-                        seen[index[name]] = True
-            elif head == "GameState":
-                f = _fields(expr[1:])
-                time, playmode = float(f["time"][0]), str(f["playmode"][0])
-                if "unum" in f:
-                    values = {attr: float(f[key][0]) for key, attr in _INFO_KEYS if key in f}
-                    info = GameInfo(unum=int(f["unum"][0]), side=f["team"][0], **values)
-            elif head == "AgentState":
-                f = _fields(expr[1:])
-                agent_state = True
-                pan_tilt = np.radians([float(x) for x in f["pan_tilt"]])
-                battery, temp = float(f["battery"][0]), float(f["temp"][0])
-            elif head == "hear":
-                t, where, message = expr[1], expr[2], expr[3]
-                hear.append(Heard(float(t), None if where == "self" else math.radians(float(where)), str(message)))
-        except (KeyError, IndexError, TypeError, ValueError) as e:
-            raise ValueError(f"malformed ({expr[0]} ...) at position {expr.pos}: {e!r}") from None
-    return Percept(time=time, playmode=playmode, objects=tuple(objects), vision=vision, seen=seen,
-                   agent_state=agent_state, pan_tilt=pan_tilt, battery=battery, temperature=temp,
-                   hear=tuple(hear), info=info)
+        head = expr[0]
+        if head in done and head != "hear":
+            raise _bad(expr, "given twice")
+        done.add(head)
+        if head == "Vision":
+            for obj in expr[1:]:
+                if not isinstance(obj, Expr):
+                    raise _bad(expr, f"expected seen objects, got {obj[:40]!r}")
+                name, pol = _vision_object(obj, teams)
+                if name not in index:
+                    raise _bad(obj, f"{name} is not one of the objects of this game")
+                k = index[name]
+                if seen[k]:
+                    raise _bad(obj, f"{name} seen twice")
+                d, th, ph = _numbers(pol, 3)
+                vision[k] = (d, math.radians(th), math.radians(ph))
+                seen[k] = True
+        elif head == "GameState":
+            keys = ("time", "playmode", "unum", "team", *(key for key, _ in _INFO_KEYS))
+            f = _parts(expr, keys, ("time", "playmode"))
+            (time,) = _numbers(f["time"], 1)
+            playmode = str(_one(f["playmode"]))
+            if ("unum" in f) != ("team" in f):
+                raise _bad(expr, "unum and team come together")
+            if "unum" in f:
+                missing = [key for key in _INFO_REQUIRED if key not in f]
+                if missing:
+                    raise _bad(expr, f"lacks ({missing[0]} ...), which comes with unum and team")
+                unum = _one(f["unum"])
+                if not _UNUM.fullmatch(unum):
+                    raise _bad(f["unum"], f"expected a player number, got {unum[:40]!r}")
+                values = {attr: _numbers(f[key], 1)[0] for key, attr in _INFO_KEYS if key in f}
+                try:
+                    info = GameInfo(unum=int(unum), side=str(_one(f["team"])), **values)
+                except ValueError as e:
+                    raise _bad(expr, str(e)) from None
+        elif head == "AgentState":
+            f = _parts(expr, _STATE_KEYS, _STATE_KEYS)
+            agent_state = True
+            pan_tilt = np.radians(_numbers(f["pan_tilt"], 2))
+            (battery,), (temp,) = _numbers(f["battery"], 1), _numbers(f["temp"], 1)
+        elif head == "hear":
+            if len(expr) != 4 or not all(isinstance(x, Atom) for x in expr[1:]):
+                raise _bad(expr, "takes a time, a direction or self, and one message")
+            said, where = _number(expr, expr[1]), None if expr[2] == "self" else math.radians(_number(expr, expr[2]))
+            try:
+                hear.append(Heard(said, where, str(expr[3])))
+            except ValueError as e:
+                raise _bad(expr, str(e)) from None
+        else:
+            raise _bad(expr, "not a part of a percept (Vision, GameState, AgentState or hear)")
+    for head in ("Vision", "GameState"):
+        if head not in done:
+            raise ProtocolError(f"a percept must have a {head}")
+    try:
+        return Percept(time=time, playmode=playmode, objects=tuple(objects), vision=vision, seen=seen,
+                       agent_state=agent_state, pan_tilt=pan_tilt, battery=battery, temperature=temp,
+                       hear=tuple(hear), info=info)
+    except ValueError as e:
+        raise ProtocolError(f"not a valid percept: {e}") from None
 
 
 # ---------------------------------------------------------------------- effector commands
@@ -206,8 +309,8 @@ def serialize_action(a: Action) -> str:
 
 def parse_action(text: str) -> Action:
     """An Action from an agent's message. Unknown heads (create, init, ...) are ignored, as the
-    server ignored them in a cycle's commands; a malformed command raises ValueError with its
-    position and what is wrong."""
+    server ignored them in a cycle's commands; a malformed command, or one an `Action` refuses,
+    raises ProtocolError with its position and what is wrong."""
     arity = {"drive": 3, "beam": 3, "kick": 2, "pantilt": 2, "say": 1, "catch": 0}
     fields: dict = {}
     for expr in parse_sexp(text):
@@ -222,14 +325,11 @@ def parse_action(text: str) -> Action:
         if head == "catch":
             fields["catch"] = True
             continue
-        try:
-            values = [float(a) for a in args]
-        except ValueError:
-            raise _bad(expr, f"the values must be numbers, got {' '.join(args)}") from None
+        values = [_number(expr, a) for a in args]
         if head in ("kick", "pantilt"):
             values = [math.radians(values[0]), values[1] if head == "kick" else math.radians(values[1])]
         fields[head] = tuple(values)
     try:
         return Action(**fields)
     except ValueError as e:
-        raise ValueError(f"bad command in {text[:80]!r}: {e}") from None
+        raise ProtocolError(f"bad command in {text[:80]!r}: {e}") from None

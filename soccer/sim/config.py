@@ -17,7 +17,7 @@ import numpy as np
 
 from ..protocol.constants import (AGENT_STATE_EVERY, CATCH_MARGIN, DT, KICK_MARGIN, KICK_STEPS, RESTITUTION,
                                   STEPS_PER_PERCEPT, STEPS_PER_SECOND, Coefficients, Noise, check_ranges, finite,
-                                  in_range, ranged)
+                                  in_range, range_of, ranged)
 from ..protocol.field import Field
 from ..protocol.percepts import GameInfo
 from ..protocol.side import Side
@@ -34,12 +34,15 @@ PHYSICS = ("event", "mujoco")
 class Bodies:
     """Masses and radii of the sphere agents and the ball (kg, m)."""
 
-    agent_mass: float = ranged(75.0, 20.0, 300.0, "kg")
-    agent_radius: float = ranged(0.22, 0.1, 0.5, "m")
-    agent_max_speed: float = ranged(10.0, 1.0, 20.0, "m/s")  # in GameState; the drive's top speed may not exceed it
-    ball_radius: float = ranged(0.111, 0.05, 0.3, "m")
-    kick_margin: float = ranged(KICK_MARGIN, 0.0, 0.5, "m")  # kick reach beyond contact, centre to centre 0.401 m
-    catch_margin: float = ranged(CATCH_MARGIN, 0.0, 2.0, "m")  # catch reach beyond contact
+    # the ranges are GameInfo's: what a GameState may report
+    agent_mass: float = ranged(75.0, *range_of(GameInfo, "agent_mass"))
+    agent_radius: float = ranged(0.22, *range_of(GameInfo, "agent_radius"))
+    # in GameState; the drive's top speed may not exceed it
+    agent_max_speed: float = ranged(10.0, *range_of(GameInfo, "agent_max_speed"))
+    ball_radius: float = ranged(0.111, *range_of(GameInfo, "ball_radius"))
+    # kick and catch reach beyond contact (kick: centre to centre 0.401 m)
+    kick_margin: float = ranged(KICK_MARGIN, *range_of(GameInfo, "kick_margin"))
+    catch_margin: float = ranged(CATCH_MARGIN, *range_of(GameInfo, "catch_margin"))
 
     def __post_init__(self) -> None:
         check_ranges(self, "bodies")
@@ -160,9 +163,7 @@ class GameConfig:
     """Everything that fixes one game. Build with `GameConfig.draw(seed, ...)` for the per-game draws."""
 
     field: Field = _default(default_factory=Field)
-    # within a factor of about two of a football: below 0.2 kg a full kick exceeds the 30 m/s up to
-    # which the contacts are tested not to let the ball through posts and nets
-    ball_mass: float = ranged(0.43, 0.2, 2.0, "kg")
+    ball_mass: float = ranged(0.43, *range_of(GameInfo, "ball_mass"))  # the range: see GameInfo
     bodies: Bodies = _default(default_factory=Bodies)
     coefficients: Coefficients = _default(default_factory=Coefficients)
     noise: Noise = _default(default_factory=Noise)

@@ -31,7 +31,6 @@ The interval is the estimate +- (the quantile times the standard error + the sys
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -40,9 +39,10 @@ import pyarrow as pa
 from scipy.optimize import minimize_scalar
 from scipy.stats import t as student_t
 
-from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients, Noise, in_range
+from ..protocol.constants import KICK_MARGIN, KICK_STEPS, Coefficients, Noise, in_range, range_of
+from ..protocol.percepts import GameInfo
 from ..provenance import differences
-from ..sim.config import Bodies, GameConfig
+from ..sim.config import Bodies
 from .trajectory import COLUMNS, body_track, read_log
 
 MIN_AGENT_STEPS = 10
@@ -280,22 +280,17 @@ def _interval(value: float, se: float, dof: float, systematic: float) -> list[fl
     return [value - half, value + half]
 
 
-def _field_range(cls, name: str) -> tuple:
-    """(lo, hi, unit, integer) of a ranged field of a config dataclass: the world's own rule."""
-    return next(f.metadata["range"] for f in dataclasses.fields(cls) if f.name == name)
-
-
 # the metadata a fit reads: (the values the world itself accepts, whether a log must have it)
 METADATA = {
-    "agent_mass": (_field_range(Bodies, "agent_mass"), True),
-    "ball_mass": (_field_range(GameConfig, "ball_mass"), True),
-    "dt": ((1e-4, 1.0, "s", False), True),
+    "agent_mass": (range_of(Bodies, "agent_mass"), True),
+    "ball_mass": (range_of(GameInfo, "ball_mass"), True),
+    "dt": (range_of(GameInfo, "step"), True),
     "substeps": ((1, 1000, "", True), False),
-    "agent_radius": (_field_range(Bodies, "agent_radius"), False),
-    "ball_radius": (_field_range(Bodies, "ball_radius"), False),
-    "kick_margin": (_field_range(Bodies, "kick_margin"), False),
-    "noise_drive": (_field_range(Noise, "drive"), False),
-    "noise_kick_power": (_field_range(Noise, "kick_power"), False),
+    "agent_radius": (range_of(Bodies, "agent_radius"), False),
+    "ball_radius": (range_of(Bodies, "ball_radius"), False),
+    "kick_margin": (range_of(Bodies, "kick_margin"), False),
+    "noise_drive": (range_of(Noise, "drive"), False),
+    "noise_kick_power": (range_of(Noise, "kick_power"), False),
 }
 
 

@@ -80,7 +80,7 @@ def test_action_round_trip_and_unknown_heads():
     assert parse_action("(init (unum 7)(teamname RoboLog))(drive 1 2 3)").drive == (1.0, 2.0, 3.0)
     with pytest.raises(ValueError, match="bad \\(kick"):
         parse_action("(kick 30)")
-    with pytest.raises(ValueError, match="drive must be finite"):
+    with pytest.raises(ValueError, match="bad \\(drive ...\\) at position 0: expected a finite number, got 'nan'"):
         parse_action("(drive nan 0 0)")
     with pytest.raises(ValueError, match="unbalanced"):
         parse_sexp("(drive 1 2 3")
@@ -106,10 +106,12 @@ def test_illegal_messages_cannot_be_said_nor_smuggle_commands():
     ("((drive) 1)", "must start with a name, at position 0"),
     ("(kick 30)", "bad \\(kick ...\\) at position 0: takes 2 plain values, got 1"),
     ("(init (unum 1))(drive 1 (2) 3)", "bad \\(drive ...\\) at position 15"),
-    ("(drive 1 two 3)", "the values must be numbers"),
+    ("(drive 1 two 3)", "expected a finite number, got 'two'"),
     ("(say a b)", "takes 1 plain values, got 2"),
     ("(say caf\u00e9)", "not printable ASCII"),
-    ("(drive nan 0 0)", "drive must be finite"),
+    ("(drive nan 0 0)", "expected a finite number, got 'nan'"),
+    ("(drive 1e999 0 0)", "expected a finite number, got '1e999'"),
+    ("(drive 1_0 0 0)", "expected a finite number, got '1_0'"),
 ])
 def test_malformed_commands_give_a_value_error_with_the_position(text, where):
     with pytest.raises(ValueError, match=where):
