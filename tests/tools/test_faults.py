@@ -222,3 +222,36 @@ def test_the_passing_experiment_stops_within_a_second_or_two_of_a_signal(tmp_pat
     took = time.monotonic() - start
     assert proc.returncode == (130 if sig == signal.SIGINT else 143) and "Traceback" not in err.decode()
     assert took < 2.5, took
+
+
+def whole_files(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize("command, first, check", [
+    (["experiment", "localization", "--seeds", "40", "--rrd", "l.rrd"], ["--seeds", "1"], "recording"),
+    (["experiment", "passing", "--train", "3000", "--test", "100", "--models", "m"], ["--train", "40", "--test", "4"],
+     "models"),
+], ids=["localization", "passing"])
+def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command, first, check):
+    """Each long-running writer stopped by Ctrl-C midway, over the files of a finished earlier run:
+    exit 130 within seconds, no partial file, and what is there is whole: the localization's
+    recording of the seeds it finished, the passing experiment's previous models untouched (models
+    are written only once trained)."""
+    head = command[:2]
+    flags = dict(zip(command[2::2], command[3::2]))
+    earlier = soccer([*head, *first, *(x for k in ("--rrd", "--models") if k in flags for x in (k, flags[k]))], tmp_path)
+    assert earlier.returncode == 0, earlier.stderr
+    before = whole_files(tmp_path)
+    proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", *command], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(3)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and "Traceback" not in err.decode(), err
+    assert partials(tmp_path) == [] and not any(p.name.endswith(".partial") for p in tmp_path.rglob("*"))
+    if check == "recording":
+        assert rrd_whole(tmp_path / "l.rrd") and (tmp_path / "l.rrd").read_bytes() != before["l.rrd"]
+    else:
+        assert whole_files(tmp_path) == before
