@@ -43,6 +43,7 @@ class SoccerEnv(dm_env.Environment):
 
     def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
         self.game = Game(config, roster)
+        self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self._needs_reset = True
 
     @property
@@ -66,6 +67,7 @@ class SoccerEnv(dm_env.Environment):
     # ------------------------------------------------------------------ dm_env
     def reset(self) -> dm_env.TimeStep:
         percepts = self.game.reset()
+        self.cycle = None
         self._needs_reset = False
         return dm_env.restart(percepts.observation())
 
@@ -74,16 +76,12 @@ class SoccerEnv(dm_env.Environment):
         if self._needs_reset:
             return self.reset()
         actions = Actions.coerce(action, self.n_agents)  # raises before anything changes
-        g = self.game
-        before = g.score
-        percepts = g.step(actions)
-        scored = np.subtract(g.score, before)
-        side = g.world.side
-        reward = (scored[side] - scored[1 - side]).astype(np.float64)
-        if g.game_over:
+        cycle = self.cycle = self.game.step(actions)
+        observation = cycle.percepts.observation()
+        if cycle.playmode == "GameOver":
             self._needs_reset = True
-            return dm_env.termination(reward, percepts.observation())
-        return dm_env.transition(reward, percepts.observation())
+            return dm_env.termination(cycle.reward, observation)
+        return dm_env.transition(cycle.reward, observation)
 
     def observation_spec(self) -> dict:
         return to_specs(percept_layout.layout(self.n_agents, len(self.objects)))

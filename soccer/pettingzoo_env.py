@@ -48,6 +48,7 @@ class SoccerParallelEnv(ParallelEnv):
 
     def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
         self.game = Game(config, roster)
+        self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self.possible_agents = list(self.game.names)
         self.agents: list[str] = []
         self._index = {name: i for i, name in enumerate(self.possible_agents)}
@@ -74,6 +75,7 @@ class SoccerParallelEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         percepts = self.game.reset(seed=seed)
+        self.cycle = None
         self.agents = list(self.possible_agents)
         return self._observations(percepts), {a: {} for a in self.agents}
 
@@ -82,15 +84,10 @@ class SoccerParallelEnv(ParallelEnv):
         unknown = set(actions) - set(self.agents)
         if unknown:
             raise ValueError(f"actions for agents not in play: {sorted(unknown)}")
-        g = self.game
-        before = g.score
-        percepts = g.step(self._actions(actions))
-        scored = np.subtract(g.score, before)
-        side = g.world.side
-        reward = scored[side] - scored[1 - side]
-        obs = self._observations(percepts)
-        rewards = {a: float(reward[self._index[a]]) for a in self.agents}
-        done = g.game_over
+        cycle = self.cycle = self.game.step(self._actions(actions))
+        obs = self._observations(cycle.percepts)
+        rewards = {a: float(cycle.reward[self._index[a]]) for a in self.agents}
+        done = cycle.playmode == "GameOver"
         terminations = {a: done for a in self.agents}
         truncations = {a: False for a in self.agents}
         infos = {a: {} for a in self.agents}

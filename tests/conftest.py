@@ -39,8 +39,8 @@ def make_game(left=1, right=0, noise=None, seed=0, rules=True, **kwargs) -> Game
 
 
 def step(game: Game, actions):
-    """One cycle with a list of Action (or None) per agent."""
-    return game.step(Actions.of(list(actions)))
+    """One cycle with a list of Action (or None) per agent: its percepts."""
+    return game.step(Actions.of(list(actions))).percepts
 
 
 def soccer_process(args, cwd) -> subprocess.Popen:

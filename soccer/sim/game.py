@@ -3,14 +3,16 @@ network server all drive.
 
 A cycle is one percept interval (0.2 s, 20 physics steps). `step(actions)` queues the commands to take
 effect after the action latency, runs the world in stretches between events (a queued command, a
-percept capture), lets the referee judge the cycle, and returns the percepts due by its end (each
-captured at a step whose sense latency ends on a percept boundary). Ground truth stays here and in
-`world`; what leaves is `Percepts`.
+percept capture), lets the referee judge the cycle, and returns its `Cycle`: the percepts due by its
+end (each captured at a step whose sense latency ends on a percept boundary) and what happened in it.
+Drivers (the dm_env and PettingZoo environments, matches, experiments, benchmarks) read the `Cycle`,
+never the engine's state; agents get only its `Percepts`.
 """
 
 from __future__ import annotations
 
 from collections import deque
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -19,9 +21,31 @@ from ..protocol.percepts import Percepts
 from ..seeding import check_seed
 from .config import GameConfig
 from .perception import Perception
-from .referee import Referee
+from .referee import Event, Referee
 from .roster import Roster
-from .world import Recorder, World
+from .world import Recorder, Teleport, World
+
+
+@dataclass(frozen=True, eq=False)
+class Cycle:
+    """What one cycle of a game did, as `Game.step` returns it. Per-agent arrays are (A,), in the
+    order of `Game.names`."""
+
+    percepts: Percepts  # delivered by the cycle's end: all that agents may see
+    actions: Actions  # the commands given for this cycle (they take effect after the action latency)
+    kicked: np.ndarray  # (A,) bool: a kick took effect in this cycle
+    kicking: np.ndarray  # (A,) bool: a kick's force still acts at the cycle's end
+    caught: np.ndarray  # (A,) bool: the keeper's catch took effect
+    touches: tuple[tuple[int, int], ...]  # (physics step, player) of every touch of the ball, in order
+    teleports: tuple[Teleport, ...]  # every player moved since the last cycle (beams, referee, catches, trainer)
+    events: tuple[Event, ...]  # what the referee logged in this cycle (play modes, goals, outs, teleports ...)
+    scored: tuple[int, int]  # goals of the left and right team in this cycle
+    reward: np.ndarray  # (A,) float: +1 for every agent of a team that scored, -1 for the others
+    step: int  # physics steps since reset, at the cycle's end
+    time: float  # simulated seconds since reset
+    game_time: float
+    playmode: str  # at the cycle's end
+    score: tuple[int, int]
 
 
 class Game:
@@ -33,7 +57,7 @@ class Game:
         self.world = World(self.config, self.roster)
         w = self.world
         self.perception = Perception(self.config, w.names, w.side, w.unum, w.scene.landmark_names, w.scene.landmarks)
-        self.referee = Referee(self.config)
+        self.referee = Referee(self.config, w)
         self.recorder: Recorder | None = None  # observes every physics step from the side
         self.percepts: Percepts | None = None  # the last percepts delivered
 
@@ -45,6 +69,11 @@ class Game:
     @property
     def n_agents(self) -> int:
         return self.world.n_players
+
+    @property
+    def sides(self) -> np.ndarray:
+        """(A,) the side of every agent: 0 left, 1 right."""
+        return self.world.side
 
     @property
     def objects(self) -> tuple[str, ...]:
@@ -83,23 +112,28 @@ class Game:
             self.referee.reseed(seed)
         self.world.reset()
         self.perception.reset()
-        self.referee.reset(self.world)
+        self.referee.reset()
         self._pending: deque[tuple[int, Actions]] = deque()
         self._captured: deque[tuple[int, Percepts]] = deque()
         self._n_percepts = 0
+        self._reported = 0  # the world's teleports already reported by a percept
+        self._unreported = np.zeros(self.n_agents, dtype=bool)  # told teleports of past cycles not yet reported
         self.percepts = self._capture()
         if self.recorder is not None:
             self.world.record(self.recorder)
         return self.percepts
 
-    def step(self, actions: Actions) -> Percepts:
+    def step(self, actions: Actions) -> Cycle:
         """Run one percept cycle with these commands (they take effect after the action latency) and
-        return the percepts delivered by its end."""
+        return what it did, with the percepts delivered by its end."""
         if not isinstance(actions, Actions) or len(actions) != self.n_agents:
             raise ValueError(f"step takes the Actions of all {self.n_agents} agents, got {actions!r}")
-        w, timing = self.world, self.config.timing
+        w, timing, ref = self.world, self.config.timing, self.referee
         w.begin_cycle()
-        self.referee.begin_cycle()
+        ref.begin_cycle()
+        n = self.n_agents
+        self._kicked, self._caught = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        events, score = len(ref.events), self.score
         self._pending.append((w.step_index + timing.action_latency_steps, actions))
         end = w.step_index + timing.steps_per_percept
         sense = timing.sense_latency_steps
@@ -119,7 +153,16 @@ class Game:
             self._captured.append((end + sense, self._capture()))
         while self._captured and self._captured[0][0] <= w.step_index:
             self.percepts = self._captured.popleft()[1]
-        return self.percepts
+        teleports = w.take_teleports()
+        for t in teleports[self._reported:]:  # made after the cycle's last capture: the next percept says so
+            self._unreported[t.player] |= t.told
+        self._reported = 0
+        scored = tuple(int(x) for x in np.subtract(self.score, score))
+        per_team = np.array([scored[0] - scored[1], scored[1] - scored[0]], dtype=np.float64)
+        return Cycle(percepts=self.percepts, actions=actions, kicked=self._kicked, kicking=w.kick_until > w.step_index,
+                     caught=self._caught, touches=tuple(sorted(set(w.touches))), teleports=teleports,
+                     events=tuple(ref.events[events:]), scored=scored, reward=per_team[self.sides], step=w.step_index,
+                     time=w.time, game_time=self.game_time, playmode=self.playmode, score=self.score)
 
     def _apply(self, a: Actions) -> None:
         """The effectors, in the server's order, under the referee's permissions."""
@@ -128,9 +171,9 @@ class Game:
             w.beam(a.beam_mask, a.beam)
         w.drive(a.drive_mask, a.drive)
         if not ref.ball_held:
-            w.kick(a.kick_mask, a.kick[:, 0], a.kick[:, 1])
+            self._kicked |= w.kick(a.kick_mask, a.kick[:, 0], a.kick[:, 1])
         if ref.catch_allowed:
-            w.catch(a.catch)
+            self._caught |= w.catch(a.catch)
         w.pantilt(a.pantilt_mask, a.pantilt)
         speakers = np.flatnonzero(a.say != "")
         if len(speakers):
@@ -138,8 +181,12 @@ class Game:
 
     def _capture(self) -> Percepts:
         w = self.world
+        moved, self._unreported = self._unreported, np.zeros(self.n_agents, dtype=bool)
+        for t in w.teleports[self._reported:]:
+            moved[t.player] |= t.told
+        self._reported = len(w.teleports)
         p = self.perception.sense(self.referee.game_time, self.referee.playmode, self._n_percepts, w.player_pos,
-                                  w.ball_pos, w.pan_tilt, w.battery, w.take_moved())
+                                  w.ball_pos, w.pan_tilt, w.battery, moved)
         self._n_percepts += 1
         return p
 

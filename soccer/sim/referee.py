@@ -52,8 +52,9 @@ class Event:
 class Referee:
     """Keeps the play mode, game time, score and last touch of one game, and applies the rules."""
 
-    def __init__(self, config: GameConfig) -> None:
+    def __init__(self, config: GameConfig, world: World) -> None:
         self.config = config
+        self.world = world
         self.rules = config.referee
         self.reseed(config.seed)
 
@@ -62,8 +63,9 @@ class Referee:
         self.rng = stream(seed, "referee")
 
     # ------------------------------------------------------------------ state
-    def reset(self, world: World) -> None:
-        self.world = world
+    def reset(self) -> None:
+        """Start the game again, in BeforeKickOff (PlayOn without rules); the world must be at its start."""
+        world = self.world
         self.playmode = "BeforeKickOff" if self.config.rules else "PlayOn"
         self.half = 1
         self.game_steps = 0  # game time in physics steps: it runs only while the game is on
@@ -145,8 +147,8 @@ class Referee:
     def after_cycle(self) -> None:
         """Apply the rules to the cycle just simulated."""
         # the teleports made before the rules act (a trainer's, beams) come first in the log, which is
-        # in the order of (time, step)
-        self._log_teleports()
+        # in the order of (time, step); the world keeps them until the game takes them after this call
+        logged = self._log_teleports(0)
         if not self.config.rules:
             return
         world = self.world
@@ -172,8 +174,8 @@ class Referee:
             self._set_piece(kind, side, path, touches, first_step)
         elif kind == "PlayOn":
             self._play_on(path, touches, first_step)
-        self._log_teleports()
         self._check_time()
+        self._log_teleports(logged)  # the rules' own, a new half's included
 
     # ------------------------------------------------------------------ PlayOn
     def _play_on(self, path, touches, first_step) -> None:
@@ -407,11 +409,13 @@ class Referee:
     def _event(self, kind: str, detail: str) -> None:
         self.events.append(Event(self.game_time, self.world.step_index, kind, detail))
 
-    def _log_teleports(self) -> None:
+    def _log_teleports(self, start: int) -> int:
+        """Log the world's teleports from the `start`-th on; how many it holds."""
         w = self.world
-        for t in w.drain_teleports():
+        for t in w.teleports[start:]:
             self.events.append(Event(self.game_time, t.step, "teleport",
                                      f"{w.names[t.player]} to ({t.position[0]:.2f}, {t.position[1]:.2f}): {t.reason}"))
+        return len(w.teleports)
 
 
 def _crossing(a: np.ndarray, b: np.ndarray, axis: int, value: float) -> np.ndarray:

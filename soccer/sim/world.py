@@ -60,6 +60,7 @@ class Teleport:
     player: int
     position: tuple[float, float, float]  # global, m
     reason: str
+    told: bool = True  # the player's next percept says it was moved (a trainer may move it silently)
 
 
 _PANTILT_STEP = np.array([PAN_STEP_MAX, TILT_STEP_MAX])  # rad, per command
@@ -131,8 +132,7 @@ class World:
         self.kick_until = np.zeros(n, dtype=np.int64)
         self.pan_tilt = np.zeros((n, 2))  # team frame, rad
         self.battery = np.full(n, 100.0)  # percent
-        self.teleports: list[Teleport] = []  # since the referee last drained them
-        self.moved = np.zeros(n, dtype=bool)  # teleported since the percept capture last took them
+        self.teleports: list[Teleport] = []  # since the game last took them (at the end of a cycle)
         if self.free_flight is not None:
             self.free_flight.steps = self.free_flight.cluster_steps = 0
         mujoco.mj_forward(self.model, self.data)
@@ -142,15 +142,9 @@ class World:
         """Effector noise streams of `seed` (`soccer.seeding`): one per effector."""
         self.rng = {name: stream(seed, name) for name in ("drive", "kick", "pantilt", "catch")}
 
-    def drain_teleports(self) -> list[Teleport]:
-        """The teleports since the last call (the referee logs them)."""
-        out, self.teleports = self.teleports, []
-        return out
-
-    def take_moved(self) -> np.ndarray:
-        """(A,) players teleported since the last call (a percept reports them), and clear it."""
-        out = self.moved.copy()
-        self.moved[:] = False
+    def take_teleports(self) -> tuple[Teleport, ...]:
+        """The teleports since the last call, in order, and forget them (the game's cycle reports them)."""
+        out, self.teleports = tuple(self.teleports), []
         return out
 
     @property
@@ -222,9 +216,10 @@ class World:
         self._refuse_overlaps([self.scene.ball_body], saved, "the ball")
         self.kick_until[:] = 0
 
-    def teleport(self, players, positions, reason: str) -> None:
-        """Move players (global x, y) and zero their velocity; reported in `teleports` and `moved`.
-        Refused (ValueError, nothing changed) outside the walls or inside another body."""
+    def teleport(self, players, positions, reason: str, told: bool = True) -> None:
+        """Move players (global x, y) and zero their velocity; recorded in `teleports` (`told`: the
+        players' next percepts say so). Refused (ValueError, nothing changed) outside the walls or
+        inside another body."""
         players = np.atleast_1d(np.asarray(players, dtype=int))
         positions = np.asarray(positions, dtype=float).reshape(len(players), -1)[:, :2]
         if not np.isfinite(positions).all():
@@ -241,8 +236,7 @@ class World:
         mujoco.mj_forward(self.model, self.data)
         self._refuse_overlaps(self._player_body[players], saved, "a player")
         for i, p in zip(players, positions):
-            self.teleports.append(Teleport(self.step_index, int(i), (float(p[0]), float(p[1]), r), reason))
-        self.moved[players] = True
+            self.teleports.append(Teleport(self.step_index, int(i), (float(p[0]), float(p[1]), r), reason, told))
 
     def _refuse_overlaps(self, bodies, saved, what: str) -> None:
         """After a placement: if any of `bodies` penetrates another body, restore the state `saved`

@@ -189,7 +189,7 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
     sequence = []
     while len(sequence) < cycles + 10:  # the first 10 s of play, after kick-off
         actions = teams.act(percepts)
-        percepts = game.step(actions)
+        percepts = game.step(actions).percepts
         if game.playmode not in ("BeforeKickOff",):
             sequence.append((percepts, actions))
     sequence = sequence[-cycles:]
@@ -330,22 +330,13 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     config = match_config(half, GameConfig.draw(seed))
     print(f"  {left} v {right}, 2 x {half:g} s, no recording ...", file=sys.stderr)
     commands = []
-    original_step = Game.step
-
-    def step_and_keep(self, actions):
-        commands.append(actions)
-        return original_step(self, actions)
 
     layers = [(Game, "step", "world"), (Perception, "sense", "perception"), (Localizer, "observe", "localization"),
               (Localizer, "commanded", "localization"), (WorldModel, "update", "world model"),
               (PaperTeam, "_decide", "decisions"), (match_tool, "_record", "recording")]
     layers += [(team, name, "skills") for name in ("goto_drive", "intercept", "kick_to_commands", "kick_power_for",
                                                    "dribble_kick_power", "look_at_ball")]
-    Game.step = step_and_keep
-    try:
-        plain = run_match(config, left, right, progress=False)
-    finally:
-        Game.step = original_step
+    plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):
         print(f"  the same match again ({r + 1}/{rounds}) ...", file=sys.stderr)

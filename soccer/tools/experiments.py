@@ -86,7 +86,7 @@ def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     first = game.reset()
     game.world.set_ball((ball_xy[0], ball_xy[1], game.config.bodies.ball_radius))
     game.world.teleport([0], [agent_xy], "experiment")
-    percepts = game.step(Actions.none(1))
+    percepts = game.step(Actions.none(1)).percepts
     start = game.world.time
     rows: list = [(0.0, *game.world.body_states())]
     game.recorder = lambda t, p, v: rows.extend(zip(t - start, p, v))
@@ -119,7 +119,7 @@ def goto_run(config: GameConfig, distance: float = 10.0, seconds: float = 10.0) 
         pos, _ = agent.observe(percepts)
         acts = goto(model, pos[None], agent.vel[None], target[None])
         commands.append(acts.drive[0])
-        percepts = game.step(acts)
+        percepts = game.step(acts).percepts
         agent.commanded(acts)
     t = np.array([r[0] for r in rows])
     x = np.array([r[1][1, :2] for r in rows])
@@ -179,7 +179,7 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
             kick_times.append(rows[-1][0])
             v_kick = ball_vel.copy()
         acts = Actions.of([Action(drive=(100.0, 0.0, 0.0), kick=kick)])
-        percepts = game.step(acts)
+        percepts = game.step(acts).percepts
         agent.commanded(acts)
         if since_kick is not None:
             elapsed = (since_kick + 1) * model.cycle

@@ -59,15 +59,14 @@ def record(seed: int, kidnap: bool = False) -> Run:
     w.set_ball((0.0, -20.0, config.bodies.ball_radius))  # off the agent's path
     w.teleport([0], [start], "experiment")
     game.step(Actions.none(1))  # the idle cycle in which the agent is placed
-    w.take_moved()
     run = Actions.of([Action(drive=(100.0, 0.0, 0.0))])
     percepts, truth, at = [], [], None
     while w.player_pos[0, 0] < hl - 5.0:
         if kidnap and len(percepts) == KIDNAP_AFTER:
-            w.teleport([0], [w.player_pos[0, :2] + KIDNAP_JUMP], "kidnap")
-            w.take_moved()  # the percept does not say so: the filter must notice itself
+            # the percept does not say so: the filter must notice itself
+            w.teleport([0], [w.player_pos[0, :2] + KIDNAP_JUMP], "kidnap", told=False)
             at = len(percepts)
-        percepts.append(game.step(run))
+        percepts.append(game.step(run).percepts)
         truth.append(w.player_pos[0, :2].copy())
     return Run(first, start, percepts, run, np.array(truth), at)
 

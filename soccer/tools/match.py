@@ -19,6 +19,7 @@ import os
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -33,7 +34,7 @@ from ..agent.teams import Policy, PolicyError, TwoTeams
 from ..protocol.side import Side
 from ..seeding import stream
 from ..sim.config import GameConfig
-from ..sim.game import Game
+from ..sim.game import Cycle, Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
 from .files import finish_all
@@ -105,12 +106,14 @@ def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
 
 
 def run_match(config: GameConfig, left: str = "fnb", right: str = "gnb", players: int = 11,
-              log: str | Path | None = None, rrd: str | Path | None = None, progress: bool = True) -> dict:
+              log: str | Path | None = None, rrd: str | Path | None = None, progress: bool = True,
+              on_cycle: Callable[[Cycle], None] | None = None) -> dict:
     """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
-    `log` and record the game and every agent's particle cloud to `rrd`, if given. A summary."""
+    `log` and record the game and every agent's particle cloud to `rrd`, if given; `on_cycle` sees
+    every `Cycle`. A summary."""
     teams = TwoTeams(make_policy(left, stream(config.seed, "team", 0)), make_policy(right, stream(config.seed, "team", 1)),
                      names=(left, right))
-    result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd)
+    result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd, on_cycle)
     result["left"], result["right"] = left, right
     return result
 
@@ -119,7 +122,7 @@ def _record(recording: Recording, game: Game, teams) -> None:
     """One frame of the recording: the truth, and the clouds of the policies that localize."""
     w = game.world
     t = w.time
-    recording.game(t, w.player_pos, w.side, w.ball_pos, game.playmode, game.score)
+    recording.game(t, w.player_pos, game.sides, w.ball_pos, game.playmode, game.score)
     clouds = []
     for idx, loc in teams.localizers():
         e = loc.estimate()
@@ -142,7 +145,7 @@ def localization_errors(game: Game, teams) -> np.ndarray:
 
 
 class Tally:
-    """Possession, passes and shots of both teams, from the world's touches and kicks.
+    """Possession, passes and shots of both teams, from every cycle's touches and kicks.
 
     Possession: the share of PlayOn cycles in which a team touched the ball last. A pass is tried when
     a policy commands a kick it declares a pass (its `intents`) and the world carries the kick out; it
@@ -150,8 +153,8 @@ class Tally:
     kick, whatever its policy, after which the ball rolling freely (eq. 29) would cross the opponent
     goal line between the posts: judged on the ball's velocity once the kick's force has acted."""
 
-    def __init__(self, world, ball: MotionModel, half_length: float, goal_width: float) -> None:
-        self.world, self.side = world, world.side
+    def __init__(self, sides: np.ndarray, ball: MotionModel, half_length: float, goal_width: float) -> None:
+        self.side = sides
         self.ball, self.goal_x, self.post = ball, half_length, goal_width / 2
         self.last = None  # the last player to touch the ball
         self.pending = None  # (passer) of a pass in flight
@@ -159,22 +162,23 @@ class Tally:
         self.cycles = np.zeros(2)
         self.passes, self.completed, self.shots = np.zeros(2, int), np.zeros(2, int), np.zeros(2, int)
 
-    def cycle(self, playmode: str, intents: dict[int, str], kicked: np.ndarray) -> None:
-        w = self.world
-        for _, player in sorted(w.touches):
+    def cycle(self, cycle: Cycle, intents: dict[int, str], ball_pos: np.ndarray, ball_vel: np.ndarray) -> None:
+        """Count one cycle (`intents`: what the policies declared of the commands of this cycle;
+        the ball's state at its end)."""
+        for _, player in cycle.touches:
             if self.pending is not None and player != self.pending:
                 self.completed[self.side[self.pending]] += self.side[player] == self.side[self.pending]
                 self.pending = None
             self.last = player
-        for player in np.flatnonzero(kicked):
+        for player in np.flatnonzero(cycle.kicked):
             if intents.get(int(player)) == "pass":
                 self.passes[self.side[player]] += 1
                 self.pending = int(player)
-        self.kicking |= {int(k) for k in np.flatnonzero(kicked)}
-        for player in [k for k in self.kicking if w.kick_until[k] <= w.step_index]:
+        self.kicking |= {int(k) for k in np.flatnonzero(cycle.kicked)}
+        for player in [k for k in self.kicking if not cycle.kicking[k]]:
             self.kicking.discard(player)
-            self.shots[self.side[player]] += self._on_target(self.side[player], w.ball_pos, w.ball_vel)
-        if playmode == "PlayOn" and self.last is not None:
+            self.shots[self.side[player]] += self._on_target(self.side[player], ball_pos, ball_vel)
+        if cycle.playmode == "PlayOn" and self.last is not None:
             self.cycles[self.side[self.last]] += 1
 
     def _on_target(self, side: int, pos: np.ndarray, vel: np.ndarray) -> bool:
@@ -200,11 +204,11 @@ def _progress(game: Game, width: int = 30) -> str:
 
 
 def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: bool = True,
-         rrd: str | Path | None = None) -> dict:
-    """Play `game` to GameOver with two team policies (`TwoTeams`). Ctrl-C, SIGTERM, a failure of the
-    physics or of a policy (`PolicyError`) stops it with the log and the recording valid and marked
-    incomplete (`stopped` says why, `failed` names physics or policy); any other error too, and is raised
-    on."""
+         rrd: str | Path | None = None, on_cycle: Callable[[Cycle], None] | None = None) -> dict:
+    """Play `game` to GameOver with two team policies (`TwoTeams`); `on_cycle` sees every `Cycle`.
+    Ctrl-C, SIGTERM, a failure of the physics or of a policy (`PolicyError`) stops it with the log and
+    the recording valid and marked incomplete (`stopped` says why, `failed` names physics or policy);
+    any other error too, and is raised on."""
     config = game.config
     start = time.perf_counter()
     log = TrajectoryWriter(out, game.world.body_names, config.constants()) if out is not None else None
@@ -219,7 +223,7 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     game.recorder = log
     complete, stopped, failed = False, None, None
     errors = []
-    tally = Tally(game.world, MotionModel(config.ball_mass, config.coefficients), config.field.half_length,
+    tally = Tally(game.sides, MotionModel(config.ball_mass, config.coefficients), config.field.half_length,
                   config.field.goal_width)
     try:
         percepts = game.reset()
@@ -230,10 +234,12 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
             errors.append(localization_errors(game, teams))
             if recording is not None:
                 _record(recording, game, teams)
-            intents = teams.intents
-            kicks_before = game.world.kick_until.copy()
-            percepts = game.step(actions)
-            tally.cycle(game.playmode, intents, game.world.kick_until > kicks_before)  # a new kick (a reset zeroes)
+            cycle = game.step(actions)
+            percepts = cycle.percepts
+            truth = game.ground_truth()
+            tally.cycle(cycle, teams.intents, truth["ball_pos"], truth["ball_vel"])
+            if on_cycle is not None:
+                on_cycle(cycle)
             if progress and game.game_time >= next_report * game.referee.duration:
                 print(_progress(game), file=sys.stderr)
                 next_report += 0.1

@@ -83,7 +83,7 @@ def play_game(seed: int, seconds: float = 60.0, physics: str = "event", players:
     for _ in range(cycles):
         actions = teams.act(percepts) if teams else random_actions(rng, game.n_agents)
         start = time.perf_counter()
-        percepts = game.step(actions)
+        percepts = game.step(actions).percepts
         wall += time.perf_counter() - start
     w = game.world
     return {"seed": seed, "sim_seconds": w.time, "wall_seconds": wall, "score": list(game.score),

@@ -126,14 +126,13 @@ def _place(game: Game, positions: np.ndarray, ball: np.ndarray, seed: int) -> tu
     first = game.reset(seed=seed)
     w = game.world
     w.set_ball((0.0, -30.0, w.config.bodies.ball_radius))  # out of the way
-    w.teleport(np.arange(len(positions)), positions, "experiment")
+    w.teleport(np.arange(len(positions)), positions, "experiment", told=False)  # the agents know where they were put
     w.set_ball((ball[0], ball[1], w.config.bodies.ball_radius))
     to_ball = (ball - positions) * w.team_sign[:, None]  # each agent's team frame
     w.pan_tilt[:, 0] = np.arctan2(to_ball[:, 1], to_ball[:, 0])
     w.pan_tilt[:, 1] = 0.0
-    w.take_moved()  # the agents know where they were put
     pan_tilt = w.pan_tilt.copy()
-    p = game.step(Actions.none(game.n_agents))
+    p = game.step(Actions.none(game.n_agents)).percepts
     # the first percept carries GameInfo; later ones do not: hand the agents GameInfo with this one
     p = Percepts(**{**p.__dict__, "info": first.info})
     agents = _Agents(p, positions * w.team_sign[:, None], pan_tilt, seed)
@@ -157,7 +156,7 @@ def _look_towards(game: Game, agents: _Agents, p: Percepts, agent: int, point: n
         pan[agent, 0] = np.clip(turn, -PAN_STEP_MAX, PAN_STEP_MAX)
         acts = Actions.from_dict({"drive": np.zeros((n, 3)), "drive_mask": np.ones(n, bool), "pantilt": pan,
                                   "pantilt_mask": np.ones(n, bool)}, n)
-        p = game.step(acts)
+        p = game.step(acts).percepts
         agents.observe(p, acts)
     return p
 
@@ -186,7 +185,7 @@ def _play(game: Game, agents: _Agents, p: Percepts, passer: int, receiver_rel: n
           mates: np.ndarray) -> tuple[str | None, int]:
     """Play the pass: the passer kicks towards where it saw the receiver (relative vector), `runners`
     intercept once they see the ball moving. Returns the label (None: no kick) and the cycles."""
-    w, model = game.world, agents.model
+    model = agents.model
     n = game.n_agents
     est = agents.estimates()
     target = est["pos"][passer] + receiver_rel  # the passer's team frame
@@ -219,18 +218,19 @@ def _play(game: Game, agents: _Agents, p: Percepts, passer: int, receiver_rel: n
             drive[moving] = goto_drive(model, est["pos"][moving], est["vel"][moving], point)
         acts = Actions.from_dict({"drive": drive, "drive_mask": np.ones(n, bool), "kick": kick, "kick_mask": kick_mask,
                                   "pantilt": pan, "pantilt_mask": np.ones(n, bool)}, n)
-        p = game.step(acts)
+        cycle = game.step(acts)
+        p = cycle.percepts
         cycles += 1
-        if kicked_at is None and w.kick_until[passer] > 0:
-            kicked_at = w.time
+        if kicked_at is None and cycle.kicked[passer]:
+            kicked_at = cycle.time
         if kicked_at is not None:
-            first = [i for _, i in sorted(w.touches) if i != passer]
+            first = [i for _, i in cycle.touches if i != passer]
             if first:
                 return (SUCCESS if first[0] in mates else MISS), cycles
-            b = w.ball_pos
-            if w.time - kicked_at > PASS_TIMEOUT or abs(b[0]) > hl or abs(b[1]) > hw:
+            b = game.ground_truth()["ball_pos"]
+            if cycle.time - kicked_at > PASS_TIMEOUT or abs(b[0]) > hl or abs(b[1]) > hw:
                 return MISS, cycles
-        elif w.time > KICK_TIMEOUT:
+        elif cycle.time > KICK_TIMEOUT:
             return None, cycles
         agents.observe(p, acts)
 

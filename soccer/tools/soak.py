@@ -68,7 +68,7 @@ def soak(minutes: float, seed: int = 0, progress: bool = False) -> dict:
                     except ValueError:
                         refused += 1
                 before = game.world.step_index
-                percepts = game.step(acts)
+                percepts = game.step(acts).percepts
                 cycles += 1
                 steps += game.world.step_index - before
                 w = game.world

@@ -34,12 +34,12 @@ def test_goto_in_two_dimensions_from_a_moving_start():
         env.step(wrong)
         agent.commanded(wrong)
     target = np.array([3.0, 4.0])
-    percepts = env.step(Actions.none(1))  # the drive persists
+    percepts = env.step(Actions.none(1)).percepts  # the drive persists
     agent.commanded(Actions.none(1))
     for _ in range(50):
         pos, _ = agent.observe(percepts)
         acts = goto(model, pos[None], agent.vel[None], target[None])
-        percepts = env.step(acts)
+        percepts = env.step(acts).percepts
         agent.commanded(acts)
     assert np.linalg.norm(env.world.player_pos[0, :2] - target) < 0.05
 
@@ -70,7 +70,7 @@ def test_kick_to_a_target_with_the_power_for_its_distance():
             env.step(acts)
             break
         acts = acts.merge(Actions.of([Action(pantilt=look)]))
-        percepts = env.step(acts)
+        percepts = env.step(acts).percepts
         agent.commanded(acts)
     else:
         pytest.fail("the agent never kicked")

@@ -47,7 +47,7 @@ def play(g, team, cycles, other=None):
         acts = team.act(p.take(left))
         intents.append(dict(team.intents))
         full = Actions.combine(g.n_agents, [(left, acts)])
-        p = g.step(full)
+        p = g.step(full).percepts
     return intents
 
 
@@ -116,13 +116,13 @@ def test_an_agent_that_does_not_see_the_ball_takes_what_a_team_mate_says():
     first = start(g, team)
     place(g, [[-20.0, 0.0], [-10.0, 5.0], [30.0, 30.0]], (-7.0, 5.0), look=False)  # left_2 faces it
     k = first.objects.index("ball")
-    p = g.step(Actions.none(3)).take([0, 1])
+    p = g.step(Actions.none(3)).percepts.take([0, 1])
     heard = []
     for _ in range(8):  # left_1 is made blind to the ball; left_2 sees it and says where it is
         vision, seen = p.vision.copy(), p.seen.copy()
         vision[0, k], seen[0, k] = np.nan, False
         blind = dataclasses.replace(p, vision=vision, seen=seen)
-        p = g.step(Actions.combine(3, [([0, 1], team.act(blind))])).take([0, 1])
+        p = g.step(Actions.combine(3, [([0, 1], team.act(blind))])).percepts.take([0, 1])
         heard.append(p.hear_message[0, 0])
     wm = team.wm
     assert not wm.ball_seen[0] and wm.ball.known[0]
@@ -139,7 +139,7 @@ def test_bad_settings_are_refused():
     g = game(1, 0)
     g.reset()
     with pytest.raises(ValueError, match="first percepts must carry GameInfo"):
-        PaperTeam(np.random.default_rng(0)).act(g.step(Actions.none(1)))
+        PaperTeam(np.random.default_rng(0)).act(g.step(Actions.none(1)).percepts)
 
 
 def test_the_keeper_clears_the_ball_it_holds():
@@ -154,7 +154,7 @@ def test_the_keeper_clears_the_ball_it_holds():
     for _ in range(25):
         acts = team.act(p.take(left))
         assert not (acts.catch & acts.kick_mask).any()
-        p = g.step(Actions.combine(g.n_agents, [(left, acts)]))
+        p = g.step(Actions.combine(g.n_agents, [(left, acts)])).percepts
     assert np.linalg.norm(g.world.ball_pos[:2] - [-51.6, -19.37]) > 3.0
 
 
@@ -188,7 +188,7 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
     for _ in range(15):
         acts = joint.act(p)
         passes += [k for k, v in joint.intents.items() if v == "pass"]
-        p = g.step(acts)
+        p = g.step(acts).percepts
     assert passes and set(passes) == {passer}
     assert sign * g.world.ball_vel[1] > 0.5  # towards the team-mate at +9 m across, in its team's frame
 

@@ -23,7 +23,7 @@ def test_pan_tilt_and_velocity_follow_the_commands_and_reset_on_agent_state_and_
                 Action(drive=(0.0, -60.0, 0.0), pantilt=(math.radians(-30.0), math.radians(-25.0)))]
     for k in range(12):
         acts = Actions.of(commands if k < 3 else [None, None])
-        percepts = game.step(acts)
+        percepts = game.step(acts).percepts
         tracker.commanded(acts)
         tracker.observe(percepts)
         # the clamped commands, within the pantilt noise (0.25 degrees per command, 3 commands); AgentState
@@ -34,5 +34,5 @@ def test_pan_tilt_and_velocity_follow_the_commands_and_reset_on_agent_state_and_
         assert tracker.vel == pytest.approx(w.player_vel[:, :2], rel=0.02, abs=1e-6)
     assert np.degrees(tracker.pan_tilt[0]) == pytest.approx([180.0, 10.0], abs=0.6)  # clamped to the limits
     w.teleport([0], [[5.0, 5.0]], "test")
-    tracker.observe(game.step(Actions.none(2)))
+    tracker.observe(game.step(Actions.none(2)).percepts)
     assert np.all(tracker.vel[0] == 0) and np.any(tracker.vel[1] != 0)

@@ -33,7 +33,8 @@ def test_landmarks_seen_with_pan_and_tilt_give_the_true_position(side, pan_deg, 
     w.teleport([0, 1], [[-20.0, 6.0], [15.0, -9.0]], "test")
     pan_tilt = np.radians([pan_deg, tilt_deg])
     w.pan_tilt[agent] = pan_tilt
-    p = game.perception.sense(0.0, "PlayOn", 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery, w.take_moved())
+    p = game.perception.sense(0.0, "PlayOn", 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery,
+                              np.zeros(game.n_agents, dtype=bool))
     names, maps = landmark_map(first.info)
     k = [p.objects.index(n) for n in names]
     seen = p.seen[agent, k]

@@ -24,7 +24,7 @@ def percepts():
     first = game.reset()
     out = [first[i] for i in (0, 11)]  # first percepts: with GameInfo and AgentState
     acts = [Action(say="Pass_7") if i == 3 else Action(pantilt=(0.4, 0.05)) for i in range(22)]
-    obs = game.step(Actions.of(acts))
+    obs = game.step(Actions.of(acts)).percepts
     out += [obs[i] for i in (0, 3, 20)]  # hear, self
     return game, out
 

@@ -239,7 +239,7 @@ def test_a_beam_of_many_places_them_as_one_by_one_placing_would():
             worlds[1].place(int(i), p, "beam")
         a, b = worlds
         assert np.array_equal(a.data.qpos, b.data.qpos) and np.array_equal(a.data.qvel, b.data.qvel), trial
-        assert a.teleports == b.teleports and np.array_equal(a.moved, b.moved)
+        assert a.teleports == b.teleports
 
 
 def test_only_the_keeper_catches_in_its_own_penalty_area():

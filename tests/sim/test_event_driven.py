@@ -162,7 +162,7 @@ def test_a_scripted_match_stays_sound_on_both_physics():
         percepts = game.reset()
         modes = set()
         for _ in range(300):
-            percepts = game.step(teams.act(percepts))
+            percepts = game.step(teams.act(percepts)).percepts
             modes.add(game.playmode)
         pos = np.concatenate(rows)
         assert np.isfinite(pos).all()

@@ -31,7 +31,7 @@ def play(config, cycles=60, action_seed=0):
     game.kick_off()
     balls, obs = [], []
     for _ in range(cycles):
-        p = game.step(random_actions(rng, game.n_agents))
+        p = game.step(random_actions(rng, game.n_agents)).percepts
         balls.append(game.world.ball_pos)
         obs.append(p.vision)
     return np.array(balls), game.world.player_pos, np.array(obs)
@@ -72,7 +72,7 @@ def draws(noise: Noise, cycles=20):
         w.teleport(np.arange(6), layout, "test")
         w.pan_tilt[:] = 0.0
         w.set_ball((*layout[k % 6] + [0.34, 0.0], 0.111))
-        p = game.step(random_actions(rng, game.n_agents))
+        p = game.step(random_actions(rng, game.n_agents)).percepts
         out["drive"].append(w.drive_force.copy())
         out["kick"].append(w.kick_force.copy())
         out["pantilt"].append(w.pan_tilt.copy())
@@ -125,7 +125,7 @@ def test_before_kick_off_holds_the_ball_and_stops_time_then_kick_off_and_game_ov
     assert modes[-1] in ("KickOff_Left", "KickOff_Right")  # nobody touches the ball: the clock runs
     steps = 0
     while not game.game_over:
-        p = game.step(Actions.none(2))
+        p = game.step(Actions.none(2)).percepts
         steps += 1
     assert p.playmode == "GameOver" and game.game_time == pytest.approx(2.0)
     assert steps == 10
@@ -143,7 +143,7 @@ def test_sense_latency_delivers_the_percept_of_0_1_s_before():
     step(game, [Action(drive=(100.0, 0.0, 0.0))])
     xs = []
     game.recorder = lambda t, p, v: xs.extend(p[:, 1, 0])
-    p = game.step(Actions.none(1))  # steps 21-40; delivers the percept taken at step 30
+    p = game.step(Actions.none(1)).percepts  # steps 21-40; delivers the percept taken at step 30
     assert p[0].polar("ball")[0] == pytest.approx(math.hypot(20.0 - xs[9], 0.22 - 0.111))
 
 

@@ -24,7 +24,7 @@ def sense(game):
     """The percepts of the world as it is now (not the first percept: no GameInfo)."""
     w = game.world
     return game.perception.sense(game.game_time, game.playmode, 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery,
-                                 w.take_moved())
+                                 np.zeros(game.n_agents, dtype=bool))
 
 
 def test_noise_free_vision_is_the_geometry():

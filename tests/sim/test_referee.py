@@ -52,12 +52,12 @@ def kick_along(env, i, direction, power, elevation=0.0):
     w.set_ball((*(p + u * REACH), R_B))
     actions = [None] * env.n_agents
     actions[i] = Action(kick=(elevation, power))
-    return env.step(Actions.of(actions))
+    return env.step(Actions.of(actions)).percepts
 
 
 def run_until(env, modes, cycles=100):
     for _ in range(cycles):
-        ts = env.step(idle(env.n_agents))
+        ts = env.step(idle(env.n_agents)).percepts
         if env.playmode in modes:
             return ts
     raise AssertionError(f"never reached {modes}; play mode {env.playmode}")
@@ -289,7 +289,7 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
                             kick=np.stack([rng.uniform(0, 0.8, n), rng.uniform(20, 100, n)], axis=1), kick_mask=wild,
                             beam=np.zeros((n, 3)), beam_mask=np.zeros(n, bool), pantilt=np.zeros((n, 2)),
                             pantilt_mask=np.zeros(n, bool), catch=np.zeros(n, bool), say=np.full(n, "", dtype=object))
-            percepts = env.step(Actions.where(wild, noise, acts))
+            percepts = env.step(Actions.where(wild, noise, acts)).percepts
             seen_modes.add(env.playmode)
             w = env.world
             assert np.all(np.abs(w.ball_pos[:2]) < box)
@@ -362,7 +362,7 @@ def test_the_event_log_is_in_the_order_of_time_and_step():
             if np.min(np.linalg.norm(env.world.player_pos[:, :2] - spot, axis=1)) > 1.0 and \
                     np.linalg.norm(env.world.ball_pos[:2] - spot) > 1.0:
                 env.world.teleport([i], [spot], "trainer")
-        percepts = env.step(teams.act(percepts))
+        percepts = env.step(teams.act(percepts)).percepts
     events = env.referee.events
     kinds = {e.kind for e in events}
     assert {"teleport", "playmode"} <= kinds

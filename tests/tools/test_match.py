@@ -60,14 +60,14 @@ def test_the_teams_take_their_restarts(mode, spot, policy):
     teams = TwoTeams(make_policy(policy, np.random.default_rng(0)), make_policy(policy, np.random.default_rng(1)))
     percepts = game.reset()
     while game.playmode != "PlayOn":
-        percepts = game.step(teams.act(percepts))
+        percepts = game.step(teams.act(percepts)).percepts
     taker = 0 if mode.lower().endswith("left") else 11
     game.world.set_ball((0.0, -25.0, 0.111))
     game.world.place(taker + 9, np.array(spot) * 0.77, "test")  # towards the centre, about 12 m off
     game.referee.set_piece(mode, spot)
     start = game.game_time
     while game.playmode == mode:
-        percepts = game.step(teams.act(percepts))
+        percepts = game.step(teams.act(percepts)).percepts
     assert not any(e.kind == "drop_ball" for e in game.referee.events)
     assert game.game_time - start < 30.0
     assert any(e.kind == "touch" and e.time >= start for e in game.referee.events)
@@ -134,13 +134,19 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
     """Any policy's kicks count: the world's kick, judged once its force is spent, on where the ball
     rolling freely would cross the attacked goal line (posts at +-3.66 m; a 20 m kick from -20 m stops
     in the own half)."""
-    from soccer.protocol.constants import Noise
-    from soccer.sim.world import World
     from soccer.agent.motion import MotionModel
+    from soccer.protocol.actions import Action, Actions
+    from soccer.protocol.constants import Noise
+    from soccer.sim.config import Timing
+    from soccer.sim.game import Game
     from soccer.tools.match import Tally
 
-    config = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=Noise.off())
-    world = World(config, Roster.full(1, 1))
+    # the commands take effect 15 steps into the cycle: the kick's force still acts at its end
+    config = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=Noise.off(), rules=False,
+                             timing=Timing(action_latency_steps=15))
+    game = Game(config, Roster.full(1, 1))
+    game.reset()
+    world = game.world  # the trainer places the ball and the players
     goal_x = 52.5 * (1 if side == 0 else -1)
     ball = np.array(at)
     towards = np.array([goal_x, at[1]]) - ball
@@ -148,13 +154,15 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
     kicker = side  # player 0 is the left one, 1 the right one
     world.teleport([kicker], [ball - 0.36 * towards / np.linalg.norm(towards)], "test")
     world.teleport([1 - kicker], [(0.0, 30.0)], "test")
-    tally = Tally(world, MotionModel(config.ball_mass, config.coefficients), 52.5, config.field.goal_width)
+    tally = Tally(game.sides, MotionModel(config.ball_mass, config.coefficients), 52.5, config.field.goal_width)
     power = 100.0 if at[0] != -20.0 else 20.0
-    kicked = world.kick(np.arange(2) == kicker, 0.0, power)
-    assert kicked[kicker]
-    world.step(5)  # the kick's force still acts: not judged yet
-    tally.cycle("PlayOn", {}, kicked)
+    cycle = game.step(Actions.of([Action(kick=(0.0, power)) if i == kicker else None for i in range(2)]))
+    assert cycle.kicked[kicker] and cycle.kicking[kicker]  # the kick's force still acts: not judged yet
+    truth = game.ground_truth()
+    tally.cycle(cycle, {}, truth["ball_pos"], truth["ball_vel"])
     assert tally.shots.tolist() == [0, 0]
-    world.step(15)
-    tally.cycle("PlayOn", {}, np.zeros(2, bool))
+    cycle = game.step(Actions.none(2))
+    assert not cycle.kicked.any() and not cycle.kicking.any()
+    truth = game.ground_truth()
+    tally.cycle(cycle, {}, truth["ball_pos"], truth["ball_vel"])
     assert tally.shots[side] == int(shot) and tally.shots[1 - side] == 0
