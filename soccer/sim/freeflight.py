@@ -63,9 +63,9 @@ class _Cluster:
     """A model of the field with the ball and k players (and the goals and walls, or not), views of
     its state, and buffers for the states of its steps."""
 
-    def __init__(self, world, k: int, goals: bool) -> None:
+    def __init__(self, config, k: int, goals: bool) -> None:
         # a model has at least one player: for the ball alone, it waits far away
-        s = self.scene = _cluster_scene(world.config, max(k, 1), goals)
+        s = self.scene = _cluster_scene(config, max(k, 1), goals)
         self.model = s.model
         d = self.data = mujoco.MjData(self.model)
         q, v = s.player_blocks()
@@ -92,14 +92,19 @@ class _Cluster:
 class FreeFlight:
     """The proof, the closed-form motion and the cluster stepping of one world's bodies."""
 
-    def __init__(self, world) -> None:
-        self.world = world
-        m, d, s = world.model, world.data, world.scene
+    def __init__(self, config, scene, data, players: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+                 check_warnings) -> None:
+        """The free flight of the world whose `scene` is stepped in `data`; `players`: the players'
+        bodies, and views of their (A, 2) x, y positions, velocities and applied forces in `data`;
+        `check_warnings(data)` raises if MuJoCo gave up in a cluster's data."""
+        self.config, self.world_data, self.check_warnings = config, data, check_warnings
+        player_body, q_play, v_play, f_play = players
+        m, d, s = scene.model, data, scene
         self.model = copy.copy(m)  # the proof's copy: its margins are rewritten
         self.data = mujoco.MjData(self.model)
         self.base_margin = m.geom_margin.copy()
         ball_geom = int(m.body_geomadr[s.ball_body])
-        self.moving_geoms = np.concatenate([[ball_geom], m.body_geomadr[world._player_body]])  # one sphere each
+        self.moving_geoms = np.concatenate([[ball_geom], m.body_geomadr[player_body]])  # one sphere each
         moving = slice(ball_geom, ball_geom + len(self.moving_geoms))
         if not np.array_equal(self.moving_geoms, np.arange(moving.start, moving.stop)):
             raise RuntimeError(f"the ball's and players' geoms are not one block: {self.moving_geoms.tolist()}")
@@ -111,18 +116,18 @@ class FreeFlight:
         # while the ball slides (its contact is part of the closed form) with a negative margin
         self.ground_margin = self.model.geom_margin[self.ground : self.ground + 1]
         self.ground_margins = {False: self.base_margin[self.ground], True: self.base_margin[self.ground] - GROUND_OFF}
-        c, b = world.config.coefficients, world.config.bodies
+        c, b = config.coefficients, config.bodies
         self.xi_A, self.xi_B = c.xi_A, c.xi_B
-        self.mass_B = world.config.ball_mass
+        self.mass_B = config.ball_mass
         self.radius = b.ball_radius
         # views of the world's state: the ball's position, quaternion, velocity and spin, the players' x, y
         self.q_ball, self.v_ball = d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3]
         self.q_spin, self.v_spin = d.qpos[s.ball_qpos + 3 : s.ball_qpos + 7], d.qvel[s.ball_dof + 3 : s.ball_dof + 6]
-        self.q_play, self.v_play, self.f_play = world._player_q, world._player_v, world._player_f
+        self.q_play, self.v_play, self.f_play = q_play, v_play, f_play
         self.f_kick = d.xfrc_applied[s.ball_body, :3]
         bodies = len(self.moving_geoms)
         self.tau = np.full(bodies, b.agent_mass / c.xi_A)  # m / xi per body, ball first
-        self.tau[0] = world.config.ball_mass / c.xi_B
+        self.tau[0] = config.ball_mass / c.xi_B
         self._factors = (np.zeros((0, 3 * bodies)),) * 3  # of `_factors_of`, for as many steps as asked so far
         # each body's free motion: position, velocity, terminal velocity (B, 3); players stay at their height
         self.p0, self.v0, self.vt = np.zeros((bodies, 3)), np.zeros((bodies, 3)), np.zeros((bodies, 3))
@@ -188,7 +193,7 @@ class FreeFlight:
         m, td = self.model, self.data
         np.add(self.base_moving, travel, out=self.margin)
         self.ground_margin[0] = self.ground_margins[on_ground]
-        td.qpos[:] = self.world.data.qpos
+        td.qpos[:] = self.world_data.qpos
         mujoco.mj_kinematics(m, td)
         mujoco.mj_collision(m, td)
         involved = np.zeros(len(travel), dtype=bool)
@@ -231,7 +236,6 @@ class FreeFlight:
         of the cluster went beyond its bound, the steps taken are those before it did (the proof
         holds up to there). None, and nothing changed, if that was in the first step, or if a
         kicked ball went beyond its bound."""
-        w = self.world
         pos, vel = self._closed_form(n)  # from the free motion the proof just took
         spin = None
         if involved.any():
@@ -239,7 +243,7 @@ class FreeFlight:
             k, ball = len(players), bool(involved[0])
             c = self.clusters.get((k, goals))
             if c is None:
-                c = self.clusters[(k, goals)] = _Cluster(w, k, goals)
+                c = self.clusters[(k, goals)] = _Cluster(self.config, k, goals)
             if ball:
                 c.ball_q[:3], c.ball_q[3:], c.ball_v[:3], c.ball_v[3:] = self.q_ball, self.q_spin, self.v_ball, self.v_spin
                 c.ball_f[:] = self.f_kick
@@ -249,14 +253,14 @@ class FreeFlight:
             c.play_q[:] = start
             np.take(self.v_play, players, axis=0, out=c.play_v)
             np.take(self.f_play, players, axis=0, out=c.play_f)
-            sub, m, cd = w.config.contact.substeps, c.model, c.data
+            sub, m, cd = self.config.contact.substeps, c.model, c.data
             qs, vs = c.buffers(n)
             cq, cv = c.qpos_now, c.qvel_now
             for j in range(n):
                 mujoco.mj_step(m, cd, nstep=sub)
                 qs[j], vs[j] = cq, cv
             if c.warnings.any():
-                w.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
+                self.check_warnings(cd)  # MuJoCo gave up (and reset the cluster): nothing of it is kept
             # the proof holds while every involved body keeps to its bound
             cs, (pq, pv) = c.scene, c.play
             play_q, play_v = qs[:n, pq].reshape(n, k, 2), vs[:n, pv].reshape(n, k, 2)
@@ -290,5 +294,5 @@ class FreeFlight:
         last_p, last_v = pos[-1], vel[-1]
         self.q_play[:], self.v_play[:] = last_p[1:, :2], last_v[1:, :2]
         self.q_ball[:], self.v_ball[:] = last_p[0], last_v[0]
-        w.data.time += n * DT
+        self.world_data.time += n * DT
         return pos, vel

@@ -117,7 +117,9 @@ class World:
         q, v = s.player_blocks()
         self._player_q, self._player_v = self.data.qpos[q].reshape(-1, 2), self.data.qvel[v].reshape(-1, 2)  # views
         self._player_f = self.data.qfrc_applied[v].reshape(-1, 2)
-        self.free_flight = FreeFlight(self) if config.physics == "event" else None
+        self.free_flight = FreeFlight(config, s, self.data, (self._player_body, self._player_q, self._player_v,
+                                                           self._player_f), self.check_warnings) \
+            if config.physics == "event" else None
         self.reset()
 
     # ------------------------------------------------------------------ state
