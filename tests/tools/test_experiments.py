@@ -48,7 +48,7 @@ def test_motion_notebook_runs(tmp_path):
 
 @pytest.mark.slow
 def test_localization_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("E2_SEEDS", "1")  # a small setting; the default is the 5 seeds of the README's table
+    monkeypatch.setenv("E2_SEEDS", "1")  # a small setting; the default is the 5 seeds of the table in docs/localization.md
     text, images = run_notebook("localization.ipynb", tmp_path)
     assert "seeds [0]" in text
     assert "Table 3" in text and "kfsf" in text

@@ -61,7 +61,7 @@ def test_e3_table_5(e3):
         lo, hi = r[s]["ci"]
         assert lo <= r[s]["success"] <= hi and r[s]["success"] == 100 * r[s]["wins"] / N_TEST
     assert (r["fnb"]["paper"], r["gnb"]["paper"], r["random"]["paper"]) == (80.8, 79.6, 56.6)
-    # about 87 % (the README's 500 test episodes): 68 % is 4 standard errors (4.8 points at n = 50) below
+    # about 87 % (docs/passing.md's 500 test episodes): 68 % is 4 standard errors (4.8 points at n = 50) below
     assert r["fnb"]["success"] >= 68 and r["gnb"]["success"] >= 68
     # the random receiver clearly below: the paired 95 % interval of the difference excludes 0
     assert r["differences"]["fnb-random"]["ci"][0] > 0 and r["differences"]["gnb-random"]["ci"][0] > 0
