@@ -9,7 +9,7 @@ export UV_PYTHON_DOWNLOADS := never
 export UV_NO_CONFIG := 1
 LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strategy fewest --quiet
 
-.PHONY: match test test-fast test-latest bench models notebooks lock clean
+.PHONY: match test test-fast lint lint-check test-latest bench models notebooks lock clean
 
 # uv from its hash-checked wheel, then an exact sync of the lock (removing anything else), then the project
 $(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
@@ -32,11 +32,20 @@ $(BIN)/.notebooks: requirements/notebooks.txt $(BIN)/.test
 match: $(BIN)/.test
 	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
-test: $(BIN)/.test
+test: $(BIN)/.test lint-check
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
+# ruff, configured in pyproject.toml: the lint and the format are part of the suite; `make lint` fixes them
+lint-check: $(BIN)/.test
+	$(BIN)/ruff check --quiet .
+	$(BIN)/ruff format --check --quiet .
+
+lint: $(BIN)/.test
+	$(BIN)/ruff check --fix .
+	$(BIN)/ruff format .
+
 # the inner loop: everything but the tests marked slow
-test-fast: $(BIN)/.test
+test-fast: $(BIN)/.test lint-check
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow"
 
 # the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked

@@ -32,7 +32,9 @@ class FuzzySet:
             raise ValueError(f"fuzzy set {self.name!r}: kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
         pts = tuple(float(p) for p in self.points)
         if len(pts) != KINDS[self.kind]:
-            raise ValueError(f"fuzzy set {self.name!r}: a {self.kind} has {KINDS[self.kind]} breakpoints, got {len(pts)}")
+            raise ValueError(
+                f"fuzzy set {self.name!r}: a {self.kind} has {KINDS[self.kind]} breakpoints, got {len(pts)}"
+            )
         if not all(math.isfinite(p) for p in pts) or any(b < a for a, b in zip(pts, pts[1:])):
             raise ValueError(f"fuzzy set {self.name!r}: breakpoints must be finite and increasing, got {pts}")
         object.__setattr__(self, "points", pts)
@@ -76,8 +78,10 @@ class Partition:
         bad = np.abs(total - 1.0) > 1e-9
         if bad.any():
             x = float(probe[np.argmax(bad)])
-            raise ValueError(f"the fuzzy sets of {self.name!r} must sum to 1 everywhere (eq. 47); at {x:g} they sum "
-                             f"to {float(total[np.argmax(bad)]):g}")
+            raise ValueError(
+                f"the fuzzy sets of {self.name!r} must sum to 1 everywhere (eq. 47); at {x:g} they sum "
+                f"to {float(total[np.argmax(bad)]):g}"
+            )
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -89,16 +93,25 @@ class Partition:
         return np.stack([s(x) for s in self.sets], axis=-1)
 
     @classmethod
-    def three(cls, name: str, labels: tuple[str, str, str], breakpoints) -> "Partition":
+    def three(cls, name: str, labels: tuple[str, str, str], breakpoints) -> Partition:
         """Three sets over four breakpoints b0 <= b1 <= b2 <= b3: a left shoulder (b0, b1), a trapezoid
         (b0, b1, b2, b3) and a right shoulder (b2, b3). The partition of every pass feature."""
         b0, b1, b2, b3 = (float(b) for b in breakpoints)
-        return cls(name, (FuzzySet(labels[0], "left", (b0, b1)), FuzzySet(labels[1], "trapezoid", (b0, b1, b2, b3)),
-                          FuzzySet(labels[2], "right", (b2, b3))))
+        return cls(
+            name,
+            (
+                FuzzySet(labels[0], "left", (b0, b1)),
+                FuzzySet(labels[1], "trapezoid", (b0, b1, b2, b3)),
+                FuzzySet(labels[2], "right", (b2, b3)),
+            ),
+        )
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "sets": [{"name": s.name, "kind": s.kind, "points": list(s.points)} for s in self.sets]}
+        return {
+            "name": self.name,
+            "sets": [{"name": s.name, "kind": s.kind, "points": list(s.points)} for s in self.sets],
+        }
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Partition":
+    def from_dict(cls, d: dict) -> Partition:
         return cls(d["name"], tuple(FuzzySet(s["name"], s["kind"], tuple(s["points"])) for s in d["sets"]))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -120,7 +120,7 @@ class NaiveBayes:
         return json.dumps(state)
 
     @staticmethod
-    def load(text: str) -> "NaiveBayes":
+    def load(text: str) -> NaiveBayes:
         """A model from `to_json`'s text."""
         state = json.loads(text)
         kinds = {cls.__name__: cls for cls in (FuzzyNaiveBayes, GaussianNaiveBayes)}
@@ -182,12 +182,16 @@ class FuzzyNaiveBayes(NaiveBayes):
         return out
 
     def _state(self) -> dict:
-        return {"partitions": [p.as_dict() for p in self.partitions], "n_examples": self.n_examples_,
-                "class_count": self.class_count_.tolist(), "set_count": [c.tolist() for c in self.set_count_],
-                "joint_count": [j.tolist() for j in self.joint_count_]}
+        return {
+            "partitions": [p.as_dict() for p in self.partitions],
+            "n_examples": self.n_examples_,
+            "class_count": self.class_count_.tolist(),
+            "set_count": [c.tolist() for c in self.set_count_],
+            "joint_count": [j.tolist() for j in self.joint_count_],
+        }
 
     @classmethod
-    def _from_state(cls, s: dict) -> "FuzzyNaiveBayes":
+    def _from_state(cls, s: dict) -> FuzzyNaiveBayes:
         m = cls([Partition.from_dict(p) for p in s["partitions"]])
         m.n_examples_ = float(s["n_examples"])
         m.class_count_ = np.asarray(s["class_count"], float)
@@ -251,11 +255,16 @@ class GaussianNaiveBayes(NaiveBayes):
         return prior - 0.5 * np.sum(np.log(2 * np.pi * var), axis=1) - 0.5 * np.sum(d * d / var, axis=2)
 
     def _state(self) -> dict:
-        return {"n_features": self.n_features, "var_smoothing": self.var_smoothing,
-                "class_count": self.class_count_.tolist(), "sum": self.sum_.tolist(), "sum_sq": self.sum_sq_.tolist()}
+        return {
+            "n_features": self.n_features,
+            "var_smoothing": self.var_smoothing,
+            "class_count": self.class_count_.tolist(),
+            "sum": self.sum_.tolist(),
+            "sum_sq": self.sum_sq_.tolist(),
+        }
 
     @classmethod
-    def _from_state(cls, s: dict) -> "GaussianNaiveBayes":
+    def _from_state(cls, s: dict) -> GaussianNaiveBayes:
         m = cls(s["n_features"], s["var_smoothing"])
         m.class_count_ = np.asarray(s["class_count"], float)
         m.sum_ = np.asarray(s["sum"], float)

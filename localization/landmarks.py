@@ -60,8 +60,13 @@ def landmark_fixes(polar, seen, landmarks, pan, tilt, sigma, angle_sigma=(0.0, 0
     """The position each seen landmark implies and its covariance (the sighting's): positions
     (..., K, 2), covariances (..., K, 2, 2), NaN for unseen landmarks. pan, tilt and angle_sigma are
     per agent (...,): the camera's angles rotate and tilt every implied position alike."""
-    rel, cov = sighting(polar, np.asarray(pan, float)[..., None], np.asarray(tilt, float)[..., None], sigma,
-                        tuple(np.asarray(s, float)[..., None] for s in angle_sigma))
+    rel, cov = sighting(
+        polar,
+        np.asarray(pan, float)[..., None],
+        np.asarray(tilt, float)[..., None],
+        sigma,
+        tuple(np.asarray(s, float)[..., None] for s in angle_sigma),
+    )
     seen = np.asarray(seen, bool)
     pos = np.where(seen[..., None], np.asarray(landmarks, float)[..., :2] - rel[..., :2], np.nan)
     return pos, np.where(seen[..., None, None], cov, np.nan)

@@ -73,8 +73,10 @@ class FilterParams:
         if self.resampler not in RESAMPLERS:
             raise ValueError(f"unknown resampler {self.resampler!r}; the resamplers are {', '.join(RESAMPLERS)}")
         if self.strategy is not None and self.strategy not in STRATEGIES:
-            raise ValueError(f"unknown strategy {self.strategy!r}; the strategies are {', '.join(STRATEGIES)} "
-                             "(or None for plain MCL)")
+            raise ValueError(
+                f"unknown strategy {self.strategy!r}; the strategies are {', '.join(STRATEGIES)} "
+                "(or None for plain MCL)"
+            )
         if self.ess_threshold is not None and not 0 < self.ess_threshold <= 1:
             raise ValueError(f"ess_threshold must be in (0, 1] or None, got {self.ess_threshold}")
         if self.w_avg not in ("raw", "per_landmark"):
@@ -82,8 +84,16 @@ class FilterParams:
         for name in ("alpha_slow", "alpha_fast"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"{name} must be in (0, 1], got {getattr(self, name)}")
-        numbers = (*self.vision_sigma, *self.pantilt_step, *self.pantilt_limit, self.drive_noise, self.pantilt_noise,
-                   self.rounding, self.impulse_noise, self.height)
+        numbers = (
+            *self.vision_sigma,
+            *self.pantilt_step,
+            *self.pantilt_limit,
+            self.drive_noise,
+            self.pantilt_noise,
+            self.rounding,
+            self.impulse_noise,
+            self.height,
+        )
         if not all(math.isfinite(v) and v >= 0 for v in numbers):
             raise ValueError(f"noise levels, limits and the height must be finite and non-negative, got {numbers}")
 
@@ -138,20 +148,20 @@ def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: Fil
     f *= np.asarray(force, f32).T[:, :, None]
     vel = z[2:4]
     vel *= f32(params.impulse_noise)
-    vel += state[VX:VY + 1]
+    vel += state[VX : VY + 1]
     new = np.empty_like(state)
-    pos = np.multiply(vel, by_v, out=new[X:Y + 1])
-    pos += state[X:Y + 1]
+    pos = np.multiply(vel, by_v, out=new[X : Y + 1])
+    pos += state[X : Y + 1]
     pos += by_f * f  # x + by_v vel + by_f f
-    v = np.multiply(vel, keep_v, out=new[VX:VY + 1])
+    v = np.multiply(vel, keep_v, out=new[VX : VY + 1])
     v += np.multiply(f, add_f, out=f)  # keep_v vel + add_f f
-    new[PAN:TILT + 1] = state[PAN:TILT + 1]  # agents that sent no pantilt keep their angles
+    new[PAN : TILT + 1] = state[PAN : TILT + 1]  # agents that sent no pantilt keep their angles
     if len(on):
         limit = np.array(params.pantilt_step, f32)[:, None]
         step = np.clip(np.asarray(pantilt, f32)[on].T, -limit, limit)[:, :, None]
         lim = np.array(params.pantilt_limit, f32)[:, None, None]
-        moved = state[PAN:TILT + 1, on] + step + f32(params.pantilt_noise) * z[4:6, on]
-        new[PAN:TILT + 1, on] = np.minimum(np.maximum(moved, -lim), lim)
+        moved = state[PAN : TILT + 1, on] + step + f32(params.pantilt_noise) * z[4:6, on]
+        new[PAN : TILT + 1, on] = np.minimum(np.maximum(moved, -lim), lim)
     return new
 
 
@@ -213,7 +223,7 @@ def agent_state_model(pan_tilt, state, params: FilterParams):
     if params.rounding == 0 or not reported.any():
         return np.zeros(state.shape[1:])
     rep = np.asarray(pan_tilt, float).T[:, :, None]  # (2, A, 1)
-    e = state[PAN:TILT + 1] - rep
+    e = state[PAN : TILT + 1] - rep
     err = np.abs(e - TWO_PI * np.rint(e / TWO_PI))
     out = np.maximum(err - params.rounding, 0.0) / math.radians(0.05)
     return np.where(reported.T[:, :, None], -0.5 * out * out, 0.0).sum(axis=0)
@@ -230,7 +240,9 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
     rows = np.arange(a)
     if strategy == "kfsf":  # the fixes of the seen landmarks only, as pairs, fused
         pr, pk = np.nonzero(seen)
-        rel, cov = sighting(polar[pr, pk], pan[pr], tilt[pr], params.vision_sigma, (angle_sigma[pr, 0], angle_sigma[pr, 1]))
+        rel, cov = sighting(
+            polar[pr, pk], pan[pr], tilt[pr], params.vision_sigma, (angle_sigma[pr, 0], angle_sigma[pr, 1])
+        )
         mean, P = fuse_pairs(landmarks[pr, pk, :2] - rel[:, :2], cov, pr, a)
     else:
         pos, cov = landmark_fixes(polar, seen, landmarks, pan, tilt, params.vision_sigma, tuple(angle_sigma.T))
@@ -291,11 +303,11 @@ class ParticleFilter:
         idx = np.arange(self.n_agents)[agents]
         m, n = len(idx), self.params.particles
         p = np.zeros((STATE, m, n), np.float32)
-        p[X:Y + 1] = np.asarray(position, float).T[:, :, None] + spread * self.rng.standard_normal((2, m, n))
+        p[X : Y + 1] = np.asarray(position, float).T[:, :, None] + spread * self.rng.standard_normal((2, m, n))
         if velocity is not None:
-            p[VX:VY + 1] = np.asarray(velocity, float).T[:, :, None]
+            p[VX : VY + 1] = np.asarray(velocity, float).T[:, :, None]
         if pan_tilt is not None:
-            p[PAN:TILT + 1] = np.asarray(pan_tilt, float).T[:, :, None]
+            p[PAN : TILT + 1] = np.asarray(pan_tilt, float).T[:, :, None]
         self.state[:, idx] = p
         self.log_w[idx] = 0.0
         self.log_w_slow[idx] = self.log_w_fast[idx] = np.nan
@@ -308,7 +320,7 @@ class ParticleFilter:
         n = self.params.particles
         xy = lo.T[:, :, None] + (hi - lo).T[:, :, None] * self.rng.random((2, len(idx), n))
         self.initialise(idx, np.zeros((len(idx), 2)), 0.0, pan_tilt=pan_tilt)
-        self.state[X:Y + 1, idx] = xy
+        self.state[X : Y + 1, idx] = xy
         self._estimate = None
 
     # ------------------------------------------------------------------ one cycle
@@ -346,7 +358,9 @@ class ParticleFilter:
         degenerate = looks & ~np.isfinite(log_w).any(axis=1)
         log_w = np.where(np.isfinite(log_w), log_w, -np.inf)
         per_landmark = vision / np.maximum(count, 1)[:, None] if p.w_avg == "per_landmark" else log_lik
-        log_w_avg = logsumexp(np.where(np.isfinite(per_landmark), per_landmark, -np.inf), axis=1) - math.log(p.particles)
+        log_w_avg = logsumexp(np.where(np.isfinite(per_landmark), per_landmark, -np.inf), axis=1) - math.log(
+            p.particles
+        )
         # lines 11-12: the short- and long-term averages (started at the first measurement)
         fresh = looks & ~np.isfinite(self.log_w_slow) & np.isfinite(log_w_avg)
         self.log_w_slow[fresh] = self.log_w_fast[fresh] = log_w_avg[fresh]
@@ -411,8 +425,9 @@ class ParticleFilter:
             return
         inputs = [force, polar, seen, pantilt, pantilt_mask, pan_tilt, teleported]
         shapes = [(a, 2), (a, *self.landmarks.shape[1:2], 3), self.landmarks.shape[:2], (a, 2), (a,), (a, 2), (a,)]
-        for name, value, shape in zip(("force", "polar", "seen", "pantilt", "pantilt_mask", "pan_tilt", "teleported"),
-                                      inputs, shapes):
+        for name, value, shape in zip(
+            ("force", "polar", "seen", "pantilt", "pantilt_mask", "pan_tilt", "teleported"), inputs, shapes
+        ):
             if value is not None and np.shape(value) != shape:
                 raise ValueError(f"{name} must have shape {shape}, got {np.shape(value)}")
         for lo in range(0, a, step):
@@ -423,7 +438,7 @@ class ParticleFilter:
             self.log_w_slow[rows], self.log_w_fast[rows] = part.log_w_slow, part.log_w_fast
         self._estimate = self._weights = None
 
-    def _rows(self, rows: slice) -> "ParticleFilter":
+    def _rows(self, rows: slice) -> ParticleFilter:
         """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""
         part = ParticleFilter.__new__(ParticleFilter)
         part.landmarks, part.params, part.motion, part.rng = self.landmarks[rows], self.params, self.motion, self.rng
@@ -438,24 +453,42 @@ class ParticleFilter:
         landmarks, seen by cameras at `angle` (R, 2) known to `spread` (R, 2) (the posterior's). They keep
         the velocity and the angles of the particles they replace: draws from the posterior."""
         r, i = np.nonzero(inject)
-        xy, _, _ = sample_landmark_model(strategy, polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                         angle[:, 1], spread, r, self.params,
-                                         self.rng)  # finite: the agents that inject see landmarks
+        xy, _, _ = sample_landmark_model(
+            strategy,
+            polar[rows],
+            seen[rows],
+            self.landmarks[rows],
+            angle[:, 0],
+            angle[:, 1],
+            spread,
+            r,
+            self.params,
+            self.rng,
+        )  # finite: the agents that inject see landmarks
         flat = new.reshape(STATE, -1)  # a view: `new` is a fresh array
-        flat[X:Y + 1, rows[r] * self.params.particles + i] = xy
+        flat[X : Y + 1, rows[r] * self.params.particles + i] = xy
 
     def _kidnapped(self, rows, polar, seen, angle, spread) -> None:
         """Teleported agents `rows` (R,), their cameras at `angle` (R, 2) known to `spread` (R, 2): at
         rest, around where the landmarks say they are (or anywhere)."""
         n = self.params.particles
-        xy, mean, _ = sample_landmark_model("kfsf", polar[rows], seen[rows], self.landmarks[rows], angle[:, 0],
-                                            angle[:, 1], spread, np.repeat(np.arange(len(rows)), n), self.params,
-                                            self.rng)
+        xy, mean, _ = sample_landmark_model(
+            "kfsf",
+            polar[rows],
+            seen[rows],
+            self.landmarks[rows],
+            angle[:, 0],
+            angle[:, 1],
+            spread,
+            np.repeat(np.arange(len(rows)), n),
+            self.params,
+            self.rng,
+        )
         xy = xy.reshape(2, len(rows), n)
         found = np.isfinite(mean).all(axis=1)
         if found.any():
-            self.state[X:Y + 1, rows[found]] = xy[:, found]
-            self.state[VX:VY + 1, rows[found]] = 0.0
+            self.state[X : Y + 1, rows[found]] = xy[:, found]
+            self.state[VX : VY + 1, rows[found]] = 0.0
             self.log_w[rows[found]] = 0.0
             self._estimate = self._weights = None
         if not found.all():

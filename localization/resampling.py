@@ -64,8 +64,12 @@ def residual(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     return out
 
 
-RESAMPLERS = {"systematic": low_variance_sampler, "stratified": stratified, "multinomial": multinomial,
-              "residual": residual}
+RESAMPLERS = {
+    "systematic": low_variance_sampler,
+    "stratified": stratified,
+    "multinomial": multinomial,
+    "residual": residual,
+}
 
 
 def effective_sample_size(weights: np.ndarray) -> np.ndarray:

@@ -37,8 +37,12 @@ def _space(shape, dtype, lo, hi):
         return spaces.Discrete(hi - lo + 1, start=lo)
     lo = -np.inf if lo is None else lo
     hi = np.inf if hi is None else hi
-    return spaces.Box(np.broadcast_to(np.asarray(lo, float), shape).copy(),
-                      np.broadcast_to(np.asarray(hi, float), shape).copy(), shape, np.float64)
+    return spaces.Box(
+        np.broadcast_to(np.asarray(lo, float), shape).copy(),
+        np.broadcast_to(np.asarray(hi, float), shape).copy(),
+        shape,
+        np.float64,
+    )
 
 
 class SoccerParallelEnv(ParallelEnv):
@@ -56,16 +60,19 @@ class SoccerParallelEnv(ParallelEnv):
         obs = percept_layout.layout(n, k)
         # one agent's slice: drop the leading agent axis of per-agent arrays
         self._per_agent = {name for name, (shape, *_) in obs.items() if shape[:1] == (n,)}
-        self._obs_layout = {name: (shape[1:] if name in self._per_agent else shape, *rest)
-                            for name, (shape, *rest) in obs.items()}
+        self._obs_layout = {
+            name: (shape[1:] if name in self._per_agent else shape, *rest) for name, (shape, *rest) in obs.items()
+        }
         f = self.game.config.field
         acts = action_layout.layout(n, f.half_length, f.half_width, f.wall_height)
         self._act_layout = {name: (shape[1:], *rest) for name, (shape, *rest) in acts.items()}
         # one space object per agent, built once (seeding a space must stick)
-        self._observation_spaces = {a: spaces.Dict({name: _space(*e) for name, e in self._obs_layout.items()})
-                                    for a in self.possible_agents}
-        self._action_spaces = {a: spaces.Dict({name: _space(*e) for name, e in self._act_layout.items()})
-                               for a in self.possible_agents}
+        self._observation_spaces = {
+            a: spaces.Dict({name: _space(*e) for name, e in self._obs_layout.items()}) for a in self.possible_agents
+        }
+        self._action_spaces = {
+            a: spaces.Dict({name: _space(*e) for name, e in self._act_layout.items()}) for a in self.possible_agents
+        }
 
     def observation_space(self, agent: str) -> spaces.Dict:
         return self._observation_spaces[agent]

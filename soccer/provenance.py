@@ -35,8 +35,11 @@ def describe(p: dict) -> str:
     c = p.get("cpu") or {}
     if not c:
         return names
-    mode = "portable mode" if c.get("portable") else "numpy dispatching to " + (
-        " ".join(c.get("numpy_dispatched") or []) or "its baseline")
+    mode = (
+        "portable mode"
+        if c.get("portable")
+        else "numpy dispatching to " + (" ".join(c.get("numpy_dispatched") or []) or "its baseline")
+    )
     return f"{names}; {c.get('machine', '?')}, {mode}"
 
 
@@ -46,8 +49,11 @@ def differences(recorded: dict | None, current: dict | None = None) -> list[str]
     if not recorded:
         return []
     current = provenance() if current is None else current
-    out = [f"{k} {recorded[k]} (installed: {current.get(k)})" for k in ("soccer3d", *LIBRARIES)
-           if k in recorded and recorded[k] != current.get(k)]
+    out = [
+        f"{k} {recorded[k]} (installed: {current.get(k)})"
+        for k in ("soccer3d", *LIBRARIES)
+        if k in recorded and recorded[k] != current.get(k)
+    ]
     was, now = (recorded.get("cpu") or {}).get("portable"), current["cpu"]["portable"]
     if was is not None and was != now:
         out.append(f"portable mode {'on' if was else 'off'} (now: {'on' if now else 'off'})")

@@ -47,9 +47,13 @@ def soccer_process(args, cwd) -> subprocess.Popen:
     """`python -m soccer ARGS` as a user starts it from a terminal: with Ctrl-C (SIGINT) at its default
     even when the tests themselves run in the background, where shells start jobs ignoring SIGINT
     (and an ignored signal stays ignored in the processes they start)."""
-    return subprocess.Popen([sys.executable, "-m", "soccer", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, cwd=cwd,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    return subprocess.Popen(
+        [sys.executable, "-m", "soccer", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=cwd,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def std_within(samples, sigma, k=3.0) -> tuple[bool, float, float]:

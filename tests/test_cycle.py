@@ -41,8 +41,21 @@ class Trainer:
 
 def report(c) -> tuple:
     """Everything a Cycle says but its percepts and actions (compared on their own), as plain values."""
-    return (c.kicked.tolist(), c.kicking.tolist(), c.caught.tolist(), c.touches, c.teleports, c.events, c.scored,
-            c.reward.tolist(), c.step, c.time, c.game_time, c.playmode, c.score)
+    return (
+        c.kicked.tolist(),
+        c.kicking.tolist(),
+        c.caught.tolist(),
+        c.touches,
+        c.teleports,
+        c.events,
+        c.scored,
+        c.reward.tolist(),
+        c.step,
+        c.time,
+        c.game_time,
+        c.playmode,
+        c.score,
+    )
 
 
 def same_observation(a: dict, b: dict) -> bool:

@@ -56,8 +56,11 @@ def test_spec_generated_actions_for_100_cycles_give_observations_that_conform(le
     spec = env.action_spec()
     modes = set()
     for k in range(100):
-        action = tree.map_structure(lambda s: s.generate_value(), spec) if k % 2 else \
-            tree.map_structure(lambda s: random_spec_value(s, rng), spec)
+        action = (
+            tree.map_structure(lambda s: s.generate_value(), spec)
+            if k % 2
+            else tree.map_structure(lambda s: random_spec_value(s, rng), spec)
+        )
         ts = env.step(action)
         validate(ts.observation, env.observation_spec())
         validate(ts.reward, env.reward_spec())
@@ -91,8 +94,14 @@ def test_actions_as_dicts_lists_and_batches_act_the_same():
     listed = [Action(drive=(100.0, 0.0, 0.0)), Action(drive=(0.0, 50.0, 0.0), pantilt=(0.1, 0.0))]
     as_list = run(lambda: listed)
     as_batch = run(lambda: Actions.of(listed))
-    as_dict = run(lambda: {"drive": np.array([[100.0, 0, 0], [0, 50.0, 0]]), "drive_mask": np.array([True, True]),
-                           "pantilt": np.array([[0, 0], [0.1, 0]]), "pantilt_mask": np.array([False, True])})
+    as_dict = run(
+        lambda: {
+            "drive": np.array([[100.0, 0, 0], [0, 50.0, 0]]),
+            "drive_mask": np.array([True, True]),
+            "pantilt": np.array([[0, 0], [0.1, 0]]),
+            "pantilt_mask": np.array([False, True]),
+        }
+    )
     assert np.array_equal(as_list, as_batch) and np.array_equal(as_list, as_dict)
     assert as_list[0, 0] > -52.5 + 1.0  # it moved
 

@@ -43,10 +43,16 @@ def test_agent_side_imports_nothing_of_the_simulator(folder):
 
 
 def test_importing_the_agent_side_loads_no_simulator():
-    modules = [".".join(p.relative_to(ROOT).with_suffix("").parts) for folder in RULES
-               for p in sorted((ROOT / folder).rglob("*.py")) if p.name != "__main__.py"]
-    code = (f"import importlib, sys\nfor m in {modules!r}: importlib.import_module(m.removesuffix('.__init__'))\n"
-            f"bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'dm_env', 'dm_control') "
-            f"or m.startswith('soccer.sim'))\nprint(bad)\n")
+    modules = [
+        ".".join(p.relative_to(ROOT).with_suffix("").parts)
+        for folder in RULES
+        for p in sorted((ROOT / folder).rglob("*.py"))
+        if p.name != "__main__.py"
+    ]
+    code = (
+        f"import importlib, sys\nfor m in {modules!r}: importlib.import_module(m.removesuffix('.__init__'))\n"
+        f"bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'dm_env', 'dm_control') "
+        f"or m.startswith('soccer.sim'))\nprint(bad)\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert out.stdout.strip() == "[]", out.stdout

@@ -22,8 +22,15 @@ AVX2_CPU = {"NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR", "OPENBLA
 
 def run(args, env=None, cwd=None) -> subprocess.CompletedProcess:
     base = {k: v for k, v in os.environ.items() if k not in ("SOCCER3D_PORTABLE", *portable.environment({}))}
-    return subprocess.run([sys.executable, *args], env={**base, **(env or {})}, cwd=cwd, capture_output=True,
-                          text=True, timeout=300, check=False)
+    return subprocess.run(
+        [sys.executable, *args],
+        env={**base, **(env or {})},
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
 
 
 CPU_REPORT = "import json; from soccer import portable; print(json.dumps(portable.cpu()))"
@@ -62,12 +69,16 @@ def test_the_launcher_refuses_what_it_cannot_run():
 def _game(tmp_path, name, mode, env=None) -> str:
     """A SHA-256 of every body's state at every step of a short seeded game (2 v 2, 2 x 2 s), played by `soccer`."""
     log = tmp_path / f"{name}.parquet"
-    r = run(["-m", "soccer", mode, "match", "--players", "2", "--half", "2", "--seed", "3", "--quiet", "--log",
-             str(log)], env=env, cwd=tmp_path)
+    r = run(
+        ["-m", "soccer", mode, "match", "--players", "2", "--half", "2", "--seed", "3", "--quiet", "--log", str(log)],
+        env=env,
+        cwd=tmp_path,
+    )
     assert r.returncode == 0, r.stderr
     table = pq.read_table(log)
-    return hashlib.sha256(b"".join(table.column(c).to_numpy().tobytes() for c in ("x", "y", "z", "vx", "vy", "vz"))
-                          ).hexdigest()
+    return hashlib.sha256(
+        b"".join(table.column(c).to_numpy().tobytes() for c in ("x", "y", "z", "vx", "vy", "vz"))
+    ).hexdigest()
 
 
 @pytest.mark.slow

@@ -54,8 +54,14 @@ class BallTracker:
         s = tau * (1 - e)
         F = np.array([[1, 0, s, 0], [0, 1, 0, s], [0, 0, e, 0], [0, 0, 0, e]])
         q = PROCESS_ACCELERATION**2
-        Q = q * np.array([[dt**4 / 4, 0, dt**3 / 2, 0], [0, dt**4 / 4, 0, dt**3 / 2],
-                          [dt**3 / 2, 0, dt**2, 0], [0, dt**3 / 2, 0, dt**2]])
+        Q = q * np.array(
+            [
+                [dt**4 / 4, 0, dt**3 / 2, 0],
+                [0, dt**4 / 4, 0, dt**3 / 2],
+                [dt**3 / 2, 0, dt**2, 0],
+                [0, dt**3 / 2, 0, dt**2],
+            ]
+        )
         self.x = self.x @ F.T
         self.P = F @ self.P @ F.T + Q
         self.age = self.age + dt

@@ -23,8 +23,19 @@ from .skills import kick_to, look_at_ball
 
 # team-frame formation places by unum (x as a fraction of the half length, y of the half width)
 FORMATION = np.array(
-    [[-0.95, 0.0], [-0.7, -0.6], [-0.7, -0.2], [-0.7, 0.2], [-0.7, 0.6], [-0.4, -0.5],
-     [-0.4, -0.15], [-0.4, 0.15], [-0.4, 0.5], [-0.15, -0.2], [-0.15, 0.2]]
+    [
+        [-0.95, 0.0],
+        [-0.7, -0.6],
+        [-0.7, -0.2],
+        [-0.7, 0.2],
+        [-0.7, 0.6],
+        [-0.4, -0.5],
+        [-0.4, -0.15],
+        [-0.4, 0.15],
+        [-0.4, 0.5],
+        [-0.15, -0.2],
+        [-0.15, 0.2],
+    ]
 )
 CHASERS = 2
 KICK_ALIGNMENT = np.radians(15.0)  # kick when the ball is within this of the line to the goal
@@ -97,14 +108,20 @@ class Chasers:
         rows = np.arange(n)[:, None]
         posts = polar_to_team(percepts.vision[rows, self.posts], pan[:, None], tilt[:, None])[..., :2]
         both = percepts.seen[rows, self.posts].all(axis=1)
-        goal = np.where(both[:, None], posts.mean(axis=1), self.goal - est[:, X:Y + 1])
+        goal = np.where(both[:, None], posts.mean(axis=1), self.goal - est[:, X : Y + 1])
         here = np.zeros((n, 2))
-        acts = kick_to(self.model, here, est[:, VX:VY + 1], np.nan_to_num(ball), np.nan_to_num(goal), 100.0,
-                       KICK_ALIGNMENT)
+        acts = kick_to(
+            self.model, here, est[:, VX : VY + 1], np.nan_to_num(ball), np.nan_to_num(goal), 100.0, KICK_ALIGNMENT
+        )
         rush = np.zeros((n, 3))
         rush[:, :2] = 100.0 * np.nan_to_num(ball) / np.maximum(my_dist, 1e-9)[:, None]
         drive = np.where(nearest[:, None], acts.drive, np.where(chase[:, None], rush, 0.0))
-        acts = dataclasses.replace(acts, drive=drive, kick_mask=acts.kick_mask & chase,
-                                   pantilt=np.stack([turn, np.zeros(n)], axis=1), pantilt_mask=np.ones(n, bool))
+        acts = dataclasses.replace(
+            acts,
+            drive=drive,
+            kick_mask=acts.kick_mask & chase,
+            pantilt=np.stack([turn, np.zeros(n)], axis=1),
+            pantilt_mask=np.ones(n, bool),
+        )
         loc.commanded(acts)
         return acts

@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from localization.mcl import PAN, TILT, VX, VY, X, Y, Estimate, FilterParams, ParticleFilter
+from localization.mcl import PAN, TILT, VX, VY, Estimate, FilterParams, ParticleFilter, X, Y
 
 from ..protocol.actions import Actions, clip_drive
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX, Coefficients, Noise
@@ -27,9 +27,15 @@ def filter_params(percepts: Percepts, noise: Noise | None = None, **overrides) -
     GameInfo, the noise levels of `noise` (Table 1 by default), the effector's clamps."""
     noise = noise or Noise()
     info = percepts.info[0]
-    values = dict(vision_sigma=noise.vision_sigma, drive_noise=noise.drive, pantilt_noise=np.radians(noise.pantilt_deg),
-                  pantilt_step=(PAN_STEP_MAX, TILT_STEP_MAX), pantilt_limit=(PAN_LIMIT, TILT_LIMIT),
-                  rounding=np.radians(0.5) if noise.agent_state_rounding else 0.0, height=info.agent_radius)
+    values = dict(
+        vision_sigma=noise.vision_sigma,
+        drive_noise=noise.drive,
+        pantilt_noise=np.radians(noise.pantilt_deg),
+        pantilt_step=(PAN_STEP_MAX, TILT_STEP_MAX),
+        pantilt_limit=(PAN_LIMIT, TILT_LIMIT),
+        rounding=np.radians(0.5) if noise.agent_state_rounding else 0.0,
+        height=info.agent_radius,
+    )
     values.update(overrides)
     return FilterParams(**values)
 
@@ -40,9 +46,16 @@ class Localizer:
     landmarks say it (or the whole field, for an agent that sees none); `start_pan_tilt` (A, 2): their
     camera angles if known, else AgentState's (or 0)."""
 
-    def __init__(self, first: Percepts, rng: np.random.Generator, params: FilterParams | None = None,
-                 coefficients: Coefficients | None = None, start=None, spread: float = 0.1,
-                 start_pan_tilt=None) -> None:
+    def __init__(
+        self,
+        first: Percepts,
+        rng: np.random.Generator,
+        params: FilterParams | None = None,
+        coefficients: Coefficients | None = None,
+        start=None,
+        spread: float = 0.1,
+        start_pan_tilt=None,
+    ) -> None:
         if first.info is None:
             raise ValueError("a Localizer starts from the percepts that carry GameInfo (the first after init)")
         self.model = MotionModel.from_info(first.info[0], coefficients)
@@ -89,15 +102,15 @@ class Localizer:
     @property
     def position(self) -> np.ndarray:
         """(A, 2) estimated positions, team frame."""
-        return self.estimate().mean[:, X:Y + 1]
+        return self.estimate().mean[:, X : Y + 1]
 
     @property
     def velocity(self) -> np.ndarray:
-        return self.estimate().mean[:, VX:VY + 1]
+        return self.estimate().mean[:, VX : VY + 1]
 
     @property
     def pan_tilt(self) -> np.ndarray:
-        return self.estimate().mean[:, PAN:TILT + 1]
+        return self.estimate().mean[:, PAN : TILT + 1]
 
 
 def variant(params: FilterParams, strategy: str | None, **changes) -> FilterParams:

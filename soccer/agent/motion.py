@@ -19,7 +19,7 @@ import numpy as np
 
 from localization.geometry import dot, norm
 
-from ..protocol.constants import DT, G, KICK_MARGIN, KICK_STEPS, RESTITUTION, STEPS_PER_PERCEPT, Coefficients
+from ..protocol.constants import DT, KICK_MARGIN, KICK_STEPS, RESTITUTION, STEPS_PER_PERCEPT, Coefficients, G
 from ..protocol.percepts import GameInfo
 
 
@@ -39,12 +39,22 @@ class MotionModel:
     cycle: float = DT * STEPS_PER_PERCEPT  # percept interval: commands change this often, s
 
     @classmethod
-    def from_info(cls, info: GameInfo, coefficients: Coefficients | None = None,
-                  restitution: float = RESTITUTION) -> "MotionModel":
+    def from_info(
+        cls, info: GameInfo, coefficients: Coefficients | None = None, restitution: float = RESTITUTION
+    ) -> MotionModel:
         """The model of the game a GameInfo describes (masses, radii, reach, timing), with the paper's
         coefficients unless others (e.g. refitted) are given."""
-        return cls(info.ball_mass, coefficients or Coefficients(), info.agent_mass, info.ball_radius, restitution,
-                   info.agent_radius, info.kick_margin, info.step, info.percept_interval)
+        return cls(
+            info.ball_mass,
+            coefficients or Coefficients(),
+            info.agent_mass,
+            info.ball_radius,
+            restitution,
+            info.agent_radius,
+            info.kick_margin,
+            info.step,
+            info.percept_interval,
+        )
 
     @property
     def kick_reach(self) -> float:

@@ -42,8 +42,15 @@ from .ball import BallTracker
 from .chaser import formation_places
 from .localizer import Localizer, filter_params, variant
 from .passing import choose_receiver, pass_features
-from .skills import (dribble_cycles, dribble_kick_power, goto_drive, intercept, kick_power_for, kick_to_commands,
-                     look_at_ball)
+from .skills import (
+    dribble_cycles,
+    dribble_kick_power,
+    goto_drive,
+    intercept,
+    kick_power_for,
+    kick_to_commands,
+    look_at_ball,
+)
 
 SHOOT_RANGE = 20.0  # m from the opponent goal's centre
 OPEN_LANE = 1.0  # m: an opponent this close to the line of a shot blocks it
@@ -59,8 +66,20 @@ SAY_EVERY = 2  # cycles: the server passes one message per team every 0.4 s
 # where the field players stand in play, by unum 2-11: x behind the ball (team frame), y across the field.
 # Defenders stay in their half; midfielders support; forwards stay level with the ball (onside) and wide,
 # where a pass finds them in space
-SHAPE = np.array([[-18.0, -15.0], [-20.0, -5.0], [-20.0, 5.0], [-18.0, 15.0], [-8.0, -12.0], [-10.0, 0.0],
-                  [-8.0, 12.0], [-1.0, -20.0], [-4.0, 0.0], [-1.0, 20.0]])
+SHAPE = np.array(
+    [
+        [-18.0, -15.0],
+        [-20.0, -5.0],
+        [-20.0, 5.0],
+        [-18.0, 15.0],
+        [-8.0, -12.0],
+        [-10.0, 0.0],
+        [-8.0, 12.0],
+        [-1.0, -20.0],
+        [-4.0, 0.0],
+        [-1.0, 20.0],
+    ]
+)
 MARK_GAP = 1.0  # m goal side of the marked opponent
 FREE = 6.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
 RUN = 3.0  # m ... kicking it this far ahead each time
@@ -82,13 +101,20 @@ class WorldModel:
         info = first.info
         # the agents may be of one team or of both (a stack stepping both teams: see PaperTeam.join)
         self.side = np.array([int(g.side) for g in info])
-        self.players = np.array([k for k, name in enumerate(objects) if name.startswith(("left_", "right_"))], dtype=int)
+        self.players = np.array(
+            [k for k, name in enumerate(objects) if name.startswith(("left_", "right_"))], dtype=int
+        )
         player_side = np.array([0 if objects[k].startswith("left_") else 1 for k in self.players], dtype=int)
         self.mate = self.side[:, None] == player_side[None, :]  # (A, P): which players are each agent's team-mates
         self.unum = np.array([g.unum for g in info])
         g = info[0]
-        self.field = Field(length=g.field_length, width=g.field_width, goal_width=g.goal_width, goal_depth=g.goal_depth,
-                           goal_height=g.goal_height)
+        self.field = Field(
+            length=g.field_length,
+            width=g.field_width,
+            goal_width=g.goal_width,
+            goal_depth=g.goal_depth,
+            goal_height=g.goal_height,
+        )
         self.half = np.array([self.field.half_length, self.field.half_width])
         self.catch_reach = g.agent_radius + g.ball_radius + g.catch_margin
         self.sweep = np.ones(n)
@@ -102,8 +128,9 @@ class WorldModel:
         self.ball.predict(self.model.cycle)
         k = self.k_ball
         self.ball_seen = p.seen[:, k]
-        seen_rel = self.ball.observe(p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov,
-                                     (e.pan_std, e.tilt_std))
+        seen_rel = self.ball.observe(
+            p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov, (e.pan_std, e.tilt_std)
+        )
         heard = self._heard(p)
         take = ~self.ball_seen & (self.ball.age > HEARD_AFTER) & np.isfinite(heard[:, 0])
         self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
@@ -149,8 +176,13 @@ class PaperTeam:
     It acts for whichever agents it is given, of one team or both: `join` makes one stack of two
     teams, each side passing with its own classifier and threshold, stepped together."""
 
-    def __init__(self, rng: np.random.Generator, classifier: NaiveBayes | None = None, strategy: str | None = "kfsf",
-                 pass_threshold: float = PASS_THRESHOLD) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        classifier: NaiveBayes | None = None,
+        strategy: str | None = "kfsf",
+        pass_threshold: float = PASS_THRESHOLD,
+    ) -> None:
         if classifier is not None and "SUCCESS" not in list(classifier.classes_):
             raise ValueError(f"the pass classifier must have a SUCCESS class, has {list(classifier.classes_)}")
         if not 0.0 <= pass_threshold <= 1.0:
@@ -161,7 +193,7 @@ class PaperTeam:
         self.intents: dict[int, str] = {}
         self.cycle = 0
 
-    def join(self, right) -> "PaperTeam | None":
+    def join(self, right) -> PaperTeam | None:
         """One stack playing the agents of both teams: this team's on the left, `right`'s on the right,
         each side passing as its team does, all 22 localized and decided together (on this team's
         random stream). None if `right` is no PaperTeam or localizes with another strategy."""
@@ -254,14 +286,30 @@ class PaperTeam:
                 self.intents[int(i)] = intent
         # the keeper catches a ball it is not kicking, and not its own kick of the cycle before: a catch
         # puts the ball at rest before it (after this cycle's kick), and the next cycle clears it
-        catch = keeper & known & (norm(wm.ball_rel) <= wm.catch_reach) & \
-            wm.field.in_own_penalty_area(ball) & (p.playmode == "PlayOn") & ~kick_mask & ~self.kicked
+        catch = (
+            keeper
+            & known
+            & (norm(wm.ball_rel) <= wm.catch_reach)
+            & wm.field.in_own_penalty_area(ball)
+            & (p.playmode == "PlayOn")
+            & ~kick_mask
+            & ~self.kicked
+        )
         self.kicked = kick_mask
         believed = np.where(known, np.arctan2(wm.ball_rel[:, 1], wm.ball_rel[:, 0]), np.nan)
         turn, wm.sweep = look_at_ball(wm.ball_seen, p.vision[:, wm.k_ball, 1], wm.pan, believed, wm.sweep)
-        return Actions(drive=drive, drive_mask=np.ones(n, bool), kick=kick, kick_mask=kick_mask, beam=np.zeros((n, 3)),
-                       beam_mask=np.zeros(n, bool), pantilt=np.stack([turn, np.zeros(n)], axis=1),
-                       pantilt_mask=np.ones(n, bool), catch=catch, say=wm.say(self.cycle))
+        return Actions(
+            drive=drive,
+            drive_mask=np.ones(n, bool),
+            kick=kick,
+            kick_mask=kick_mask,
+            beam=np.zeros((n, 3)),
+            beam_mask=np.zeros(n, bool),
+            pantilt=np.stack([turn, np.zeros(n)], axis=1),
+            pantilt_mask=np.ones(n, bool),
+            catch=catch,
+            say=wm.say(self.cycle),
+        )
 
     def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as

@@ -57,8 +57,10 @@ class TwoTeams:
         join = getattr(left, "join", None)
         self.joint = _guard(f"{self.names[0]}", None, "join", join, right) if callable(join) else None
         if self.joint is not None and not callable(getattr(self.joint, "act", None)):
-            raise PolicyError(f"policy {self.names[0]}: join returned {type(self.joint).__name__}, not a policy with "
-                              "an act(percepts) method (or None)")
+            raise PolicyError(
+                f"policy {self.names[0]}: join returned {type(self.joint).__name__}, not a policy with "
+                "an act(percepts) method (or None)"
+            )
         self.members: tuple[np.ndarray, np.ndarray] | None = None
         self.cycle = 0
 
@@ -71,8 +73,11 @@ class TwoTeams:
         self.cycle += 1
         if self.joint is not None:
             return self._checked(self._joint_name, self.joint, percepts, len(percepts))
-        parts = [(idx, self._checked(name, policy, percepts.take(idx), len(idx)))
-                 for idx, policy, name in zip(self.members, self.policies, self.names) if len(idx)]
+        parts = [
+            (idx, self._checked(name, policy, percepts.take(idx), len(idx)))
+            for idx, policy, name in zip(self.members, self.policies, self.names)
+            if len(idx)
+        ]
         return Actions.combine(len(percepts), parts)
 
     @property
@@ -82,11 +87,13 @@ class TwoTeams:
     def _checked(self, name: str, policy, percepts: Percepts, n: int) -> Actions:
         out = _guard(name, self.cycle, "act", policy.act, percepts)
         if not isinstance(out, Actions):
-            raise PolicyError(f"policy {name} failed in cycle {self.cycle}: act returned {type(out).__name__}, "
-                              "not Actions")
+            raise PolicyError(
+                f"policy {name} failed in cycle {self.cycle}: act returned {type(out).__name__}, not Actions"
+            )
         if len(out) != n:
-            raise PolicyError(f"policy {name} failed in cycle {self.cycle}: act returned the actions of {len(out)} "
-                              f"agents for its {n}")
+            raise PolicyError(
+                f"policy {name} failed in cycle {self.cycle}: act returned the actions of {len(out)} agents for its {n}"
+            )
         # arrays a policy changed after building its Actions are checked again, as any Actions are
         return _guard(name, self.cycle, "its actions", lambda: Actions(**{f: getattr(out, f) for f in FIELDS}))
 
@@ -106,8 +113,10 @@ class TwoTeams:
                 continue
             position = _guard(name, self.cycle, "localizer.position", lambda: np.asarray(loc.position, float))
             if position.shape != (len(idx), 2) or not callable(getattr(loc, "estimate", None)):
-                raise PolicyError(f"policy {name} failed in cycle {self.cycle}: its localizer must have position "
-                                  f"({len(idx)}, 2) and estimate(), got position of shape {position.shape}")
+                raise PolicyError(
+                    f"policy {name} failed in cycle {self.cycle}: its localizer must have position "
+                    f"({len(idx)}, 2) and estimate(), got position of shape {position.shape}"
+                )
             out.append((idx, loc))
         return out
 
@@ -119,11 +128,14 @@ class TwoTeams:
         for idx, policy, name in self._acting():
             intents = getattr(policy, "intents", {})
             if not isinstance(intents, dict):
-                raise PolicyError(f"policy {name} failed in cycle {self.cycle}: intents must be a dict, got "
-                                  f"{type(intents).__name__}")
+                raise PolicyError(
+                    f"policy {name} failed in cycle {self.cycle}: intents must be a dict, got {type(intents).__name__}"
+                )
             for i, what in intents.items():
                 if not (isinstance(i, (int, np.integer)) and 0 <= i < len(idx)) or what not in INTENTS:
-                    raise PolicyError(f"policy {name} failed in cycle {self.cycle}: intents maps its agent index "
-                                      f"(0-{len(idx) - 1}) to one of {', '.join(INTENTS)}, got {i!r}: {what!r}")
+                    raise PolicyError(
+                        f"policy {name} failed in cycle {self.cycle}: intents maps its agent index "
+                        f"(0-{len(idx) - 1}) to one of {', '.join(INTENTS)}, got {i!r}: {what!r}"
+                    )
                 out[int(idx[i])] = what
         return out

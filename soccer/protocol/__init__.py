@@ -9,5 +9,18 @@ from .playmodes import PLAY_MODES
 from .sexp import ProtocolError
 from .side import Side
 
-__all__ = ["Action", "Actions", "Coefficients", "Field", "GameInfo", "Heard", "Noise", "PLAY_MODES", "Percept",
-           "Percepts", "ProtocolError", "Side", "legal_message"]
+__all__ = [
+    "Action",
+    "Actions",
+    "Coefficients",
+    "Field",
+    "GameInfo",
+    "Heard",
+    "Noise",
+    "PLAY_MODES",
+    "Percept",
+    "Percepts",
+    "ProtocolError",
+    "Side",
+    "legal_message",
+]

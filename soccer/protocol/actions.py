@@ -13,31 +13,47 @@ illegal messages, are refused here with a ValueError naming them.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from dataclasses import replace as dataclasses_replace
 from numbers import Real
-from typing import Sequence
 
 import numpy as np
 
-from .constants import (DRIVE_MAX, KICK_ELEVATION_MAX, KICK_POWER_MAX, KICK_POWER_MIN, MAX_MESSAGE, PAN_STEP_MAX,
-                        TILT_STEP_MAX)
+from .constants import (
+    DRIVE_MAX,
+    KICK_ELEVATION_MAX,
+    KICK_POWER_MAX,
+    KICK_POWER_MIN,
+    MAX_MESSAGE,
+    PAN_STEP_MAX,
+    TILT_STEP_MAX,
+)
 
 VECTORS = (("drive", 3), ("kick", 2), ("beam", 3), ("pantilt", 2))
 
 
 def legal_message(message) -> bool:
     """A `say` message: one token of printable ASCII without space or parentheses, 1-20 characters."""
-    return (isinstance(message, str) and 0 < len(message) <= MAX_MESSAGE and message.isascii()
-            and message.isprintable() and " " not in message and "(" not in message and ")" not in message)
+    return (
+        isinstance(message, str)
+        and 0 < len(message) <= MAX_MESSAGE
+        and message.isascii()
+        and message.isprintable()
+        and " " not in message
+        and "(" not in message
+        and ")" not in message
+    )
 
 
 def check_message(message) -> str:
     """`message` if it is legal, else ValueError saying why."""
     if not legal_message(message):
         shown = message if not isinstance(message, str) or len(message) <= 40 else message[:40] + "..."
-        raise ValueError(f"say message must be 1-{MAX_MESSAGE} printable ASCII characters without spaces or "
-                         f"parentheses, got {shown!r}")
+        raise ValueError(
+            f"say message must be 1-{MAX_MESSAGE} printable ASCII characters without spaces or "
+            f"parentheses, got {shown!r}"
+        )
     return message
 
 
@@ -136,14 +152,24 @@ class Actions:
         return len(self.drive_mask)
 
     @classmethod
-    def none(cls, n: int) -> "Actions":
+    def none(cls, n: int) -> Actions:
         """No command for any of `n` agents."""
         z = np.zeros(n, dtype=bool)
-        return cls(np.zeros((n, 3)), z, np.zeros((n, 2)), z, np.zeros((n, 3)), z, np.zeros((n, 2)), z, z,
-                   np.full(n, "", dtype=object))
+        return cls(
+            np.zeros((n, 3)),
+            z,
+            np.zeros((n, 2)),
+            z,
+            np.zeros((n, 3)),
+            z,
+            np.zeros((n, 2)),
+            z,
+            z,
+            np.full(n, "", dtype=object),
+        )
 
     @classmethod
-    def of(cls, actions: Sequence[Action | None]) -> "Actions":
+    def of(cls, actions: Sequence[Action | None]) -> Actions:
         """From one `Action` (or None) per agent."""
         n = len(actions)
         for i, a in enumerate(actions):
@@ -161,7 +187,7 @@ class Actions:
         return cls(catch=catch, say=say, **fields)
 
     @classmethod
-    def from_dict(cls, d: dict, n: int) -> "Actions":
+    def from_dict(cls, d: dict, n: int) -> Actions:
         """From a dict of arrays such as `action_spec()` describes (a missing key: nobody uses it)."""
         unknown = set(d) - set(FIELDS)
         if unknown:
@@ -170,7 +196,7 @@ class Actions:
         return cls(**{f: d.get(f, getattr(base, f)) for f in FIELDS})
 
     @classmethod
-    def coerce(cls, value, n: int) -> "Actions":
+    def coerce(cls, value, n: int) -> Actions:
         """Actions from an `Actions`, a dict of arrays or a sequence of `Action`/None; checks the count."""
         if isinstance(value, Actions):
             acts = value
@@ -179,13 +205,15 @@ class Actions:
         elif isinstance(value, (list, tuple)):
             acts = cls.of(value)
         else:
-            raise ValueError(f"actions must be Actions, a dict of arrays or a list of Action, got {type(value).__name__}")
+            raise ValueError(
+                f"actions must be Actions, a dict of arrays or a list of Action, got {type(value).__name__}"
+            )
         if len(acts) != n:
             raise ValueError(f"expected one action per agent ({n}), got {len(acts)}")
         return acts
 
     @classmethod
-    def combine(cls, n: int, parts: Sequence[tuple[np.ndarray, "Actions"]]) -> "Actions":
+    def combine(cls, n: int, parts: Sequence[tuple[np.ndarray, Actions]]) -> Actions:
         """Actions of `n` agents from parts, each (agent indices, their Actions), e.g. the two teams'."""
         base = cls.none(n)
         out = {f: np.array(getattr(base, f)) for f in FIELDS}
@@ -198,13 +226,17 @@ class Actions:
         return cls(**out)
 
     @classmethod
-    def where(cls, mask, a: "Actions", b: "Actions") -> "Actions":
+    def where(cls, mask, a: Actions, b: Actions) -> Actions:
         """Per agent, all of a's commands where `mask` (A,) is true, else all of b's."""
         m = np.asarray(mask, bool)
-        return cls(**{f: np.where(m.reshape((-1,) + (1,) * (getattr(a, f).ndim - 1)), getattr(a, f), getattr(b, f))
-                      for f in FIELDS})
+        return cls(
+            **{
+                f: np.where(m.reshape((-1,) + (1,) * (getattr(a, f).ndim - 1)), getattr(a, f), getattr(b, f))
+                for f in FIELDS
+            }
+        )
 
-    def merge(self, other: "Actions") -> "Actions":
+    def merge(self, other: Actions) -> Actions:
         """These commands with `other`'s on top, effector by effector: where `other` uses an effector
         for an agent, its command replaces this one's (e.g. a look-around pantilt over a run)."""
         out = {}
@@ -219,13 +251,13 @@ class Actions:
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f: getattr(self, f) for f in FIELDS}
 
-    def take(self, agents) -> "Actions":
+    def take(self, agents) -> Actions:
         """The commands of some of the agents (an index array or mask)."""
         idx = np.arange(len(self))[agents]
         return Actions(**{f: getattr(self, f)[idx] for f in FIELDS})
 
     @classmethod
-    def drives(cls, drive) -> "Actions":
+    def drives(cls, drive) -> Actions:
         """Everybody drives with these commands (A, 3)."""
         drive = np.asarray(drive)  # checked as every Actions' arrays are: real numbers only
         return dataclasses_replace(cls.none(len(drive)), drive=drive, drive_mask=np.ones(len(drive), bool))

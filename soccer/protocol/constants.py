@@ -69,8 +69,11 @@ def in_range(name: str, value, lo: float, hi: float, unit: str = "", integer: bo
     """`value` if it is a number in [lo, hi] (an integer if `integer`), else ValueError naming the
     value and the range."""
     if integer:
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer, float, np.floating)) or (
-                not float(value).is_integer()):
+        if (
+            isinstance(value, (bool, np.bool_))
+            or not isinstance(value, (int, np.integer, float, np.floating))
+            or (not float(value).is_integer())
+        ):
             raise ValueError(f"{name} must be an integer in [{lo:g}, {hi:g}]{unit and ' ' + unit}, got {value!r}")
         value = int(value)
     else:
@@ -149,14 +152,12 @@ class Noise:
     def __post_init__(self) -> None:
         check_ranges(self, "noise")
         if self.kick_elevation_model not in ("paper", "server"):
-            raise ValueError(
-                f"kick_elevation_model must be 'paper' or 'server', got {self.kick_elevation_model!r}"
-            )
+            raise ValueError(f"kick_elevation_model must be 'paper' or 'server', got {self.kick_elevation_model!r}")
         if not isinstance(self.agent_state_rounding, (bool, np.bool_)):
             raise ValueError(f"agent_state_rounding must be True or False, got {self.agent_state_rounding!r}")
 
     @classmethod
-    def off(cls) -> "Noise":
+    def off(cls) -> Noise:
         """Every noise source off (AgentState rounding too)."""
         return cls(0.0, 0.0, 0.0, 0.0, 0.0, "paper", 0.0, 0.0, 0.0, 0.0, False)
 

@@ -35,12 +35,16 @@ class Field:
         # apart along the field, and the goal below the walls): the penalty area across the field, the
         # goal area inside the penalty area
         fits = (
-            (2 * self.penalty_half_width <= self.width,
-             f"the penalty area ({2 * self.penalty_half_width:g} m wide) needs a field width of at least that, "
-             f"got {self.width:g}"),
-            (self.goal_width / 2 + self.goal_area_depth <= self.penalty_half_width
-             and self.goal_area_depth <= self.penalty_depth,
-             "the goal area must lie inside the penalty area"),
+            (
+                2 * self.penalty_half_width <= self.width,
+                f"the penalty area ({2 * self.penalty_half_width:g} m wide) needs a field width of at least that, "
+                f"got {self.width:g}",
+            ),
+            (
+                self.goal_width / 2 + self.goal_area_depth <= self.penalty_half_width
+                and self.goal_area_depth <= self.penalty_depth,
+                "the goal area must lie inside the penalty area",
+            ),
         )
         for ok, message in fits:
             if not ok:
@@ -61,8 +65,16 @@ class Field:
         """
         hl, hw, gw = self.half_length, self.half_width, self.goal_width / 2
         pos = np.array(
-            [[-hl, hw, 0.0], [-hl, -hw, 0.0], [hl, hw, 0.0], [hl, -hw, 0.0],
-             [-hl, gw, 0.0], [-hl, -gw, 0.0], [hl, gw, 0.0], [hl, -gw, 0.0]]
+            [
+                [-hl, hw, 0.0],
+                [-hl, -hw, 0.0],
+                [hl, hw, 0.0],
+                [hl, -hw, 0.0],
+                [-hl, gw, 0.0],
+                [-hl, -gw, 0.0],
+                [hl, gw, 0.0],
+                [hl, -gw, 0.0],
+            ]
         )
         return LANDMARK_NAMES, pos
 
@@ -72,10 +84,14 @@ class Field:
         not in the area."""
         p = np.asarray(team_xy, float)
         x, y = p[..., 0], p[..., 1]
-        return (x >= -self.half_length) & (x <= -self.half_length + self.penalty_depth) & (
-            np.abs(y) <= self.penalty_half_width)
+        return (
+            (x >= -self.half_length)
+            & (x <= -self.half_length + self.penalty_depth)
+            & (np.abs(y) <= self.penalty_half_width)
+        )
 
     def inside(self, xy) -> np.ndarray:
         """Points (..., 2) clipped into the field's lines."""
-        return np.clip(np.asarray(xy, float), [-self.half_length, -self.half_width],
-                       [self.half_length, self.half_width])
+        return np.clip(
+            np.asarray(xy, float), [-self.half_length, -self.half_width], [self.half_length, self.half_width]
+        )

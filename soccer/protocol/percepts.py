@@ -21,9 +21,20 @@ from dataclasses import MISSING, dataclass
 
 import numpy as np
 
-from .constants import (CATCH_MARGIN, DT, KICK_MARGIN, MAX_TEAM_SIZE, PAN_LIMIT, STEPS_PER_PERCEPT,
-                        TEMPERATURE, TILT_LIMIT, check_ranges, range_of, ranged)
 from .actions import check_message
+from .constants import (
+    CATCH_MARGIN,
+    DT,
+    KICK_MARGIN,
+    MAX_TEAM_SIZE,
+    PAN_LIMIT,
+    STEPS_PER_PERCEPT,
+    TEMPERATURE,
+    TILT_LIMIT,
+    check_ranges,
+    range_of,
+    ranged,
+)
 from .field import Field
 from .playmodes import PLAY_MODES, mode_index
 from .side import Side
@@ -80,16 +91,22 @@ class GameInfo:
 
     def field(self) -> Field:
         """The field this GameState describes (FIFA's penalty and centre dimensions)."""
-        return Field(length=self.field_length, width=self.field_width, goal_width=self.goal_width,
-                     goal_depth=self.goal_depth, goal_height=self.goal_height, border=self.border_size / 2,
-                     wall_height=self.field_height)
+        return Field(
+            length=self.field_length,
+            width=self.field_width,
+            goal_width=self.goal_width,
+            goal_depth=self.goal_depth,
+            goal_height=self.goal_height,
+            border=self.border_size / 2,
+            wall_height=self.field_height,
+        )
 
     def as_array(self) -> np.ndarray:
         """The fields as numbers, in declaration order (side as 0/1)."""
         return np.array([float(getattr(self, f.name)) for f in dataclasses.fields(self)])
 
     @classmethod
-    def from_array(cls, row) -> "GameInfo":
+    def from_array(cls, row) -> GameInfo:
         values = dict(zip(INFO_FIELDS, (float(x) for x in row)))
         values["unum"], values["side"] = int(values["unum"]), Side(int(values["side"]))
         return cls(**values)
@@ -140,8 +157,10 @@ class Percept:
         if not isinstance(self.hear, tuple) or not all(isinstance(h, Heard) for h in self.hear):
             raise ValueError(f"hear must be a tuple of Heard, got {self.hear!r}")
         if len(self.hear) > 2 or sum(h.direction is None for h in self.hear) > 1:
-            raise ValueError(f"a percept holds at most two heard messages (one per team), one of them the agent's "
-                             f"own, got {len(self.hear)}")
+            raise ValueError(
+                f"a percept holds at most two heard messages (one per team), one of them the agent's "
+                f"own, got {len(self.hear)}"
+            )
         if self.info is not None and not isinstance(self.info, GameInfo):
             raise ValueError(f"info must be a GameInfo or None, got {self.info!r}")
         _check_bool("teleported", self.teleported, ())
@@ -177,8 +196,11 @@ class Percepts:
             raise ValueError(f"vision must have shape (A, K, 3), got {np.shape(self.vision)}")
         _check_common(self, (a,))
         _check_hear(self, a)
-        if self.info is not None and (not isinstance(self.info, tuple) or len(self.info) != a
-                                      or not all(isinstance(g, GameInfo) for g in self.info)):
+        if self.info is not None and (
+            not isinstance(self.info, tuple)
+            or len(self.info) != a
+            or not all(isinstance(g, GameInfo) for g in self.info)
+        ):
             raise ValueError(f"info must be None or a tuple of {a} GameInfo, got {self.info!r}")
         _check_bool("teleported", self.teleported, (a,))
 
@@ -187,8 +209,10 @@ class Percepts:
 
     def __getitem__(self, i: int) -> Percept:
         heard = sorted((float(self.hear_time[i, s]), s) for s in (OWN, OPPONENTS) if self.hear_message[i, s])
-        hear = tuple(Heard(t, None if self.hear_self[i, s] else float(self.hear_direction[i, s]),
-                           str(self.hear_message[i, s])) for t, s in heard)
+        hear = tuple(
+            Heard(t, None if self.hear_self[i, s] else float(self.hear_direction[i, s]), str(self.hear_message[i, s]))
+            for t, s in heard
+        )
         return Percept(
             time=self.time,
             playmode=self.playmode,
@@ -207,7 +231,7 @@ class Percepts:
     def __iter__(self):
         return (self[i] for i in range(len(self)))
 
-    def take(self, agents) -> "Percepts":
+    def take(self, agents) -> Percepts:
         """The percepts of some of the agents (an index array or mask), e.g. one team's."""
         idx = np.arange(len(self))[agents]
         arrays = {f: getattr(self, f)[idx] for f in _PER_AGENT}
@@ -222,22 +246,30 @@ class Percepts:
         if self.info is not None:
             info[:] = [g.as_array() for g in self.info]
         obs = {f: getattr(self, f) for f in _PER_AGENT}
-        obs.update(time=np.float64(self.time), playmode=np.int64(mode_index(self.playmode)),
-                   agent_state=np.bool_(self.agent_state), info=info)
+        obs.update(
+            time=np.float64(self.time),
+            playmode=np.int64(mode_index(self.playmode)),
+            agent_state=np.bool_(self.agent_state),
+            info=info,
+        )
         return obs
 
     @classmethod
-    def from_observation(cls, obs: dict, objects: tuple[str, ...]) -> "Percepts":
+    def from_observation(cls, obs: dict, objects: tuple[str, ...]) -> Percepts:
         """Percepts from a dm_env observation (`objects` names the rows of vision)."""
         info = obs["info"]
         present = np.isfinite(info).all(axis=1)
         mode = int(obs["playmode"])
         if not 0 <= mode < len(PLAY_MODES):
             raise ValueError(f"playmode must be one of the server's play modes (0-{len(PLAY_MODES) - 1}), got {mode}")
-        return cls(time=float(obs["time"]), playmode=PLAY_MODES[mode], objects=tuple(objects),
-                   agent_state=bool(obs["agent_state"]),
-                   info=tuple(GameInfo.from_array(row) for row in info) if present.all() else None,
-                   **{f: np.asarray(obs[f]) for f in _PER_AGENT})
+        return cls(
+            time=float(obs["time"]),
+            playmode=PLAY_MODES[mode],
+            objects=tuple(objects),
+            agent_state=bool(obs["agent_state"]),
+            info=tuple(GameInfo.from_array(row) for row in info) if present.all() else None,
+            **{f: np.asarray(obs[f]) for f in _PER_AGENT},
+        )
 
 
 # ---------------------------------------------------------------------- the rules of a percept
@@ -282,6 +314,7 @@ def _vision_bounds(k: int) -> tuple[np.ndarray, np.ndarray]:
     """The bounds of a seen row's (d, theta, phi), repeated for k objects (the largest float excludes inf)."""
     return np.tile([0.0, -math.pi, -math.pi], k), np.tile([np.finfo(float).max, math.pi, math.pi], k)
 
+
 _PAN_TILT_LIMIT = np.array([PAN_LIMIT, TILT_LIMIT])
 
 
@@ -316,7 +349,7 @@ def _check_common(p, lead: tuple) -> None:
         raise ValueError("pan_tilt and battery must be NaN in a percept without AgentState")
 
 
-def _check_hear(p: "Percepts", a: int) -> None:
+def _check_hear(p: Percepts, a: int) -> None:
     """The heard-message slots: an empty slot is ("", NaN time and direction, not self); a message
     is legal, with a finite time >= 0 and a direction in [-pi, pi] (NaN when the agent's own)."""
     message = _array_of_text("hear_message", p.hear_message, (a, 2))
@@ -356,8 +389,17 @@ def _array_of_text(name: str, value, shape: tuple) -> np.ndarray:
     return v
 
 
-_PER_AGENT = ("vision", "seen", "pan_tilt", "battery", "hear_time", "hear_direction", "hear_self", "hear_message",
-              "teleported")
+_PER_AGENT = (
+    "vision",
+    "seen",
+    "pan_tilt",
+    "battery",
+    "hear_time",
+    "hear_direction",
+    "hear_self",
+    "hear_message",
+    "teleported",
+)
 
 
 def layout(n_agents: int, n_objects: int) -> dict[str, tuple[tuple[int, ...], type, object, object]]:

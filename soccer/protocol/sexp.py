@@ -16,12 +16,22 @@ from .constants import MAX_TEAM_SIZE
 from .percepts import GameInfo, Heard, Percept
 
 _INFO_KEYS = (
-    ("FieldLength", "field_length"), ("FieldWidth", "field_width"), ("FieldHeight", "field_height"),
-    ("GoalWidth", "goal_width"), ("GoalDepth", "goal_depth"), ("GoalHeight", "goal_height"),
-    ("BorderSize", "border_size"), ("AgentMass", "agent_mass"), ("AgentRadius", "agent_radius"),
-    ("AgentMaxSpeed", "agent_max_speed"), ("BallRadius", "ball_radius"), ("BallMass", "ball_mass"),
+    ("FieldLength", "field_length"),
+    ("FieldWidth", "field_width"),
+    ("FieldHeight", "field_height"),
+    ("GoalWidth", "goal_width"),
+    ("GoalDepth", "goal_depth"),
+    ("GoalHeight", "goal_height"),
+    ("BorderSize", "border_size"),
+    ("AgentMass", "agent_mass"),
+    ("AgentRadius", "agent_radius"),
+    ("AgentMaxSpeed", "agent_max_speed"),
+    ("BallRadius", "ball_radius"),
+    ("BallMass", "ball_mass"),
     # not in the 2006 GameState (its values are the defaults when a message lacks them)
-    ("Step", "step"), ("PerceptInterval", "percept_interval"), ("KickMargin", "kick_margin"),
+    ("Step", "step"),
+    ("PerceptInterval", "percept_interval"),
+    ("KickMargin", "kick_margin"),
     ("CatchMargin", "catch_margin"),
 )
 
@@ -134,8 +144,7 @@ def _parts(expr: Expr, allowed: tuple[str, ...], required: tuple[str, ...]) -> d
         if not isinstance(part, Expr):
             raise _bad(expr, f"expected (name ...) parts, got {part[:40]!r}")
         if part[0] not in allowed:
-            raise _bad(expr, f"unknown part ({part[0][:40]} ...) at position {part.pos}; "
-                             f"allowed: {', '.join(allowed)}")
+            raise _bad(expr, f"unknown part ({part[0][:40]} ...) at position {part.pos}; allowed: {', '.join(allowed)}")
         if part[0] in parts:
             raise _bad(expr, f"({part[0]} ...) given twice, at position {part.pos}")
         if not all(isinstance(x, Atom) for x in part[1:]):
@@ -176,7 +185,9 @@ def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
     parts.append(game + ")")
     if p.agent_state:
         pan, tilt = np.degrees(p.pan_tilt)
-        parts.append(f"(AgentState (pan_tilt {_g(pan)} {_g(tilt)}) (battery {_g(p.battery)}) (temp {_g(p.temperature)}))")
+        parts.append(
+            f"(AgentState (pan_tilt {_g(pan)} {_g(tilt)}) (battery {_g(p.battery)}) (temp {_g(p.temperature)}))"
+        )
     for h in p.hear:
         where = "self" if h.direction is None else _deg(h.direction)
         parts.append(f"(hear {_g(h.time)} {where} {h.message})")
@@ -187,8 +198,9 @@ _UNUM = re.compile(r"[1-9][0-9]?")
 _LANDMARK_ID = re.compile(r"([12])_([lr])")
 _VISION_PARTS = {"Ball": ("pol",), "Flag": ("id", "pol"), "Goal": ("id", "pol"), "Player": ("team", "id", "pol")}
 _STATE_KEYS = ("pan_tilt", "battery", "temp")
-_INFO_REQUIRED = tuple(key for key, attr in _INFO_KEYS if attr not in ("step", "percept_interval", "kick_margin",
-                                                                        "catch_margin"))
+_INFO_REQUIRED = tuple(
+    key for key, attr in _INFO_KEYS if attr not in ("step", "percept_interval", "kick_margin", "catch_margin")
+)
 
 
 def _vision_object(obj: Expr, teams: tuple[str, str]) -> tuple[str, Expr]:
@@ -280,9 +292,19 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
         if head not in done:
             raise ProtocolError(f"a percept must have a {head}")
     try:
-        return Percept(time=time, playmode=playmode, objects=tuple(objects), vision=vision, seen=seen,
-                       agent_state=agent_state, pan_tilt=pan_tilt, battery=battery, temperature=temp,
-                       hear=tuple(hear), info=info)
+        return Percept(
+            time=time,
+            playmode=playmode,
+            objects=tuple(objects),
+            vision=vision,
+            seen=seen,
+            agent_state=agent_state,
+            pan_tilt=pan_tilt,
+            battery=battery,
+            temperature=temp,
+            hear=tuple(hear),
+            info=info,
+        )
     except ValueError as e:
         raise ProtocolError(f"not a valid percept: {e}") from None
 

@@ -19,26 +19,26 @@ class Side(IntEnum):
         return 1.0 if self is Side.LEFT else -1.0
 
     @property
-    def other(self) -> "Side":
+    def other(self) -> Side:
         return Side(1 - self)
 
     @property
     def lower(self) -> str:
-        """"left" / "right": GameState's team, agent names."""
+        """ "left" / "right": GameState's team, agent names."""
         return "left" if self is Side.LEFT else "right"
 
     @property
     def title(self) -> str:
-        """"Left" / "Right": play modes such as KickOff_Left."""
+        """ "Left" / "Right": play modes such as KickOff_Left."""
         return "Left" if self is Side.LEFT else "Right"
 
     @property
     def letter(self) -> str:
-        """"l" / "r": landmark names such as 1_l."""
+        """ "l" / "r": landmark names such as 1_l."""
         return "l" if self is Side.LEFT else "r"
 
     @classmethod
-    def parse(cls, value) -> "Side":
+    def parse(cls, value) -> Side:
         """A side from 0/1, a Side, or any of its names ("left", "Left", "l", ...)."""
         if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and int(value) in (0, 1):
             return cls(int(value))

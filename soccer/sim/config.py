@@ -15,9 +15,23 @@ from dataclasses import field as _default
 
 import numpy as np
 
-from ..protocol.constants import (AGENT_STATE_EVERY, CATCH_MARGIN, DT, KICK_MARGIN, KICK_STEPS, RESTITUTION,
-                                  STEPS_PER_PERCEPT, STEPS_PER_SECOND, Coefficients, Noise, check_ranges, finite,
-                                  in_range, range_of, ranged)
+from ..protocol.constants import (
+    AGENT_STATE_EVERY,
+    CATCH_MARGIN,
+    DT,
+    KICK_MARGIN,
+    KICK_STEPS,
+    RESTITUTION,
+    STEPS_PER_PERCEPT,
+    STEPS_PER_SECOND,
+    Coefficients,
+    Noise,
+    check_ranges,
+    finite,
+    in_range,
+    range_of,
+    ranged,
+)
 from ..protocol.field import Field
 from ..protocol.percepts import GameInfo
 from ..protocol.side import Side
@@ -85,7 +99,7 @@ class Timing:
         return self.steps_per_percept / STEPS_PER_SECOND
 
     @classmethod
-    def server_2006(cls) -> "Timing":
+    def server_2006(cls) -> Timing:
         """The 2006 server's 0.1 s sense and action latencies."""
         return cls(sense_latency_steps=10, action_latency_steps=10)
 
@@ -93,7 +107,8 @@ class Timing:
 @dataclass(frozen=True)
 class Contact:
     """Contact parameters: direct solref (-stiffness, -damping), reliable where the soft-contact
-    model's positive solref is not. Stiffness 1e5 at the 2 ms substep (omega dt = 0.63): a 30 m/s ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
+    model's positive solref is not. Stiffness 1e5 at the 2 ms substep (omega dt = 0.63): a 30 m/s
+    ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
 
     # fewer than 5 substeps let a fast ball through posts and nets; softer contacts let it sink too
     # deep, stiffer ones are unstable at the 2 ms substep (shared PERFORMANCE.md, PHYSICS.md)
@@ -104,8 +119,8 @@ class Contact:
     # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
     # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
     # (measured in the world: restitution 0.789-0.799, spread over the impact phase at most 0.008,
-    # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give 0.8 with that ramp, and the margin the
-    # resting penetration, so that the ball rests with its centre at its radius.
+    # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give
+    # 0.8 with that ramp, and the margin the resting penetration, so that the ball rests with its centre at its radius.
     ground_damping: float = ranged(79.0, 1.0, 1000.0)
     ground_impedance_width: float = ranged(0.05, 0.001, 0.2, "m")
     ground_margin: float = ranged(0.0107, 0.0, 0.05, "m")
@@ -177,8 +192,15 @@ class GameConfig:
     physics: str = "event"
 
     def __post_init__(self) -> None:
-        for name, kind in (("field", Field), ("bodies", Bodies), ("coefficients", Coefficients), ("noise", Noise),
-                           ("timing", Timing), ("contact", Contact), ("referee", Rules)):
+        for name, kind in (
+            ("field", Field),
+            ("bodies", Bodies),
+            ("coefficients", Coefficients),
+            ("noise", Noise),
+            ("timing", Timing),
+            ("contact", Contact),
+            ("referee", Rules),
+        ):
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
         check_ranges(self, "game")
@@ -190,15 +212,20 @@ class GameConfig:
         c, b = self.coefficients, self.bodies
         top = c.F_dmax / c.xi_A
         if top > b.agent_max_speed:
-            raise ValueError(f"the agents' top speed F_dmax / xi_A = {top:.3g} m/s exceeds agent_max_speed "
-                             f"{b.agent_max_speed:g} m/s")
+            raise ValueError(
+                f"the agents' top speed F_dmax / xi_A = {top:.3g} m/s exceeds agent_max_speed {b.agent_max_speed:g} m/s"
+            )
         kick = c.F_kmax / c.xi_B * (1 - math.exp(-KICK_STEPS * DT * c.xi_B / self.ball_mass))
         if kick > MAX_BALL_SPEED:
-            raise ValueError(f"a full kick would send the ball at {kick:.3g} m/s, over the {MAX_BALL_SPEED:g} m/s up to "
-                             f"which contacts hold (ball mass {self.ball_mass:g} kg, F_kmax {c.F_kmax:g} N)")
+            raise ValueError(
+                f"a full kick would send the ball at {kick:.3g} m/s, over the {MAX_BALL_SPEED:g} m/s up to "
+                f"which contacts hold (ball mass {self.ball_mass:g} kg, F_kmax {c.F_kmax:g} N)"
+            )
         if self.referee.goal_kick_distance > self.field.penalty_depth:
-            raise ValueError(f"the goal kick spot ({self.referee.goal_kick_distance:g} m) must lie in the penalty area "
-                             f"({self.field.penalty_depth:g} m deep)")
+            raise ValueError(
+                f"the goal kick spot ({self.referee.goal_kick_distance:g} m) must lie in the penalty area "
+                f"({self.field.penalty_depth:g} m deep)"
+            )
 
     def stream(self, name: str, *index: int) -> np.random.Generator:
         """The random stream `name` of this game's seed (`soccer.seeding`)."""
@@ -212,7 +239,7 @@ class GameConfig:
         field_size: tuple[float, float] | None = None,
         ball_mass: float | None = None,
         **kwargs,
-    ) -> "GameConfig":
+    ) -> GameConfig:
         """Draw field length U[100, 110.9], width U[64, 75.9] and ball mass U[0.41, 0.45] from the seed;
         `field_size` (length, width) and `ball_mass` fix them instead."""
         # the per-game draws keep the stream they have had since the first release, so that every
@@ -232,10 +259,26 @@ class GameConfig:
     def game_info(self, unum: int, side: Side) -> GameInfo:
         """What the first GameState tells agent `unum` of `side` about this game."""
         f, b, t = self.field, self.bodies, self.timing
-        return GameInfo(int(unum), Side(side), f.length, f.width, f.wall_height, f.goal_width, f.goal_depth,
-                        f.goal_height, 2 * f.border, b.agent_mass, b.agent_radius, b.agent_max_speed, b.ball_radius,
-                        self.ball_mass, step=DT, percept_interval=t.cycle, kick_margin=b.kick_margin,
-                        catch_margin=b.catch_margin)
+        return GameInfo(
+            int(unum),
+            Side(side),
+            f.length,
+            f.width,
+            f.wall_height,
+            f.goal_width,
+            f.goal_depth,
+            f.goal_height,
+            2 * f.border,
+            b.agent_mass,
+            b.agent_radius,
+            b.agent_max_speed,
+            b.ball_radius,
+            self.ball_mass,
+            step=DT,
+            percept_interval=t.cycle,
+            kick_margin=b.kick_margin,
+            catch_margin=b.catch_margin,
+        )
 
     def constants(self) -> dict:
         """The game's constants as plain JSON-able values (for logs and GameState)."""

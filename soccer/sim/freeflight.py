@@ -92,8 +92,9 @@ class _Cluster:
 class FreeFlight:
     """The proof, the closed-form motion and the cluster stepping of one world's bodies."""
 
-    def __init__(self, config, scene, data, players: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-                 check_warnings) -> None:
+    def __init__(
+        self, config, scene, data, players: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], check_warnings
+    ) -> None:
         """The free flight of the world whose `scene` is stepped in `data`; `players`: the players'
         bodies, and views of their (A, 2) x, y positions, velocities and applied forces in `data`;
         `check_warnings(data)` raises if MuJoCo gave up in a cluster's data."""
@@ -231,10 +232,10 @@ class FreeFlight:
 
     def step(self, n: int, involved: np.ndarray, goals: bool = True) -> tuple[np.ndarray, np.ndarray] | None:
         """Right after `prove`: advance up to n server steps, the uninvolved bodies in closed form, the
-        involved ones (and the ball) in a cluster model (`goals`: with the goals and walls); the positions and velocities
-        (k, B, 3) after each of the k steps taken (ball first), the last left in MjData. If a body
-        of the cluster went beyond its bound, the steps taken are those before it did (the proof
-        holds up to there). None, and nothing changed, if that was in the first step, or if a
+        involved ones (and the ball) in a cluster model (`goals`: with the goals and walls); the
+        positions and velocities (k, B, 3) after each of the k steps taken (ball first), the last
+        left in MjData. If a body of the cluster went beyond its bound, the steps taken are those
+        before it did (the proof holds up to there). None, and nothing changed, if that was in the first step, or if a
         kicked ball went beyond its bound."""
         pos, vel = self._closed_form(n)  # from the free motion the proof just took
         spin = None
@@ -245,7 +246,12 @@ class FreeFlight:
             if c is None:
                 c = self.clusters[(k, goals)] = _Cluster(self.config, k, goals)
             if ball:
-                c.ball_q[:3], c.ball_q[3:], c.ball_v[:3], c.ball_v[3:] = self.q_ball, self.q_spin, self.v_ball, self.v_spin
+                c.ball_q[:3], c.ball_q[3:], c.ball_v[:3], c.ball_v[3:] = (
+                    self.q_ball,
+                    self.q_spin,
+                    self.v_ball,
+                    self.v_spin,
+                )
                 c.ball_f[:] = self.f_kick
             else:  # the ball moves in closed form: in the cluster it waits far away, in the air
                 c.ball_q[:], c.ball_v[:], c.ball_f[:] = BALL_AWAY, 0.0, 0.0
@@ -273,7 +279,9 @@ class FreeFlight:
                 ball_beyond = np.einsum("nj,nj->n", moved, moved) > self.travel[0] ** 2
                 if ball_beyond.any():
                     if self.f_kick.any():
-                        return None  # a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
+                        return (
+                            None  # a kicked ball, which Euler's steps carry past its bound: a shorter proof clears it
+                        )
                     beyond |= ball_beyond  # a pushed ball, as a pushed player
             if beyond.any():  # a body pushed: the steps before it went beyond its bound hold
                 n = int(np.argmax(beyond))

@@ -154,15 +154,28 @@ class Game:
         while self._captured and self._captured[0][0] <= w.step_index:
             self.percepts = self._captured.popleft()[1]
         teleports = w.take_teleports()
-        for t in teleports[self._reported:]:  # made after the cycle's last capture: the next percept says so
+        for t in teleports[self._reported :]:  # made after the cycle's last capture: the next percept says so
             self._unreported[t.player] |= t.told
         self._reported = 0
         scored = tuple(int(x) for x in np.subtract(self.score, score))
         per_team = np.array([scored[0] - scored[1], scored[1] - scored[0]], dtype=np.float64)
-        return Cycle(percepts=self.percepts, actions=actions, kicked=self._kicked, kicking=w.kick_until > w.step_index,
-                     caught=self._caught, touches=tuple(sorted(set(w.touches))), teleports=teleports,
-                     events=tuple(ref.events[events:]), scored=scored, reward=per_team[self.sides], step=w.step_index,
-                     time=w.time, game_time=self.game_time, playmode=self.playmode, score=self.score)
+        return Cycle(
+            percepts=self.percepts,
+            actions=actions,
+            kicked=self._kicked,
+            kicking=w.kick_until > w.step_index,
+            caught=self._caught,
+            touches=tuple(sorted(set(w.touches))),
+            teleports=teleports,
+            events=tuple(ref.events[events:]),
+            scored=scored,
+            reward=per_team[self.sides],
+            step=w.step_index,
+            time=w.time,
+            game_time=self.game_time,
+            playmode=self.playmode,
+            score=self.score,
+        )
 
     def _apply(self, a: Actions) -> None:
         """The effectors, in the server's order, under the referee's permissions."""
@@ -182,11 +195,19 @@ class Game:
     def _capture(self) -> Percepts:
         w = self.world
         moved, self._unreported = self._unreported, np.zeros(self.n_agents, dtype=bool)
-        for t in w.teleports[self._reported:]:
+        for t in w.teleports[self._reported :]:
             moved[t.player] |= t.told
         self._reported = len(w.teleports)
-        p = self.perception.sense(self.referee.game_time, self.referee.playmode, self._n_percepts, w.player_pos,
-                                  w.ball_pos, w.pan_tilt, w.battery, moved)
+        p = self.perception.sense(
+            self.referee.game_time,
+            self.referee.playmode,
+            self._n_percepts,
+            w.player_pos,
+            w.ball_pos,
+            w.pan_tilt,
+            w.battery,
+            moved,
+        )
         self._n_percepts += 1
         return p
 

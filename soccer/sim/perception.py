@@ -21,8 +21,15 @@ from .config import GameConfig
 class Perception:
     """Computes the noisy percepts of all agents, and delivers what they said."""
 
-    def __init__(self, config: GameConfig, names: tuple[str, ...], side: np.ndarray, unum: np.ndarray,
-                 landmark_names: tuple[str, ...], landmarks: np.ndarray) -> None:
+    def __init__(
+        self,
+        config: GameConfig,
+        names: tuple[str, ...],
+        side: np.ndarray,
+        unum: np.ndarray,
+        landmark_names: tuple[str, ...],
+        landmarks: np.ndarray,
+    ) -> None:
         self.config = config
         self.reseed(config.seed)
         self.names = names
@@ -48,10 +55,12 @@ class Perception:
         self._last_heard = np.full((self.n, 2), -np.inf)  # sim time, per listener and speaker side
         self._said: list[tuple[int, str, float, float]] = []  # speaker, text, game time, sim time
 
-    def vision(self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def vision(
+        self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Noisy polar vision (A, K, 3) and the seen mask (A, K) for every agent."""
         obj = self._objects
-        obj[self._n_static - 1], obj[self._n_static:] = ball_pos, player_pos
+        obj[self._n_static - 1], obj[self._n_static :] = ball_pos, player_pos
         rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3), global: the team frame turns by 0 or pi
         polar = team_to_polar(rel, pan_tilt[:, 0:1] + self._frame_turn, pan_tilt[:, 1:2])
         d, theta, phi = polar[..., 0], polar[..., 1].copy(), polar[..., 2]
@@ -93,7 +102,9 @@ class Perception:
                 said = np.flatnonzero(self.side[speakers] == team)
                 if not len(said):
                     continue
-                ok = (dist[said] <= HEAR_RANGE) & (t_sim[said, None] - self._last_heard[None, :, team] >= HEAR_INTERVAL - 1e-9)
+                ok = (dist[said] <= HEAR_RANGE) & (
+                    t_sim[said, None] - self._last_heard[None, :, team] >= HEAR_INTERVAL - 1e-9
+                )
                 heard = ok.any(axis=0)
                 first = said[np.argmax(ok, axis=0)][heard]  # the first message each listener can take
                 i = np.flatnonzero(heard)
@@ -107,8 +118,17 @@ class Perception:
         self._said = []
         return time, direction, me, message
 
-    def sense(self, time: float, playmode: str, index: int, player_pos: np.ndarray, ball_pos: np.ndarray,
-              pan_tilt: np.ndarray, battery: np.ndarray, teleported: np.ndarray) -> Percepts:
+    def sense(
+        self,
+        time: float,
+        playmode: str,
+        index: int,
+        player_pos: np.ndarray,
+        ball_pos: np.ndarray,
+        pan_tilt: np.ndarray,
+        battery: np.ndarray,
+        teleported: np.ndarray,
+    ) -> Percepts:
         """The percepts of the `index`-th percept cycle (0 = the first, carrying GameInfo)."""
         vision, seen = self.vision(player_pos, ball_pos, pan_tilt)
         agent_state = index % self.config.timing.agent_state_every == 0
@@ -121,8 +141,19 @@ class Perception:
             pt = np.full((self.n, 2), np.nan)
             batt = np.full(self.n, np.nan)
         h_time, h_dir, h_self, h_msg = self._hear(player_pos)
-        return Percepts(time=time, playmode=playmode, objects=self.objects, vision=vision, seen=seen,
-                        agent_state=agent_state, pan_tilt=pt, battery=batt, hear_time=h_time, hear_direction=h_dir,
-                        hear_self=h_self, hear_message=h_msg, info=self.info if index == 0 else None,
-                        teleported=teleported)
-
+        return Percepts(
+            time=time,
+            playmode=playmode,
+            objects=self.objects,
+            vision=vision,
+            seen=seen,
+            agent_state=agent_state,
+            pan_tilt=pt,
+            battery=batt,
+            hear_time=h_time,
+            hear_direction=h_dir,
+            hear_self=h_self,
+            hear_message=h_msg,
+            info=self.info if index == 0 else None,
+            teleported=teleported,
+        )

@@ -36,6 +36,7 @@ from ..seeding import stream
 from .config import GameConfig
 from .world import PLAYER_GAP, World
 
+
 @dataclass(frozen=True)
 class Event:
     """Something the referee saw or decided: game time (s), the physics step, what and details."""
@@ -201,8 +202,12 @@ class Referee:
         if goal[k]:
             scorer = 0 if x[k] > 0 else 1
             self.score[scorer] += 1
-            by = "" if self.last_touch is None else f", last touched by {self.world.names[self.last_touch]}" + (
-                " (own goal)" if int(self.world.side[self.last_touch]) != scorer else "")
+            by = (
+                ""
+                if self.last_touch is None
+                else f", last touched by {self.world.names[self.last_touch]}"
+                + (" (own goal)" if int(self.world.side[self.last_touch]) != scorer else "")
+            )
             self._event("goal", f"{Side(scorer).title} {self.score[0]}:{self.score[1]}{by}")
             self.set_mode(mode_name("Goal", scorer))
             return
@@ -224,8 +229,7 @@ class Referee:
             corner = np.array([sx * hl, math.copysign(hw, a[1])])
             self._start_set_piece("corner_kick", 1 - defender, corner)
         else:
-            self._start_set_piece("goal_kick", defender,
-                                  np.array([sx * (hl - self.rules.goal_kick_distance), 0.0]))
+            self._start_set_piece("goal_kick", defender, np.array([sx * (hl - self.rules.goal_kick_distance), 0.0]))
 
     def _offside(self, touches, path, first_step) -> bool:
         """Walk the touches in order: the last toucher, and the offside rule. True if offside was
@@ -236,8 +240,12 @@ class Referee:
                 continue
             team = int(self.world.side[player])
             passer = self._offside_passer
-            if (self.rules.offside and passer is not None and int(self.world.side[passer]) == team
-                    and self._offside_marks[player]):
+            if (
+                self.rules.offside
+                and passer is not None
+                and int(self.world.side[passer]) == team
+                and self._offside_marks[player]
+            ):
                 pos = self.world.player_pos[player, :2]
                 self._event("offside", f"{self.world.names[player]} after a touch by {self.world.names[passer]}")
                 self.last_touch = player
@@ -279,7 +287,8 @@ class Referee:
         (global x, y, moved into the field), as if the ball had gone out there."""
         kind, side = mode_kind(mode)
         if kind not in SET_PIECES or side is None:
-            raise ValueError(f"{mode!r} is not a set piece; they are {', '.join(m for m in PLAY_MODES if mode_kind(m)[0] in SET_PIECES)}")
+            pieces = ", ".join(m for m in PLAY_MODES if mode_kind(m)[0] in SET_PIECES)
+            raise ValueError(f"{mode!r} is not a set piece; they are {pieces}")
         self._start_set_piece(kind, side, spot)
 
     def _start_set_piece(self, kind: str, taker: int, spot) -> None:
@@ -378,8 +387,9 @@ class Referee:
             away = w.player_pos[i, :2] - self.spot
             n = np.linalg.norm(away)
             away = away / n if n > 1e-9 else np.array([-w.team_sign[i], 0.0])
-            w.place(i, self.spot + away * PLAYER_GAP, "ball placed", keep_from=[(self.spot, PLAYER_GAP)],
-                    own_half=kick_off)
+            w.place(
+                i, self.spot + away * PLAYER_GAP, "ball placed", keep_from=[(self.spot, PLAYER_GAP)], own_half=kick_off
+            )
         w.set_ball(pos)
 
     def _keep_halves(self) -> None:
@@ -388,8 +398,12 @@ class Referee:
         pos = w.player_pos
         team_x = pos[:, 0] * w.team_sign
         for i in np.flatnonzero(team_x > 0):
-            w.place(i, np.array([-w.team_sign[i] * (self.config.bodies.agent_radius + 0.05), pos[i, 1]]), "own half",
-                    own_half=True)
+            w.place(
+                i,
+                np.array([-w.team_sign[i] * (self.config.bodies.agent_radius + 0.05), pos[i, 1]]),
+                "own half",
+                own_half=True,
+            )
 
     def _clear_around(self, centre, side: int, own_half: bool = False) -> None:
         """Players of `side` within the clear radius of `centre` move 15.15-17.15 m away from it."""
@@ -413,8 +427,14 @@ class Referee:
         """Log the world's teleports from the `start`-th on; how many it holds."""
         w = self.world
         for t in w.teleports[start:]:
-            self.events.append(Event(self.game_time, t.step, "teleport",
-                                     f"{w.names[t.player]} to ({t.position[0]:.2f}, {t.position[1]:.2f}): {t.reason}"))
+            self.events.append(
+                Event(
+                    self.game_time,
+                    t.step,
+                    "teleport",
+                    f"{w.names[t.player]} to ({t.position[0]:.2f}, {t.position[1]:.2f}): {t.reason}",
+                )
+            )
         return len(w.teleports)
 
 

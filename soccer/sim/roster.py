@@ -35,8 +35,11 @@ class Roster:
     def init(self, teamname: str, unum: int = 0) -> Slot:
         """Join `teamname` with `unum` (0: the next free number). Raises ValueError on a third team,
         a duplicate or out-of-range unum, a full team or an illegal team name."""
-        if not isinstance(teamname, str) or not teamname or not teamname.isprintable() or any(
-            c in teamname for c in " ()"
+        if (
+            not isinstance(teamname, str)
+            or not teamname
+            or not teamname.isprintable()
+            or any(c in teamname for c in " ()")
         ):
             raise ValueError(f"team name must be printable ASCII without spaces or parentheses, got {teamname!r}")
         if isinstance(unum, bool) or int(unum) != unum:
@@ -68,11 +71,14 @@ class Roster:
 
     def slots(self) -> tuple[Slot, ...]:
         return tuple(
-            Slot(Side(side), self._teams[side], u) for side in (0, 1) if side < len(self._teams) for u in sorted(self._unums[side])
+            Slot(Side(side), self._teams[side], u)
+            for side in (0, 1)
+            if side < len(self._teams)
+            for u in sorted(self._unums[side])
         )
 
     @classmethod
-    def full(cls, left: int = 11, right: int = 11, names: tuple[str, str] = ("Left", "Right")) -> "Roster":
+    def full(cls, left: int = 11, right: int = 11, names: tuple[str, str] = ("Left", "Right")) -> Roster:
         """A roster of `left` and `right` players numbered 1..n."""
         roster = cls()
         for name, n in zip(names, (left, right)):

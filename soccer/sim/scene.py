@@ -104,7 +104,10 @@ def _add_lines(spec: mujoco.MjSpec, config: GameConfig) -> None:
     segment("goal_line_r", (hl, -hw), (hl, hw))
     segment("halfway_line", (0, -hw), (0, hw))
     for s, tag in ((-1, "l"), (1, "r")):
-        for depth, half, kind in ((f.penalty_depth, f.penalty_half_width, "penalty"), (f.goal_area_depth, f.goal_width / 2 + f.goal_area_depth, "goal_area")):
+        for depth, half, kind in (
+            (f.penalty_depth, f.penalty_half_width, "penalty"),
+            (f.goal_area_depth, f.goal_width / 2 + f.goal_area_depth, "goal_area"),
+        ):
             x0, x1 = s * hl, s * (hl - depth)
             segment(f"{kind}_{tag}_1", (x0, half), (x1, half))
             segment(f"{kind}_{tag}_2", (x0, -half), (x1, -half))
@@ -143,10 +146,12 @@ def _add_walls(spec: mujoco.MjSpec, config: GameConfig) -> None:
     cls = spec.find_default("wall")
     bx, by, hh = f.half_length + f.border, f.half_width + f.border, f.wall_height / 2
     t = _THICK / 2
-    for name, centre, half in (("wall_x_pos", (bx + t, 0, hh), (t, by + 2 * t, hh)),
-                               ("wall_x_neg", (-bx - t, 0, hh), (t, by + 2 * t, hh)),
-                               ("wall_y_pos", (0, by + t, hh), (bx + 2 * t, t, hh)),
-                               ("wall_y_neg", (0, -by - t, hh), (bx + 2 * t, t, hh))):
+    for name, centre, half in (
+        ("wall_x_pos", (bx + t, 0, hh), (t, by + 2 * t, hh)),
+        ("wall_x_neg", (-bx - t, 0, hh), (t, by + 2 * t, hh)),
+        ("wall_y_pos", (0, by + t, hh), (bx + 2 * t, t, hh)),
+        ("wall_y_neg", (0, -by - t, hh), (bx + 2 * t, t, hh)),
+    ):
         _box(spec.worldbody.add_body(name=name), cls, name, centre, half)
 
 

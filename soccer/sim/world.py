@@ -3,16 +3,16 @@
 Effectors follow PROTOCOL.md section 4 with the paper's Table 1 noise. Forces are set on MjData; the
 stepping is split only where something changes (a kick's force ends, a battery runs out), and each
 stretch is stepped by MuJoCo in C or, where no contact can begin (`physics="event"`, the default),
-advanced in closed form (`soccer.sim.freeflight`). Angles are radians; vectors given in a team frame are converted here (the right
-team's frame is the global one rotated by 180 degrees).
+advanced in closed form (`soccer.sim.freeflight`). Angles are radians; vectors given in a team
+frame are converted here (the right team's frame is the global one rotated by 180 degrees).
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import mujoco
 import numpy as np
@@ -20,8 +20,18 @@ import numpy as np
 from localization.geometry import norm
 
 from ..protocol.actions import clip_drive
-from ..protocol.constants import (BATTERY_DRAIN, DT, KICK_POWER_MAX, KICK_POWER_MIN, KICK_STEPS, PAN_LIMIT,
-                                  PAN_STEP_MAX, STEPS_PER_SECOND, TILT_LIMIT, TILT_STEP_MAX)
+from ..protocol.constants import (
+    BATTERY_DRAIN,
+    DT,
+    KICK_POWER_MAX,
+    KICK_POWER_MIN,
+    KICK_STEPS,
+    PAN_LIMIT,
+    PAN_STEP_MAX,
+    STEPS_PER_SECOND,
+    TILT_LIMIT,
+    TILT_STEP_MAX,
+)
 from ..protocol.side import signs
 from ..seeding import stream
 from .config import GameConfig
@@ -117,9 +127,17 @@ class World:
         q, v = s.player_blocks()
         self._player_q, self._player_v = self.data.qpos[q].reshape(-1, 2), self.data.qvel[v].reshape(-1, 2)  # views
         self._player_f = self.data.qfrc_applied[v].reshape(-1, 2)
-        self.free_flight = FreeFlight(config, s, self.data, (self._player_body, self._player_q, self._player_v,
-                                                           self._player_f), self.check_warnings) \
-            if config.physics == "event" else None
+        self.free_flight = (
+            FreeFlight(
+                config,
+                s,
+                self.data,
+                (self._player_body, self._player_q, self._player_v, self._player_f),
+                self.check_warnings,
+            )
+            if config.physics == "event"
+            else None
+        )
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -206,8 +224,10 @@ class World:
         f, r = self.config.field, self.config.bodies.ball_radius
         lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r, f.wall_height - r])
         if np.any(np.abs(pos[:2]) > lim[:2]) or not r - PENETRATION_TOLERANCE <= pos[2] <= lim[2]:
-            raise ValueError(f"the ball must be placed inside the walls and on or above the ground: |x| <= {lim[0]:g}, "
-                             f"|y| <= {lim[1]:g}, {r:g} <= z <= {lim[2]:g} m, got {pos.tolist()}")
+            raise ValueError(
+                f"the ball must be placed inside the walls and on or above the ground: |x| <= {lim[0]:g}, "
+                f"|y| <= {lim[1]:g}, {r:g} <= z <= {lim[2]:g} m, got {pos.tolist()}"
+            )
         q, v = self.scene.ball_qpos, self.scene.ball_dof
         saved = self.data.qpos.copy(), self.data.qvel.copy()
         self.data.qpos[q : q + 3] = pos
@@ -229,8 +249,10 @@ class World:
         f, r = self.config.field, self.config.bodies.agent_radius
         lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r])
         if np.any(np.abs(positions) > lim):
-            raise ValueError(f"players must be placed inside the walls, |x| <= {lim[0]:g} and |y| <= {lim[1]:g} m, "
-                             f"got {positions.tolist()}")
+            raise ValueError(
+                f"players must be placed inside the walls, |x| <= {lim[0]:g} and |y| <= {lim[1]:g} m, "
+                f"got {positions.tolist()}"
+            )
         s = self.scene
         saved = self.data.qpos.copy(), self.data.qvel.copy()
         self.data.qpos[s.player_qpos[players]] = positions
@@ -263,7 +285,9 @@ class World:
         `keep_from`, and with `own_half` in its own half (team-frame x <= 0). Every player the rules
         move is placed this way."""
         f, b = self.config.field, self.config.bodies
-        lim = np.array([f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05])
+        lim = np.array(
+            [f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05]
+        )
         others = np.delete(self.player_pos[:, :2], i, axis=0)
         keep = [(self.ball_pos[:2], PLAYER_GAP)] + [(np.asarray(c, float), rad) for c, rad in keep_from]
         target = np.clip(np.asarray(target, float), -lim, lim)  # the nearest point inside the walls first
@@ -314,7 +338,7 @@ class World:
     def in_kick_reach(self) -> np.ndarray:
         """(A,) players whose centre is within kick reach (0.401 m) of the ball's centre."""
         rel = self.player_pos - self.ball_pos
-        return np.einsum("ij,ij->i", rel, rel) <= self.config.bodies.kick_reach ** 2
+        return np.einsum("ij,ij->i", rel, rel) <= self.config.bodies.kick_reach**2
 
     def kick(self, mask, elevation, power) -> np.ndarray:
         """Kick for the masked players in reach whose previous kick no longer acts. The direction is
@@ -408,8 +432,10 @@ class World:
         """(A,) whether a global point lies in each player's own penalty area."""
         f = self.config.field
         team = point[None, :2] * self.team_sign[:, None]
-        return (team[:, 0] >= -f.half_length) & (team[:, 0] <= -f.half_length + f.penalty_depth) & (
-            np.abs(team[:, 1]) <= f.penalty_half_width
+        return (
+            (team[:, 0] >= -f.half_length)
+            & (team[:, 0] <= -f.half_length + f.penalty_depth)
+            & (np.abs(team[:, 1]) <= f.penalty_half_width)
         )
 
     def catch(self, mask) -> np.ndarray:
@@ -463,7 +489,11 @@ class World:
         b = self.config.bodies
         v_ball = float(np.hypot(*d.qvel[self.scene.ball_dof : self.scene.ball_dof + 2]))
         v_ball += float(np.linalg.norm(d.xfrc_applied[self.scene.ball_body, :2])) / self.config.ball_mass * duration
-        v_play = np.hypot(*d.qvel[self.scene.player_dof].T) + self.config.coefficients.F_dmax / b.agent_mass * duration + PUSH_SPEED
+        v_play = (
+            np.hypot(*d.qvel[self.scene.player_dof].T)
+            + self.config.coefficients.F_dmax / b.agent_mass * duration
+            + PUSH_SPEED
+        )
         reach = np.sqrt(self._touch_reach2) + duration * (v_ball + 3 * v_play)
         gap = np.hypot(*(d.qpos[self.scene.player_qpos] - d.qpos[self.scene.ball_qpos : self.scene.ball_qpos + 2]).T)
         return np.flatnonzero(gap <= reach)

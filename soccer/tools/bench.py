@@ -112,8 +112,11 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
     raw, shares = [], {"random": [], "match": [], "match_cluster": [], "random_cluster": []}
     for r in range(rounds):
         for physics in ("event", "mujoco"):
-            print(f"  round {r + 1}/{rounds}: {physics}, {seconds:g} s of random commands and a {MATCH_SECONDS:g} s "
-                  "scripted match ...", file=sys.stderr)
+            print(
+                f"  round {r + 1}/{rounds}: {physics}, {seconds:g} s of random commands and a {MATCH_SECONDS:g} s "
+                "scripted match ...",
+                file=sys.stderr,
+            )
             x, env, replay = bench_env(seconds, seed, physics)
             random[physics].append(x)
             g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
@@ -130,8 +133,11 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
     # after a first play of it that compiles its cluster models (as the rounds above do for `seed`)
     by_seed = {seed: float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))}
     for other in range(seed + 1, seed + MATCH_SEEDS):
-        print(f"  the {MATCH_SEEDS}-seed spread: a {MATCH_SECONDS:g} s scripted match of seed {other} on both physics ...",
-              file=sys.stderr)
+        print(
+            f"  the {MATCH_SEEDS}-seed spread: a {MATCH_SECONDS:g} s scripted match of seed {other} "
+            "on both physics ...",
+            file=sys.stderr,
+        )
         play_game(other, MATCH_SECONDS, "event", policy="chasers")
         by_seed[other] = _match_speed(other, "event") / _match_speed(other, "mujoco")
     print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
@@ -145,19 +151,25 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
         "match_mujoco_sim_seconds_per_wall_second": med["match"]["mujoco"],
         "raw_mj_step_sim_seconds_per_wall_second": y,
         "dm_control_soccer_2v2_sim_seconds_per_wall_second": z,
-        "event_over_mujoco": {"random": float(np.median(np.array(random["event"]) / np.array(random["mujoco"]))),
-                              "match": float(np.median(np.array(match["event"]) / np.array(match["mujoco"])))},
-        "match_event_over_mujoco_by_seed": {"seeds": {str(k): v for k, v in by_seed.items()},
-                                            "median": float(np.median(list(by_seed.values())))},
+        "event_over_mujoco": {
+            "random": float(np.median(np.array(random["event"]) / np.array(random["mujoco"]))),
+            "match": float(np.median(np.array(match["event"]) / np.array(match["mujoco"]))),
+        },
+        "match_event_over_mujoco_by_seed": {
+            "seeds": {str(k): v for k, v in by_seed.items()},
+            "median": float(np.median(list(by_seed.values()))),
+        },
         "closed_form_share": {"random": float(np.median(shares["random"])), "match": float(np.median(shares["match"]))},
-        "cluster_share": {"random": float(np.median(shares["random_cluster"])),
-                          "match": float(np.median(shares["match_cluster"]))},
+        "cluster_share": {
+            "random": float(np.median(shares["random_cluster"])),
+            "match": float(np.median(shares["match_cluster"])),
+        },
         "env_over_raw": med["random"]["event"] / y,
         "env_over_dm_control_2v2": med["random"]["event"] / z,
         "targets": "event_over_mujoco at least 2.0 (random) and 1.5 (match)",
         "players": 22,
-        "physics": f"Euler, {GameConfig().contact.substeps} substeps of {DT / GameConfig().contact.substeps * 1000:g} ms "
-                   "(mujoco); closed form between contacts (event)",
+        "physics": f"Euler, {GameConfig().contact.substeps} substeps of "
+        f"{DT / GameConfig().contact.substeps * 1000:g} ms (mujoco); closed form between contacts (event)",
         "seconds_simulated": seconds,
         "rounds": rounds,
         "machine": machine(),
@@ -166,10 +178,13 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
         print(f"  {2 * workers} random games on 1 and on {workers} processes ...", file=sys.stderr)
         one = run_games(range(seed, seed + workers), seconds, workers=1)
         many = run_games(range(seed, seed + 2 * workers), seconds, workers=workers)
-        out["parallel"] = {"workers": workers, "games": 2 * workers,
-                           "sim_seconds_per_wall_second": many["sim_seconds_per_wall_second"],
-                           "one_process_sim_seconds_per_wall_second": one["sim_seconds_per_wall_second"],
-                           "speedup": many["sim_seconds_per_wall_second"] / one["sim_seconds_per_wall_second"]}
+        out["parallel"] = {
+            "workers": workers,
+            "games": 2 * workers,
+            "sim_seconds_per_wall_second": many["sim_seconds_per_wall_second"],
+            "one_process_sim_seconds_per_wall_second": one["sim_seconds_per_wall_second"],
+            "speedup": many["sim_seconds_per_wall_second"] / one["sim_seconds_per_wall_second"],
+        }
     return out
 
 
@@ -205,8 +220,14 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
                 lo.observe(percepts)
         return (time.perf_counter() - start) / len(sequence) * 1e6
 
-    out: dict = {"agents": game.n_agents, "cycles": cycles, "rounds": rounds, "per_update_us": {}, "one_agent_loop_us": {},
-                 "batched_over_loop": {}}
+    out: dict = {
+        "agents": game.n_agents,
+        "cycles": cycles,
+        "rounds": rounds,
+        "per_update_us": {},
+        "one_agent_loop_us": {},
+        "batched_over_loop": {},
+    }
     everyone = [np.arange(game.n_agents)]
     singles = [np.array([i]) for i in range(game.n_agents)]
     for n in particles:
@@ -249,11 +270,21 @@ def bench_decision(examples: int = 100_000, seed: int = 0) -> dict:
 
     rng = np.random.default_rng(seed)
     # training data in the ranges of E3's training scenario, labelled by a noisy rule
-    X = np.column_stack([rng.uniform(0.4, 2.0, examples), rng.uniform(2, 20, examples), rng.uniform(2, 20, examples),
-                         rng.uniform(0, np.pi, examples), rng.uniform(0, np.pi / 6, examples)])
+    X = np.column_stack(
+        [
+            rng.uniform(0.4, 2.0, examples),
+            rng.uniform(2, 20, examples),
+            rng.uniform(2, 20, examples),
+            rng.uniform(0, np.pi, examples),
+            rng.uniform(0, np.pi / 6, examples),
+        ]
+    )
     y = np.where(X[:, 2] - X[:, 1] + 10 * X[:, 4] + rng.normal(0, 3, examples) > 0, "SUCCESS", "MISS")
-    models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS), "gnb": GaussianNaiveBayes(len(FEATURES)),
-              "sklearn_gaussian_nb": GaussianNB()}
+    models = {
+        "fnb": FuzzyNaiveBayes(HAND_PARTITIONS),
+        "gnb": GaussianNaiveBayes(len(FEATURES)),
+        "sklearn_gaussian_nb": GaussianNB(),
+    }
     out: dict = {"examples": examples, "train_examples_per_s": {}, "choice_us": {}}
     print(f"  training on {examples} examples ...", file=sys.stderr)
     for name, m in models.items():
@@ -271,8 +302,10 @@ def bench_decision(examples: int = 100_000, seed: int = 0) -> dict:
 
         out["choice_us"][name] = _best_us(choose, 2000)
     sk = "sklearn_gaussian_nb"
-    out["gnb_over_sklearn"] = {"train": out["train_examples_per_s"]["gnb"] / out["train_examples_per_s"][sk],
-                               "choice": out["choice_us"][sk] / out["choice_us"]["gnb"]}
+    out["gnb_over_sklearn"] = {
+        "train": out["train_examples_per_s"]["gnb"] / out["train_examples_per_s"][sk],
+        "choice": out["choice_us"][sk] / out["choice_us"]["gnb"],
+    }
     out["machine"] = machine()
     return out
 
@@ -298,6 +331,7 @@ class _Timers:
                 self.total[layer] += spent - inner
                 if self._stack:
                     self._stack[-1][0] += spent
+
         return timed
 
     def __enter__(self):
@@ -331,11 +365,26 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     print(f"  {left} v {right}, 2 x {half:g} s, no recording ...", file=sys.stderr)
     commands = []
 
-    layers = [(Game, "step", "world"), (Perception, "sense", "perception"), (Localizer, "observe", "localization"),
-              (Localizer, "commanded", "localization"), (WorldModel, "update", "world model"),
-              (PaperTeam, "_decide", "decisions"), (match_tool, "_record", "recording")]
-    layers += [(team, name, "skills") for name in ("goto_drive", "intercept", "kick_to_commands", "kick_power_for",
-                                                   "dribble_kick_power", "look_at_ball")]
+    layers = [
+        (Game, "step", "world"),
+        (Perception, "sense", "perception"),
+        (Localizer, "observe", "localization"),
+        (Localizer, "commanded", "localization"),
+        (WorldModel, "update", "world model"),
+        (PaperTeam, "_decide", "decisions"),
+        (match_tool, "_record", "recording"),
+    ]
+    layers += [
+        (team, name, "skills")
+        for name in (
+            "goto_drive",
+            "intercept",
+            "kick_to_commands",
+            "kick_power_for",
+            "dribble_kick_power",
+            "look_at_ball",
+        )
+    ]
     plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):
@@ -365,7 +414,13 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "world_alone_sim_seconds_per_wall_second": float(np.median(world)),
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
-        "match": {"left": left, "right": right, "half": half, "score": plain["score"], "sim_seconds": plain["sim_time"]},
+        "match": {
+            "left": left,
+            "right": right,
+            "half": half,
+            "score": plain["score"],
+            "sim_seconds": plain["sim_time"],
+        },
         "targets": "at least 50 simulated s per wall s without recording, 20 with",
         "machine": machine(),
     }

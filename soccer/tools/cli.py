@@ -25,11 +25,13 @@ from .files import Terminated, output_dir, output_path, stop_once
 # ---------------------------------------------------------------------- option types
 def _type(convert):
     """An argparse type from a function that raises ValueError with a message."""
+
     def parse(text: str):
         try:
             return convert(text)
         except ValueError as e:
             raise argparse.ArgumentTypeError(str(e)) from None
+
     parse.__name__ = convert.__name__
     return parse
 
@@ -66,21 +68,45 @@ def _folder(text: str) -> Path:
 
 def _game_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_type(_seed), default=0, help="seed of every random draw (default 0)")
-    p.add_argument("--field", type=_type(parse_field), default=None, metavar="LxW",
-                   help="fix the field size in m, e.g. 105x68: length 90-120, width 45-90 (default: drawn from "
-                        "the seed in [100, 110.9] x [64, 75.9])")
-    p.add_argument("--ball-mass", type=_type(_number), default=None, metavar="KG",
-                   help="fix the ball mass in kg, 0.2-2 (default: drawn from the seed in [0.41, 0.45])")
-    p.add_argument("--goal-height", type=_type(_number), default=2.0, metavar="M",
-                   help="goal height in m, 0.5-5 (default 2.0, the paper's; the 2006 server's was 1.6)")
-    p.add_argument("--physics", choices=PHYSICS, default="event",
-                   help="event: contact-free stretches in closed form, MuJoCo where a contact could begin (default); "
-                        "mujoco: MuJoCo's steps throughout (the reference)")
+    p.add_argument(
+        "--field",
+        type=_type(parse_field),
+        default=None,
+        metavar="LxW",
+        help="fix the field size in m, e.g. 105x68: length 90-120, width 45-90 (default: drawn from "
+        "the seed in [100, 110.9] x [64, 75.9])",
+    )
+    p.add_argument(
+        "--ball-mass",
+        type=_type(_number),
+        default=None,
+        metavar="KG",
+        help="fix the ball mass in kg, 0.2-2 (default: drawn from the seed in [0.41, 0.45])",
+    )
+    p.add_argument(
+        "--goal-height",
+        type=_type(_number),
+        default=2.0,
+        metavar="M",
+        help="goal height in m, 0.5-5 (default 2.0, the paper's; the 2006 server's was 1.6)",
+    )
+    p.add_argument(
+        "--physics",
+        choices=PHYSICS,
+        default="event",
+        help="event: contact-free stretches in closed form, MuJoCo where a contact could begin (default); "
+        "mujoco: MuJoCo's steps throughout (the reference)",
+    )
 
 
 def _config(args) -> GameConfig:
-    return GameConfig.draw(args.seed, field_size=args.field, ball_mass=args.ball_mass,
-                           field=Field(goal_height=args.goal_height), physics=args.physics)
+    return GameConfig.draw(
+        args.seed,
+        field_size=args.field,
+        ball_mass=args.ball_mass,
+        field=Field(goal_height=args.goal_height),
+        physics=args.physics,
+    )
 
 
 def _percent(x) -> str:
@@ -133,14 +159,20 @@ def cmd_match(args) -> int:
     else:
         pos = result["possession"]
         err = result["localization_error_median"]
-        print(f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
-              + ("" if result["complete"] else f"  (stopped: {result['stopped']})"))
+        print(
+            f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
+            + ("" if result["complete"] else f"  (stopped: {result['stopped']})")
+        )
         for k, name in enumerate((result["left"], result["right"])):
-            print(f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
-                  f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
-                  f"{'-' if err[k] is None else f'{err[k]:.3f} m'} (median)")
-        print(f"  {result['game_time']:g} s of game in {result['wall_seconds']:.1f} s "
-              f"({result['sim_seconds_per_wall_second']:.0f} x real time)")
+            print(
+                f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
+                f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
+                f"{'-' if err[k] is None else f'{err[k]:.3f} m'} (median)"
+            )
+        print(
+            f"  {result['game_time']:g} s of game in {result['wall_seconds']:.1f} s "
+            f"({result['sim_seconds_per_wall_second']:.0f} x real time)"
+        )
         for what in ("log", "recording"):
             if result[what]:
                 print(f"  {what}: {result[what]}")
@@ -159,8 +191,9 @@ def cmd_scenario(args) -> int:
     if args.name == "sprint":
         path = scenarios.sprint(args.out, cfg, seconds=args.seconds or 5.0)
     else:
-        path = scenarios.kick(args.out, cfg, power=args.power, elevation_deg=args.elevation,
-                              seconds=args.seconds or 10.0)
+        path = scenarios.kick(
+            args.out, cfg, power=args.power, elevation_deg=args.elevation, seconds=args.seconds or 10.0
+        )
     _print({"scenario": args.name, "log": str(path), "seed": args.seed}, args.json)
     return 0
 
@@ -176,8 +209,10 @@ def cmd_bench(args) -> int:
         import importlib.util
 
         if importlib.util.find_spec("dm_control") is None:
-            raise ValueError("bench world measures dm_control's soccer beside the world: install the bench extra "
-                             "(`make bench` does, or `pip install -e '.[bench]'`)")
+            raise ValueError(
+                "bench world measures dm_control's soccer beside the world: install the bench extra "
+                "(`make bench` does, or `pip install -e '.[bench]'`)"
+            )
     if args.what == "match":
         _print(bench_match(half=(args.seconds or 600.0) / 2, seed=args.seed), args.json)
     elif args.what == "world":
@@ -228,8 +263,9 @@ def _passing(args) -> int:
     models_dir = output_dir(args.models, "--models") if args.models is not None else None
     training = load_episodes(args.episodes) if args.episodes is not None else None
     progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
-    result = passing_experiment(args.train, args.test, seed=args.seed, workers=args.workers, training=training,
-                                progress=progress)
+    result = passing_experiment(
+        args.train, args.test, seed=args.seed, workers=args.workers, training=training, progress=progress
+    )
     X, y = result.pop("training")
     if args.save_episodes is not None:
         save_episodes(args.save_episodes, X, y, args.seed)
@@ -240,8 +276,10 @@ def _passing(args) -> int:
     if args.json:
         _json(result)
         return 0
-    print(f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
-          f"(seed {result['seed']})")
+    print(
+        f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
+        f"(seed {result['seed']})"
+    )
     print(f"{'strategy':12s} {'SUCCESS':>8s} {'95 % interval':>16s} {'MISS':>6s} {'paper':>6s}")
     for s in STRATEGIES:
         r = result[s]
@@ -279,13 +317,17 @@ def _localization(args) -> int:
     for k in ("min", "max", "mean"):
         print(f"{k:10s} {mcl[k]:10.6f} {paper3[k]:10.6f}")
     print("\nTable 4: AMCL, absolute error (m)")
-    print(f"{'':10s} {'max':>8s} {'mean':>8s} {'std':>8s}   {'paper max':>9s} {'mean':>7s} {'std':>7s}   "
-          f"{'x mean':>7s} {'y mean':>7s}")
+    print(
+        f"{'':10s} {'max':>8s} {'mean':>8s} {'std':>8s}   {'paper max':>9s} {'mean':>7s} {'std':>7s}   "
+        f"{'x mean':>7s} {'y mean':>7s}"
+    )
     for v in VARIANTS:
         r, p = result[v]["abs"], paper4.get(v)
         paper = f"{p['max']:9.3f} {p['mean']:7.3f} {p['std']:7.3f}" if p else f"{'-':>9s} {'-':>7s} {'-':>7s}"
-        print(f"{v:10s} {r['max']:8.4f} {r['mean']:8.4f} {r['std']:8.4f}   {paper}   "
-              f"{result[v]['x']['mean']:7.4f} {result[v]['y']['mean']:7.4f}")
+        print(
+            f"{v:10s} {r['max']:8.4f} {r['mean']:8.4f} {r['std']:8.4f}   {paper}   "
+            f"{result[v]['x']['mean']:7.4f} {result[v]['y']['mean']:7.4f}"
+        )
     print("\nkidnap recovery (percepts until the error is under 0.1 m after a 15 m teleport, not flagged):")
     for v in VARIANTS:
         r = result["kidnap_recovery_percepts"][v]
@@ -306,16 +348,21 @@ def _motion(args) -> int:
     if args.json:
         _json(table)
         return 0
-    print(f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free pure-MuJoCo "
-          "world, m")
+    print(
+        f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free pure-MuJoCo world, m"
+    )
     print(f"{'model':16s} {'mean':>10s} {'std':>10s} {'paper mean':>11s} {'paper std':>10s}")
     for key in ("agent", "ball_xy", "ball_z", "ball_z_bounce"):
         row = table[key]
-        paper = (f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}")
+        paper = (
+            f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}"
+        )
         print(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
     ev = table["event_driven"]
-    print(f"event-driven world (mean, m): agent {ev['agent']:.2g}, ball_xy {ev['ball_xy']:.2g}, ball_z_bounce "
-          f"{ev['ball_z_bounce']:.4f}: {ev['note']}")
+    print(
+        f"event-driven world (mean, m): agent {ev['agent']:.2g}, ball_xy {ev['ball_xy']:.2g}, ball_z_bounce "
+        f"{ev['ball_z_bounce']:.4f}: {ev['note']}"
+    )
     print("goto:", _human(table["goto"]))
     print("dribble:", _human(table["dribble"]))
     for f in table.get("figures", []):
@@ -330,8 +377,10 @@ def cmd_soak(args) -> int:
     if args.json:
         _json(result)
     else:
-        print(f"{result['minutes']:.1f} simulated minutes in {result['wall_seconds']:.0f} s ({result['games']} games): "
-              + ", ".join(f"{k} {v}" for k, v in result["counts"].items()))
+        print(
+            f"{result['minutes']:.1f} simulated minutes in {result['wall_seconds']:.0f} s ({result['games']} games): "
+            + ", ".join(f"{k} {v}" for k, v in result["counts"].items())
+        )
         for e in result["errors"]:
             print("error:", e)
     return 0 if not any(result["counts"].values()) else 1
@@ -361,75 +410,141 @@ class _Version(argparse.Action):
         p = provenance()
         lines = [f"soccer3d {p.pop('soccer3d')}"] + [f"{k} {v}" for k, v in p.items() if k != "cpu"]
         c = p["cpu"]
-        lines.append(f"cpu {c['machine']}: " + ("portable mode (numpy at its baseline " + " ".join(c["numpy_baseline"])
-                                                 + f", OpenBLAS {c['openblas_kernel']}, glibc's generic libm)"
-                                                 if c["portable"] else "native (numpy dispatching to "
-                                                 + (" ".join(c["numpy_dispatched"]) or "its baseline") + ")"))
+        lines.append(
+            f"cpu {c['machine']}: "
+            + (
+                "portable mode (numpy at its baseline "
+                + " ".join(c["numpy_baseline"])
+                + f", OpenBLAS {c['openblas_kernel']}, glibc's generic libm)"
+                if c["portable"]
+                else "native (numpy dispatching to " + (" ".join(c["numpy_dispatched"]) or "its baseline") + ")"
+            )
+        )
         print("\n".join(lines))
         parser.exit()
 
 
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="soccer", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--version", action=_Version, nargs=0,
-                   help="print the versions of soccer3d and of the libraries its games depend on, and the CPU mode")
+    p.add_argument(
+        "--version",
+        action=_Version,
+        nargs=0,
+        help="print the versions of soccer3d and of the libraries its games depend on, and the CPU mode",
+    )
     p.add_argument("--debug", action="store_true", help="print the traceback behind an error (also SOCCER3D_DEBUG=1)")
     mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--portable", dest="portable", action="store_true", default=True,
-                      help="compute in the portable mode: the same seed gives the same game on every x86-64 CPU "
-                           "(the default)")
-    mode.add_argument("--native", dest="portable", action="store_false",
-                      help="let numpy, glibc and OpenBLAS pick their fastest code for this CPU: the same seed gives "
-                           "the same game on CPUs of this one's family only")
+    mode.add_argument(
+        "--portable",
+        dest="portable",
+        action="store_true",
+        default=True,
+        help="compute in the portable mode: the same seed gives the same game on every x86-64 CPU (the default)",
+    )
+    mode.add_argument(
+        "--native",
+        dest="portable",
+        action="store_false",
+        help="let numpy, glibc and OpenBLAS pick their fastest code for this CPU: the same seed gives "
+        "the same game on CPUs of this one's family only",
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
     m = sub.add_parser("match", help="play a headless match between two team policies")
     _game_args(m)
     for side, default in (("left", "fnb"), ("right", "gnb")):
-        m.add_argument(f"--{side}", default=default, metavar="POLICY",
-                       help=f"the {side} team: fnb, gnb (the paper's agent passing by the Fuzzy or Gaussian Naive "
-                            f"Bayes of E3), random (passing to a random team-mate), chaser (everyone runs at the ball), "
-                            f"or FILE.py:Class, a class of yours built as Class(rng) (default {default})")
-    m.add_argument("--players", type=_type(lambda t: in_range("--players", _number(t), 1, 11, integer=True)),
-                   default=11, help="players a side, 1-11 (default 11)")
-    m.add_argument("--half", type=_ranged("--half", 0.01, 3600.0, "s"), default=300.0,
-                   help="game time of each of the two halves, 0.01-3600 s (default 300)")
-    m.add_argument("--log", type=_file("--log"), default=None, metavar="FILE",
-                   help="write the game log here (Parquet): every body every step, with the referee's events")
-    m.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
-                   help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)")
+        m.add_argument(
+            f"--{side}",
+            default=default,
+            metavar="POLICY",
+            help=f"the {side} team: fnb, gnb (the paper's agent passing by the Fuzzy or Gaussian Naive "
+            f"Bayes of E3), random (passing to a random team-mate), chaser (everyone runs at the ball), "
+            f"or FILE.py:Class, a class of yours built as Class(rng) (default {default})",
+        )
+    m.add_argument(
+        "--players",
+        type=_type(lambda t: in_range("--players", _number(t), 1, 11, integer=True)),
+        default=11,
+        help="players a side, 1-11 (default 11)",
+    )
+    m.add_argument(
+        "--half",
+        type=_ranged("--half", 0.01, 3600.0, "s"),
+        default=300.0,
+        help="game time of each of the two halves, 0.01-3600 s (default 300)",
+    )
+    m.add_argument(
+        "--log",
+        type=_file("--log"),
+        default=None,
+        metavar="FILE",
+        help="write the game log here (Parquet): every body every step, with the referee's events",
+    )
+    m.add_argument(
+        "--rrd",
+        type=_file("--rrd"),
+        default=None,
+        metavar="FILE",
+        help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)",
+    )
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
 
     s = sub.add_parser("scenario", help="run a noise-free motion scenario and log it")
-    s.add_argument("name", choices=("sprint", "kick"), help="sprint: an agent runs along +x at full drive; "
-                   "kick: the ball at the centre is kicked along +x")
+    s.add_argument(
+        "name",
+        choices=("sprint", "kick"),
+        help="sprint: an agent runs along +x at full drive; kick: the ball at the centre is kicked along +x",
+    )
     _game_args(s)
-    s.add_argument("--power", type=_ranged("--power", 1.0, 100.0, "%"), default=100.0,
-                   help="kick power, 1-100 percent (default 100)")
-    s.add_argument("--elevation", type=_ranged("--elevation", 0.0, 50.0, "degrees"), default=0.0,
-                   help="kick elevation, 0-50 degrees (default 0)")
-    s.add_argument("--seconds", type=_ranged("--seconds", 0.01, 600.0, "s"), default=None,
-                   help="duration, 0.01-600 s (default: sprint 5 s; kick until the ball rests, at most 10 s)")
+    s.add_argument(
+        "--power",
+        type=_ranged("--power", 1.0, 100.0, "%"),
+        default=100.0,
+        help="kick power, 1-100 percent (default 100)",
+    )
+    s.add_argument(
+        "--elevation",
+        type=_ranged("--elevation", 0.0, 50.0, "degrees"),
+        default=0.0,
+        help="kick elevation, 0-50 degrees (default 0)",
+    )
+    s.add_argument(
+        "--seconds",
+        type=_ranged("--seconds", 0.01, 600.0, "s"),
+        default=None,
+        help="duration, 0.01-600 s (default: sprint 5 s; kick until the ball rests, at most 10 s)",
+    )
     s.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="trajectory log (Parquet)")
     s.add_argument("--json", action="store_true", help="print the result as JSON")
     s.set_defaults(func=cmd_scenario)
 
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
-    b.add_argument("what", choices=("world", "localization", "decision", "match"),
-                   help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
-                        "raw mj_step and dm_control; localization: one filter "
-                        "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
-                        "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
-                        "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
-                        "the world alone, and its cycle by layer")
-    b.add_argument("--seconds", type=_ranged("--seconds", 0.2, 3600.0, "s"), default=None,
-                   help="world: simulated seconds of random play per measurement (default 20); match: game time of "
-                        "the match, in two halves (default 600); 0.2-3600")
+    b.add_argument(
+        "what",
+        choices=("world", "localization", "decision", "match"),
+        help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
+        "raw mj_step and dm_control; localization: one filter "
+        "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
+        "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
+        "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
+        "the world alone, and its cycle by layer",
+    )
+    b.add_argument(
+        "--seconds",
+        type=_ranged("--seconds", 0.2, 3600.0, "s"),
+        default=None,
+        help="world: simulated seconds of random play per measurement (default 20); match: game time of "
+        "the match, in two halves (default 600); 0.2-3600",
+    )
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
-    b.add_argument("--workers", type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
-                   default=1, help="world: also play 2 W random games on W processes against 1 (default 1: not)")
+    b.add_argument(
+        "--workers",
+        type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
+        default=1,
+        help="world: also play 2 W random games on W processes against 1 (default 1: not)",
+    )
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.set_defaults(func=cmd_bench)
 
@@ -439,44 +554,100 @@ def parser() -> argparse.ArgumentParser:
     f.set_defaults(func=cmd_fit)
 
     e = sub.add_parser("experiment", help="the paper's experiments")
-    e.add_argument("name", choices=("motion", "localization", "passing"),
-                   help="motion: E1, Table 2 and Figures 3-4; localization: E2, Tables 3-4 and kidnap recovery; "
-                        "passing: E3, Table 5")
+    e.add_argument(
+        "name",
+        choices=("motion", "localization", "passing"),
+        help="motion: E1, Table 2 and Figures 3-4; localization: E2, Tables 3-4 and kidnap recovery; "
+        "passing: E3, Table 5",
+    )
     e.add_argument("--seed", type=_type(_seed), default=0, help="motion, passing: seed of the game (default 0)")
-    e.add_argument("--plots", type=_type(_folder), default=None, metavar="DIR",
-                   help="motion: write Figures 3 and 4 as PNG into this directory (created if missing)")
-    e.add_argument("--seeds", type=_type(lambda t: in_range("--seeds", _number(t), 1, 1000, integer=True)),
-                   default=5, help="localization: run seeds 0 .. K-1, 1-1000 (default 5)")
-    e.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE",
-                   help="localization: record seed 0's particle clouds to this rerun file")
-    e.add_argument("--train", type=_type(lambda t: in_range("--train", _number(t), 10, 1_000_000, integer=True)),
-                   default=1000, help="passing: training episodes, 10-1000000 (default 1000)")
-    e.add_argument("--test", type=_type(lambda t: in_range("--test", _number(t), 1, 1_000_000, integer=True)),
-                   default=500, help="passing: test episodes per strategy, 1-1000000 (default 500)")
-    e.add_argument("--workers", type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
-                   default=None, help="passing: processes to run episodes in (default: one per core)")
-    e.add_argument("--episodes", type=Path, default=None, metavar="FILE",
-                   help="passing: train on these saved episodes (Parquet) instead of playing new ones")
-    e.add_argument("--save-episodes", type=_file("--save-episodes"), default=None, metavar="FILE",
-                   help="passing: save the training episodes here (Parquet)")
-    e.add_argument("--models", type=_type(_folder), default=None, metavar="DIR",
-                   help="passing: save the trained models as JSON into this directory")
+    e.add_argument(
+        "--plots",
+        type=_type(_folder),
+        default=None,
+        metavar="DIR",
+        help="motion: write Figures 3 and 4 as PNG into this directory (created if missing)",
+    )
+    e.add_argument(
+        "--seeds",
+        type=_type(lambda t: in_range("--seeds", _number(t), 1, 1000, integer=True)),
+        default=5,
+        help="localization: run seeds 0 .. K-1, 1-1000 (default 5)",
+    )
+    e.add_argument(
+        "--rrd",
+        type=_file("--rrd"),
+        default=None,
+        metavar="FILE",
+        help="localization: record seed 0's particle clouds to this rerun file",
+    )
+    e.add_argument(
+        "--train",
+        type=_type(lambda t: in_range("--train", _number(t), 10, 1_000_000, integer=True)),
+        default=1000,
+        help="passing: training episodes, 10-1000000 (default 1000)",
+    )
+    e.add_argument(
+        "--test",
+        type=_type(lambda t: in_range("--test", _number(t), 1, 1_000_000, integer=True)),
+        default=500,
+        help="passing: test episodes per strategy, 1-1000000 (default 500)",
+    )
+    e.add_argument(
+        "--workers",
+        type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
+        default=None,
+        help="passing: processes to run episodes in (default: one per core)",
+    )
+    e.add_argument(
+        "--episodes",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="passing: train on these saved episodes (Parquet) instead of playing new ones",
+    )
+    e.add_argument(
+        "--save-episodes",
+        type=_file("--save-episodes"),
+        default=None,
+        metavar="FILE",
+        help="passing: save the training episodes here (Parquet)",
+    )
+    e.add_argument(
+        "--models",
+        type=_type(_folder),
+        default=None,
+        metavar="DIR",
+        help="passing: save the trained models as JSON into this directory",
+    )
     e.add_argument("--json", action="store_true", help="print the tables as JSON")
     e.set_defaults(func=cmd_experiment)
 
     k = sub.add_parser("soak", help="seeded random 11 v 11 play, checked after every cycle")
-    k.add_argument("--minutes", type=_ranged("--minutes", 0.1, 100000.0, "min"), default=10.0,
-                   help="simulated minutes to play, in games of 10 (default 10)")
+    k.add_argument(
+        "--minutes",
+        type=_ranged("--minutes", 0.1, 100000.0, "min"),
+        default=10.0,
+        help="simulated minutes to play, in games of 10 (default 10)",
+    )
     k.add_argument("--seed", type=_type(_seed), default=0, help="seed of the first game (default 0)")
     k.add_argument("--json", action="store_true", help="print the report as JSON")
     k.set_defaults(func=cmd_soak)
 
     x = sub.add_parser("scene", help="write the assembled MJCF of a game (steps as the world with mj_step)")
     _game_args(x)
-    x.add_argument("--left", type=_type(lambda t: in_range("--left", _number(t), 0, 11, integer=True)), default=11,
-                   help="players of the left team, 0-11 (default 11)")
-    x.add_argument("--right", type=_type(lambda t: in_range("--right", _number(t), 0, 11, integer=True)), default=11,
-                   help="players of the right team, 0-11 (default 11)")
+    x.add_argument(
+        "--left",
+        type=_type(lambda t: in_range("--left", _number(t), 0, 11, integer=True)),
+        default=11,
+        help="players of the left team, 0-11 (default 11)",
+    )
+    x.add_argument(
+        "--right",
+        type=_type(lambda t: in_range("--right", _number(t), 0, 11, integer=True)),
+        default=11,
+        help="players of the right team, 0-11 (default 11)",
+    )
     x.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="the MJCF file to write")
     x.set_defaults(func=cmd_scene)
     return p

@@ -183,8 +183,9 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
         agent.commanded(acts)
         if since_kick is not None:
             elapsed = (since_kick + 1) * model.cycle
-            ball_vel = model.ball_state(elapsed, np.zeros(2), v_kick, model.kick_force(kick_power) * direction,
-                                        gravity=False)[1]
+            ball_vel = model.ball_state(
+                elapsed, np.zeros(2), v_kick, model.kick_force(kick_power) * direction, gravity=False
+            )[1]
         if game.world.time > 4 * distance / model.v_AT:
             raise RuntimeError("the dribble did not reach its distance")
     t = np.array([r[0] for r in rows])
@@ -193,8 +194,7 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
     va = np.linalg.norm(np.array([r[2][1] for r in rows]), axis=1)
     vb = np.linalg.norm(np.array([r[2][0] for r in rows]), axis=1)
     gap = np.linalg.norm(pb - pa, axis=1)
-    return DribbleRun(t, va, vb, kick_times, float(gap.min()), float(max(0.0, -np.diff(va).min())),
-                      float(pb[-1, 0]))
+    return DribbleRun(t, va, vb, kick_times, float(gap.min()), float(max(0.0, -np.diff(va).min())), float(pb[-1, 0]))
 
 
 @dataclass
@@ -211,24 +211,30 @@ def _table_2(config: GameConfig) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         sprint = body_track(read_log(scenarios.sprint(Path(tmp) / "sprint.parquet", config))[0], "left_1")
         flat = body_track(read_log(scenarios.kick(Path(tmp) / "kick.parquet", config))[0], "ball")
-        loft = body_track(read_log(scenarios.kick(Path(tmp) / "loft.parquet", config, elevation_deg=45.0,
-                                                   seconds=5.0))[0], "ball")
+        loft = body_track(
+            read_log(scenarios.kick(Path(tmp) / "loft.parquet", config, elevation_deg=45.0, seconds=5.0))[0], "ball"
+        )
     p0 = np.array([sprint["x"][0], sprint["y"][0]])
     agent = model.agent_position(sprint["t"], p0, np.zeros(2), np.array([model.coefficients.F_dmax, 0.0]))
     e_agent = np.linalg.norm(agent - np.stack([sprint["x"], sprint["y"]], axis=1), axis=1)
-    ball_xy = model.ball_state(flat["t"], np.zeros(2), np.zeros(2), np.array([model.coefficients.F_kmax, 0.0]),
-                               gravity=False)[0]
+    ball_xy = model.ball_state(
+        flat["t"], np.zeros(2), np.zeros(2), np.array([model.coefficients.F_kmax, 0.0]), gravity=False
+    )[0]
     e_xy = np.linalg.norm(ball_xy - np.stack([flat["x"], flat["y"]], axis=1), axis=1)
     phi = math.radians(45.0)
     F = model.coefficients.F_kmax
-    p, _ = model.ball_state(loft["t"], np.array([0.0, 0.0, model.ball_radius]), np.zeros(3),
-                            np.array([F * math.cos(phi), 0.0, F * math.sin(phi)]))
+    p, _ = model.ball_state(
+        loft["t"],
+        np.array([0.0, 0.0, model.ball_radius]),
+        np.zeros(3),
+        np.array([F * math.cos(phi), 0.0, F * math.sin(phi)]),
+    )
     # the paper's height model has no bounce: it holds until the first landing; then the ball is
     # taken to lie on the ground
     z_paper = p[:, 2].copy()
     landed = np.flatnonzero((z_paper < model.ball_radius) & (loft["t"] > 0.2))
     if len(landed):
-        z_paper[landed[0]:] = model.ball_radius
+        z_paper[landed[0] :] = model.ball_radius
     z_bounce = model.ball_height_bounce(loft["t"], kick_fz=F * math.sin(phi))
     return {
         "agent": _stats(e_agent, PAPER_TABLE_2["agent"]),
@@ -246,19 +252,32 @@ def motion_experiment(seed: int = 0) -> MotionResult:
     table = _table_2(config)
     event = _table_2(dataclasses.replace(config, physics="event"))
     table["event_driven"] = {k: event[k]["mean"] for k in ("agent", "ball_xy", "ball_z_bounce")}
-    table["event_driven"]["note"] = ("the event-driven world advances contact-free stretches by the model's own "
-                                     "closed form: in free flight it follows the model exactly (rounding only); "
-                                     "MuJoCo steps the contacts (a lofted kick's take-off, the bounces)")
+    table["event_driven"]["note"] = (
+        "the event-driven world advances contact-free stretches by the model's own "
+        "closed form: in free flight it follows the model exactly (rounding only); "
+        "MuJoCo steps the contacts (a lofted kick's take-off, the bounces)"
+    )
     g = goto_run(config)
     d = dribble_run(config)
-    table["goto"] = {"distance": 10.0, "final_error": g.final_error, "max_overshoot": g.max_overshoot,
-                     "model_vs_real_max": float(np.abs(g.real - g.model).max())}
-    table["dribble"] = {"distance": d.distance, "kicks": len(d.kick_times), "min_gap": d.min_gap,
-                        "contact_gap": config.bodies.agent_radius + config.bodies.ball_radius,
-                        "max_agent_slowdown_per_step": d.max_slowdown}
+    table["goto"] = {
+        "distance": 10.0,
+        "final_error": g.final_error,
+        "max_overshoot": g.max_overshoot,
+        "model_vs_real_max": float(np.abs(g.real - g.model).max()),
+    }
+    table["dribble"] = {
+        "distance": d.distance,
+        "kicks": len(d.kick_times),
+        "min_gap": d.min_gap,
+        "contact_gap": config.bodies.agent_radius + config.bodies.ball_radius,
+        "max_agent_slowdown_per_step": d.max_slowdown,
+    }
     table["seed"] = seed
-    table["scenarios"] = {"agent": "sprint, D = 100 from rest, 5 s", "ball_xy": "flat kick, K = 100, 10 s",
-                          "ball_z": "45 degree kick, K = 100, 5 s"}
+    table["scenarios"] = {
+        "agent": "sprint, D = 100 from rest, 5 s",
+        "ball_xy": "flat kick, K = 100, 10 s",
+        "ball_z": "45 degree kick, K = 100, 5 s",
+    }
     return MotionResult(table, g, d)
 
 
@@ -275,8 +294,9 @@ def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
     paths = []
 
     def save(fig, name: str) -> None:  # each figure all or nothing
-        paths.append(write_file(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"),
-                                "plot"))
+        paths.append(
+            write_file(folder / name, lambda tmp: fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight"), "plot")
+        )
         plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -294,4 +314,3 @@ def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
     ax.legend()
     save(fig, "fig4_dribble.png")
     return paths
-

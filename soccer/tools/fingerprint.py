@@ -48,8 +48,9 @@ def fingerprint(left: str, right: str, players: int, seed: int, physics: str, se
         _update(h, *(getattr(actions, f) for f in ACTION_FIELDS))
         cycle = game.step(actions)
         percepts = cycle.percepts
-        _update(h, *(getattr(percepts, f) for f in PERCEPT_ARRAYS), percepts.hear_message,
-                *game.ground_truth().values())
+        _update(
+            h, *(getattr(percepts, f) for f in PERCEPT_ARRAYS), percepts.hear_message, *game.ground_truth().values()
+        )
         h.update(f"{cycle.playmode}{cycle.score}{cycle.touches}".encode())
     h.update(repr(sorted((e.time, e.step, e.kind, e.detail) for e in game.referee.events)).encode())
     return h.hexdigest()[:16]
@@ -59,8 +60,11 @@ def main() -> None:
     for left, right, players, seconds in REFERENCE:
         for seed in (0, 1, 3):
             for physics in ("event", "mujoco"):
-                print(f"{left} v {right}, {players} a side, {seconds:g} s, seed {seed}, {physics}: "
-                      f"{fingerprint(left, right, players, seed, physics, seconds)}", flush=True)
+                print(
+                    f"{left} v {right}, {players} a side, {seconds:g} s, seed {seed}, {physics}: "
+                    f"{fingerprint(left, right, players, seed, physics, seconds)}",
+                    flush=True,
+                )
 
 
 if __name__ == "__main__":

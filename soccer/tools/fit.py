@@ -72,8 +72,14 @@ class _Segments:
 
 def _concat(pieces, masses, kicked) -> _Segments:
     seg = np.concatenate([np.full(len(s), k) for k, (s, _, _) in enumerate(pieces)])
-    return _Segments(seg, np.concatenate([s for s, _, _ in pieces]), np.concatenate([y for _, y, _ in pieces]),
-                     np.array([v for _, _, v in pieces]), np.asarray(masses, float), np.asarray(kicked, bool))
+    return _Segments(
+        seg,
+        np.concatenate([s for s, _, _ in pieces]),
+        np.concatenate([y for _, y, _ in pieces]),
+        np.array([v for _, _, v in pieces]),
+        np.asarray(masses, float),
+        np.asarray(kicked, bool),
+    )
 
 
 def _piece(track, rows: slice):
@@ -208,20 +214,24 @@ def _solve(segs: _Segments, xi: float, kick_time: float):
 def _subset(segs: _Segments, keep: np.ndarray) -> _Segments:
     rows = keep[segs.seg]
     renumber = np.cumsum(keep) - 1
-    return _Segments(renumber[segs.seg[rows]], segs.s[rows], segs.y[rows], segs.v0[keep], segs.mass[keep],
-                     segs.kicked[keep])
+    return _Segments(
+        renumber[segs.seg[rows]], segs.s[rows], segs.y[rows], segs.v0[keep], segs.mass[keep], segs.kicked[keep]
+    )
 
 
 def _profile(segs: _Segments, kick_time: float, xi0: float):
     """Minimise the profiled RSS over the drag; returns xi, its SE and the solution at xi."""
     lo, hi = xi0 / 3, xi0 * 3
-    r = minimize_scalar(lambda x: _solve(segs, x, kick_time)[1], bounds=(lo, hi), method="bounded",
-                        options={"xatol": 1e-10 * xi0})
+    r = minimize_scalar(
+        lambda x: _solve(segs, x, kick_time)[1], bounds=(lo, hi), method="bounded", options={"xatol": 1e-10 * xi0}
+    )
     xi = float(r.x)
     F, rss, f_var, res = _solve(segs, xi, kick_time)
     # drop segments that fit far worse than the rest (a contact the segmentation let through), once
-    seg_rms = np.sqrt(np.bincount(segs.seg, weights=np.sum(res * res, axis=1), minlength=segs.n)
-                      / np.bincount(segs.seg, minlength=segs.n))
+    seg_rms = np.sqrt(
+        np.bincount(segs.seg, weights=np.sum(res * res, axis=1), minlength=segs.n)
+        / np.bincount(segs.seg, minlength=segs.n)
+    )
     bad = seg_rms > max(OUTLIER_RMS, 5 * float(np.median(seg_rms)))
     if bad.any() and not bad.all():
         return _profile(_subset(segs, ~bad), kick_time, xi)
@@ -295,8 +305,11 @@ METADATA = {
 
 
 # what a log that does not say is taken for the kick's reach: the world's defaults
-KICK_REACH_DEFAULTS = {"agent_radius": Bodies().agent_radius, "ball_radius": Bodies().ball_radius,
-                       "kick_margin": KICK_MARGIN}
+KICK_REACH_DEFAULTS = {
+    "agent_radius": Bodies().agent_radius,
+    "ball_radius": Bodies().ball_radius,
+    "kick_margin": KICK_MARGIN,
+}
 
 
 def _checked_log(path) -> tuple:
@@ -307,8 +320,11 @@ def _checked_log(path) -> tuple:
     if table.num_rows < MIN_ROWS:
         raise ValueError(f"{path} has {table.num_rows} rows; a fit needs at least {MIN_ROWS}")
     t_type = table.schema.field("object").type
-    if not (pa.types.is_string(t_type) or pa.types.is_large_string(t_type)
-            or (pa.types.is_dictionary(t_type) and pa.types.is_string(t_type.value_type))):
+    if not (
+        pa.types.is_string(t_type)
+        or pa.types.is_large_string(t_type)
+        or (pa.types.is_dictionary(t_type) and pa.types.is_string(t_type.value_type))
+    ):
         raise ValueError(f"{path}: column 'object' must hold body names (strings), got {t_type}")
     for c in COLUMNS:
         if c != "object" and not pa.types.is_floating(table.schema.field(c).type):
@@ -325,20 +341,25 @@ def _checked_log(path) -> tuple:
         values = table.column(c).to_numpy(zero_copy_only=False)
         bad = ~np.isfinite(values)
         if bad.any():
-            raise ValueError(f"{path}: column {c!r} has a value that is not finite ({values[bad][0]}) in row "
-                             f"{int(np.flatnonzero(bad)[0])}")
+            raise ValueError(
+                f"{path}: column {c!r} has a value that is not finite ({values[bad][0]}) in row "
+                f"{int(np.flatnonzero(bad)[0])}"
+            )
     dt = consts["dt"]
     for name in sorted(set(table.column("object").to_pylist())):
         t = body_track(table, name)["t"]
         step = np.diff(t)
         if len(step) and not math.isclose(float(np.median(step)), dt, rel_tol=1e-6):
-            raise ValueError(f"{path}: the metadata's dt {dt:g} s disagrees with the time column's step "
-                             f"{float(np.median(step)):g} s")
+            raise ValueError(
+                f"{path}: the metadata's dt {dt:g} s disagrees with the time column's step {float(np.median(step)):g} s"
+            )
         off = np.flatnonzero(np.abs(step - dt) > 1e-6 * dt + 1e-12)
         if len(off):
             k = int(off[0])
-            raise ValueError(f"{path}: the times of {name} must increase by the metadata's dt {dt:g} s, but go from "
-                             f"{t[k]:g} to {t[k + 1]:g} s")
+            raise ValueError(
+                f"{path}: the times of {name} must increase by the metadata's dt {dt:g} s, but go from "
+                f"{t[k]:g} to {t[k + 1]:g} s"
+            )
     return table, consts
 
 
@@ -368,8 +389,17 @@ def fit_logs(paths) -> dict:
         tracks = {name: body_track(table, name) for name in names}
         rows = len(tracks["ball"]["t"]) if "ball" in tracks else 0
         # the players beside the ball, row for row (a log without the ball's rows fits its players only)
-        players = np.array([np.stack([tr["x"], tr["y"], tr["z"]], axis=1) for name, tr in tracks.items()
-                            if name != "ball" and len(tr["t"]) == rows]).reshape(-1, rows, 3) if rows else None
+        players = (
+            np.array(
+                [
+                    np.stack([tr["x"], tr["y"], tr["z"]], axis=1)
+                    for name, tr in tracks.items()
+                    if name != "ball" and len(tr["t"]) == rows
+                ]
+            ).reshape(-1, rows, 3)
+            if rows
+            else None
+        )
         reach = sum(KICK_REACH_DEFAULTS[k] if consts.get(k) is None else consts[k] for k in KICK_REACH_DEFAULTS)
         for name, track in tracks.items():
             if len(track["t"]) < MIN_ROWS:
@@ -400,8 +430,10 @@ def fit_logs(paths) -> dict:
         raise ValueError(f"the logs have different steps dt {sorted(steps)}: fit them separately")
     dt = steps.pop()
     if not agent_pieces and not kick_pieces and not free_pieces:
-        raise ValueError(f"no usable segment in {', '.join(map(str, paths))}: no agent under a constant drive "
-                         "and no free ball after a kick")
+        raise ValueError(
+            f"no usable segment in {', '.join(map(str, paths))}: no agent under a constant drive "
+            "and no free ball after a kick"
+        )
     # the integration step of the world that wrote the logs, for the model-mismatch term
     h = dt / substeps.pop() if len(substeps) == 1 and None not in substeps else 0.0
     if h == 0.0:
@@ -412,8 +444,14 @@ def fit_logs(paths) -> dict:
 
     def report(name, value, se, dof, tau):
         sys_half = abs(value) * h / (2 * tau)
-        result.update({name: value, name + "_se": se, name + "_systematic": sys_half,
-                       name + "_ci": _interval(value, se, dof, sys_half)})
+        result.update(
+            {
+                name: value,
+                name + "_se": se,
+                name + "_systematic": sys_half,
+                name + "_ci": _interval(value, se, dof, sys_half),
+            }
+        )
 
     segments = {"agent": len(agent_pieces), "ball_kick": len(kick_pieces), "ball_free": len(free_pieces)}
     residuals = {}
@@ -431,8 +469,9 @@ def fit_logs(paths) -> dict:
     else:
         notes.append("no agent segment: F_dmax and xi_A not fitted")
     if kick_pieces or free_pieces:
-        segs = _concat(kick_pieces + free_pieces, kick_mass + free_mass,
-                       [True] * len(kick_pieces) + [False] * len(free_pieces))
+        segs = _concat(
+            kick_pieces + free_pieces, kick_mass + free_mass, [True] * len(kick_pieces) + [False] * len(free_pieces)
+        )
         xi0 = float(np.median(guesses_b)) if guesses_b else Coefficients().xi_B
         xi, xi_se, F, f_var, s2, dF, res, segs = _profile(segs, KICK_STEPS * dt, xi0)
         tau = float(np.min(segs.mass)) / xi

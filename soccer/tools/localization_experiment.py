@@ -28,8 +28,12 @@ from ..sim.roster import Roster
 
 VARIANTS = {"mcl": None, "random": "random", "closest": "closest", "average": "average", "kfsf": "kfsf"}
 PAPER_TABLE_3 = {"x": {"min": 0.000174046, "max": 3.43221, "mean": 1.18437}}
-PAPER_TABLE_4 = {"random": {"max": 0.277, "mean": 0.142, "std": 0.064}, "closest": {"max": 0.155, "mean": 0.079, "std": 0.050},
-                 "average": {"max": 0.090, "mean": 0.045, "std": 0.022}, "kfsf": {"max": 0.084, "mean": 0.033, "std": 0.022}}
+PAPER_TABLE_4 = {
+    "random": {"max": 0.277, "mean": 0.142, "std": 0.064},
+    "closest": {"max": 0.155, "mean": 0.079, "std": 0.050},
+    "average": {"max": 0.090, "mean": 0.045, "std": 0.022},
+    "kfsf": {"max": 0.084, "mean": 0.033, "std": 0.022},
+}
 RECOVERED = 0.1  # m
 KIDNAP_AFTER = 100  # percepts into the kidnap run
 KIDNAP_JUMP = (-12.0, 9.0)  # m, team frame: 15 m
@@ -100,7 +104,7 @@ def localization_experiment(seeds: int = 5, recorder=None, progress=None) -> dic
         for v, strategy in VARIANTS.items():
             est = localize(plain, strategy, seed, recorder if seed == 0 else None, v)
             errors[v].append(est - plain.truth)
-            e = np.linalg.norm(localize(kid, strategy, seed) - kid.truth, axis=1)[kid.kidnap:]
+            e = np.linalg.norm(localize(kid, strategy, seed) - kid.truth, axis=1)[kid.kidnap :]
             ok = np.flatnonzero(e < RECOVERED)
             recovery[v].append(int(ok[0]) + 1 if len(ok) else None)  # percepts after the teleport
         if progress:
@@ -112,14 +116,19 @@ def localization_experiment(seeds: int = 5, recorder=None, progress=None) -> dic
         r = recovery[v]
         finite = [x for x in r if x is not None]
         out[v]["kidnap_recovery_percepts"] = {
-            "median": float(np.median(finite)) if len(finite) == len(r) else None, "max": max(finite) if len(finite) == len(r) else None,
-            "runs": r}
-    out["kidnap_recovery_percepts"] = {v: {k: out[v]["kidnap_recovery_percepts"][k] for k in ("median", "max")}
-                                       for v in VARIANTS}
+            "median": float(np.median(finite)) if len(finite) == len(r) else None,
+            "max": max(finite) if len(finite) == len(r) else None,
+            "runs": r,
+        }
+    out["kidnap_recovery_percepts"] = {
+        v: {k: out[v]["kidnap_recovery_percepts"][k] for k in ("median", "max")} for v in VARIANTS
+    }
     out["paper"] = {"table_3_mcl": PAPER_TABLE_3, "table_4": PAPER_TABLE_4}
     out["seeds"] = list(range(seeds))
     out["percepts"] = int(sum(len(e) for e in errors["kfsf"]))
-    out["scenario"] = ("one agent at full drive along x from 5 m inside its goal line to 5 m before the other, "
-                       "pan 0, all Table 1 noise; 100 particles, systematic resampling, alpha_slow 0.1, "
-                       "alpha_fast 0.99; kidnap: a 15 m teleport after 100 percepts, not flagged")
+    out["scenario"] = (
+        "one agent at full drive along x from 5 m inside its goal line to 5 m before the other, "
+        "pan 0, all Table 1 noise; 100 particles, systematic resampling, alpha_slow 0.1, "
+        "alpha_fast 0.99; kidnap: a 15 m teleport after 100 percepts, not flagged"
+    )
     return out

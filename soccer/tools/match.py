@@ -55,7 +55,9 @@ def classifier(name: str) -> NaiveBayes:
 
 def _where(e: BaseException, path: str) -> str:
     """`FILE:LINE: ` of the deepest frame of `e`'s traceback in the file at `path`, or `FILE: `."""
-    lines = [f.lineno for f in traceback.extract_tb(e.__traceback__) if Path(f.filename).resolve() == Path(path).resolve()]
+    lines = [
+        f.lineno for f in traceback.extract_tb(e.__traceback__) if Path(f.filename).resolve() == Path(path).resolve()
+    ]
     if isinstance(e, SyntaxError) and e.lineno is not None:
         lines.append(e.lineno)
     return f"{path}:{lines[-1]}: " if lines else f"{path}: "
@@ -93,8 +95,9 @@ def make_policy(spec: str, rng: np.random.Generator) -> Policy:
     except KeyboardInterrupt:
         raise
     except BaseException as e:
-        raise ValueError(f"policy {spec!r} cannot be built as {name}(rng): {_where(e, path)}{type(e).__name__}: "
-                         f"{e}") from e
+        raise ValueError(
+            f"policy {spec!r} cannot be built as {name}(rng): {_where(e, path)}{type(e).__name__}: {e}"
+        ) from e
 
 
 def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
@@ -105,14 +108,24 @@ def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
     return dataclasses.replace(base, timing=timing)
 
 
-def run_match(config: GameConfig, left: str = "fnb", right: str = "gnb", players: int = 11,
-              log: str | Path | None = None, rrd: str | Path | None = None, progress: bool = True,
-              on_cycle: Callable[[Cycle], None] | None = None) -> dict:
+def run_match(
+    config: GameConfig,
+    left: str = "fnb",
+    right: str = "gnb",
+    players: int = 11,
+    log: str | Path | None = None,
+    rrd: str | Path | None = None,
+    progress: bool = True,
+    on_cycle: Callable[[Cycle], None] | None = None,
+) -> dict:
     """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
     `log` and record the game and every agent's particle cloud to `rrd`, if given; `on_cycle` sees
     every `Cycle`. A summary."""
-    teams = TwoTeams(make_policy(left, stream(config.seed, "team", 0)), make_policy(right, stream(config.seed, "team", 1)),
-                     names=(left, right))
+    teams = TwoTeams(
+        make_policy(left, stream(config.seed, "team", 0)),
+        make_policy(right, stream(config.seed, "team", 1)),
+        names=(left, right),
+    )
     result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd, on_cycle)
     result["left"], result["right"] = left, right
     return result
@@ -192,9 +205,12 @@ class Tally:
 
     def summary(self) -> dict:
         total = self.cycles.sum()
-        return {"possession": (self.cycles / total).tolist() if total else [None, None],
-                "passes_tried": self.passes.tolist(), "passes_completed": self.completed.tolist(),
-                "shots": self.shots.tolist()}
+        return {
+            "possession": (self.cycles / total).tolist() if total else [None, None],
+            "passes_tried": self.passes.tolist(),
+            "passes_completed": self.completed.tolist(),
+            "shots": self.shots.tolist(),
+        }
 
 
 def _progress(game: Game, width: int = 30) -> str:
@@ -203,8 +219,14 @@ def _progress(game: Game, width: int = 30) -> str:
     return f"  [{bar:{width}s}] {game.game_time:5.0f} / {game.referee.duration:.0f} s   {game.score[0]}:{game.score[1]}"
 
 
-def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: bool = True,
-         rrd: str | Path | None = None, on_cycle: Callable[[Cycle], None] | None = None) -> dict:
+def play(
+    game: Game,
+    teams: TwoTeams,
+    out: str | Path | None = None,
+    progress: bool = True,
+    rrd: str | Path | None = None,
+    on_cycle: Callable[[Cycle], None] | None = None,
+) -> dict:
     """Play `game` to GameOver with two team policies (`TwoTeams`); `on_cycle` sees every `Cycle`.
     Ctrl-C, SIGTERM, a failure of the physics or of a policy (`PolicyError`) stops it with the log and
     the recording valid and marked incomplete (`stopped` says why, `failed` names physics or policy);
@@ -223,8 +245,12 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
     game.recorder = log
     complete, stopped, failed = False, None, None
     errors = []
-    tally = Tally(game.sides, MotionModel(config.ball_mass, config.coefficients), config.field.half_length,
-                  config.field.goal_width)
+    tally = Tally(
+        game.sides,
+        MotionModel(config.ball_mass, config.coefficients),
+        config.field.half_length,
+        config.field.goal_width,
+    )
     try:
         percepts = game.reset()
         next_report = 0.1
@@ -257,8 +283,13 @@ def play(game: Game, teams: TwoTeams, out: str | Path | None = None, progress: b
         raise
     finally:
         game.recorder = None
-        closers = [] if log is None else [
-            lambda: log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)]
+        closers = (
+            []
+            if log is None
+            else [
+                lambda: log.close(complete=complete, events=[e.as_dict() for e in game.referee.events], error=stopped)
+            ]
+        )
         if recording is not None:
             closers.append(recording.close)
         finish_all(*closers)

@@ -14,7 +14,7 @@ import multiprocessing
 import os
 import signal
 import time
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -52,13 +52,23 @@ def random_actions(rng: np.random.Generator, n: int):
     from ..protocol.actions import Actions
 
     on = np.ones(n, dtype=bool)
-    return Actions(drive=rng.uniform(-100, 100, (n, 3)), drive_mask=on, kick=np.tile([0.2, 100.0], (n, 1)),
-                   kick_mask=on, beam=np.zeros((n, 3)), beam_mask=~on, pantilt=rng.uniform(-0.5, 0.5, (n, 2)),
-                   pantilt_mask=on, catch=~on, say=np.full(n, "", dtype=object))
+    return Actions(
+        drive=rng.uniform(-100, 100, (n, 3)),
+        drive_mask=on,
+        kick=np.tile([0.2, 100.0], (n, 1)),
+        kick_mask=on,
+        beam=np.zeros((n, 3)),
+        beam_mask=~on,
+        pantilt=rng.uniform(-0.5, 0.5, (n, 2)),
+        pantilt_mask=on,
+        catch=~on,
+        say=np.full(n, "", dtype=object),
+    )
 
 
-def play_game(seed: int, seconds: float = 60.0, physics: str = "event", players: int = 11,
-              policy: str = "random") -> dict:
+def play_game(
+    seed: int, seconds: float = 60.0, physics: str = "event", players: int = 11, policy: str = "random"
+) -> dict:
     """One seeded game of `players` a side for `seconds`: random commands from kick-off, or the
     scripted chasers from the start (they beam to their formation before kick-off). Its simulated
     and wall seconds (the engine's only: the agents' time is excluded), the shares of server steps
@@ -77,7 +87,9 @@ def play_game(seed: int, seconds: float = 60.0, physics: str = "event", players:
     if policy == "random":
         game.kick_off()
     rng = np.random.default_rng(seed)
-    teams = TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1))) if policy == "chasers" else None
+    teams = (
+        TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1))) if policy == "chasers" else None
+    )
     cycles = int(round(seconds / game.config.timing.cycle))
     wall = 0.0
     for _ in range(cycles):
@@ -86,16 +98,21 @@ def play_game(seed: int, seconds: float = 60.0, physics: str = "event", players:
         percepts = game.step(actions).percepts
         wall += time.perf_counter() - start
     w = game.world
-    return {"seed": seed, "sim_seconds": w.time, "wall_seconds": wall, "score": list(game.score),
-            **w.stepping_shares()}
+    return {"seed": seed, "sim_seconds": w.time, "wall_seconds": wall, "score": list(game.score), **w.stepping_shares()}
 
 
 def _play(args: tuple) -> dict:
     return play_game(*args)
 
 
-def run_games(seeds: Iterable[int], seconds: float = 60.0, physics: str = "event", players: int = 11,
-              policy: str = "random", workers: int | None = None) -> dict:
+def run_games(
+    seeds: Iterable[int],
+    seconds: float = 60.0,
+    physics: str = "event",
+    players: int = 11,
+    policy: str = "random",
+    workers: int | None = None,
+) -> dict:
     """Play one game per seed, in parallel; the aggregate simulated seconds per wall second (all
     games' simulated time over the wall time of the whole run) and every game's figures."""
     jobs = [(int(s), seconds, physics, players, policy) for s in seeds]
@@ -103,5 +120,10 @@ def run_games(seeds: Iterable[int], seconds: float = 60.0, physics: str = "event
     games = parallel_map(_play, jobs, workers)
     wall = time.perf_counter() - start
     sim = sum(g["sim_seconds"] for g in games)
-    return {"games": games, "workers": min(workers or os.cpu_count() or 1, len(jobs)), "sim_seconds": sim,
-            "wall_seconds": wall, "sim_seconds_per_wall_second": sim / wall}
+    return {
+        "games": games,
+        "workers": min(workers or os.cpu_count() or 1, len(jobs)),
+        "sim_seconds": sim,
+        "wall_seconds": wall,
+        "sim_seconds_per_wall_second": sim / wall,
+    }

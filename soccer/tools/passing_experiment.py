@@ -87,8 +87,12 @@ class _Agents:
     def __init__(self, first: Percepts, starts: np.ndarray, pan_tilt: np.ndarray, seed: int) -> None:
         self.side = np.array([int(g.side) for g in first.info])
         self.teams = [np.flatnonzero(self.side == s) for s in (0, 1)]
-        self.loc = [Localizer(first.take(idx), stream(seed, "team", s), start=starts[idx], start_pan_tilt=pan_tilt[idx])
-                    if len(idx) else None for s, idx in enumerate(self.teams)]
+        self.loc = [
+            Localizer(first.take(idx), stream(seed, "team", s), start=starts[idx], start_pan_tilt=pan_tilt[idx])
+            if len(idx)
+            else None
+            for s, idx in enumerate(self.teams)
+        ]
         self.model = self.loc[0].model
         self.ball = BallTracker(len(first), self.model)
         self.k_ball = first.objects.index("ball")
@@ -103,13 +107,27 @@ class _Agents:
                 loc.observe(p.take(idx))
         est = self.estimates()
         self.ball.predict(self.model.cycle)
-        self.ball.observe(p.vision[:, self.k_ball], p.seen[:, self.k_ball], est["pos"], est["pan"], est["tilt"],
-                          est["cov"], (est["pan_std"], est["tilt_std"]))
+        self.ball.observe(
+            p.vision[:, self.k_ball],
+            p.seen[:, self.k_ball],
+            est["pos"],
+            est["pan"],
+            est["tilt"],
+            est["cov"],
+            (est["pan_std"], est["tilt_std"]),
+        )
 
     def estimates(self) -> dict:
         n = len(self.side)
-        out = {"pos": np.zeros((n, 2)), "vel": np.zeros((n, 2)), "pan": np.zeros(n), "tilt": np.zeros(n),
-               "cov": np.zeros((n, 2, 2)), "pan_std": np.zeros(n), "tilt_std": np.zeros(n)}
+        out = {
+            "pos": np.zeros((n, 2)),
+            "vel": np.zeros((n, 2)),
+            "pan": np.zeros(n),
+            "tilt": np.zeros(n),
+            "cov": np.zeros((n, 2, 2)),
+            "pan_std": np.zeros(n),
+            "tilt_std": np.zeros(n),
+        }
         for idx, loc in zip(self.teams, self.loc):
             if loc is not None:
                 e = loc.estimate()
@@ -154,8 +172,15 @@ def _look_towards(game: Game, agents: _Agents, p: Percepts, agent: int, point: n
         pan = np.zeros((n, 2))
         pan[:, 0] = _look_at_ball(p, agents)
         pan[agent, 0] = np.clip(turn, -PAN_STEP_MAX, PAN_STEP_MAX)
-        acts = Actions.from_dict({"drive": np.zeros((n, 3)), "drive_mask": np.ones(n, bool), "pantilt": pan,
-                                  "pantilt_mask": np.ones(n, bool)}, n)
+        acts = Actions.from_dict(
+            {
+                "drive": np.zeros((n, 3)),
+                "drive_mask": np.ones(n, bool),
+                "pantilt": pan,
+                "pantilt_mask": np.ones(n, bool),
+            },
+            n,
+        )
         p = game.step(acts).percepts
         agents.observe(p, acts)
     return p
@@ -176,13 +201,21 @@ def _look_at_ball(p: Percepts, agents: _Agents) -> np.ndarray:
     est = agents.estimates()
     to = agents.ball.position - est["pos"]
     believed = np.where(agents.ball.known, np.arctan2(to[:, 1], to[:, 0]), np.nan)
-    turn, agents.sweep = look_at_ball(p.seen[:, agents.k_ball], p.vision[:, agents.k_ball, 1], est["pan"], believed,
-                                      agents.sweep)
+    turn, agents.sweep = look_at_ball(
+        p.seen[:, agents.k_ball], p.vision[:, agents.k_ball, 1], est["pan"], believed, agents.sweep
+    )
     return turn
 
 
-def _play(game: Game, agents: _Agents, p: Percepts, passer: int, receiver_rel: np.ndarray, runners: np.ndarray,
-          mates: np.ndarray) -> tuple[str | None, int]:
+def _play(
+    game: Game,
+    agents: _Agents,
+    p: Percepts,
+    passer: int,
+    receiver_rel: np.ndarray,
+    runners: np.ndarray,
+    mates: np.ndarray,
+) -> tuple[str | None, int]:
     """Play the pass: the passer kicks towards where it saw the receiver (relative vector), `runners`
     intercept once they see the ball moving. Returns the label (None: no kick) and the cycles."""
     model = agents.model
@@ -213,11 +246,25 @@ def _play(game: Game, agents: _Agents, p: Percepts, passer: int, receiver_rel: n
         # the runners go for the ball once they see it move
         moving = runners[np.linalg.norm(np.nan_to_num(agents.ball.velocity[runners]), axis=1) > MOVING]
         if len(moving):
-            point, _ = intercept(model, est["pos"][moving], est["vel"][moving], agents.ball.position[moving],
-                                 agents.ball.velocity[moving])
+            point, _ = intercept(
+                model,
+                est["pos"][moving],
+                est["vel"][moving],
+                agents.ball.position[moving],
+                agents.ball.velocity[moving],
+            )
             drive[moving] = goto_drive(model, est["pos"][moving], est["vel"][moving], point)
-        acts = Actions.from_dict({"drive": drive, "drive_mask": np.ones(n, bool), "kick": kick, "kick_mask": kick_mask,
-                                  "pantilt": pan, "pantilt_mask": np.ones(n, bool)}, n)
+        acts = Actions.from_dict(
+            {
+                "drive": drive,
+                "drive_mask": np.ones(n, bool),
+                "kick": kick,
+                "kick_mask": kick_mask,
+                "pantilt": pan,
+                "pantilt_mask": np.ones(n, bool),
+            },
+            n,
+        )
         cycle = game.step(acts)
         p = cycle.percepts
         cycles += 1
@@ -298,8 +345,9 @@ def evaluation_episode(seed: int, index: int, strategies: dict) -> dict:
             prob = np.full((3, 4), 0.5)
             prob[ok] = model.predict_proba(f[ok])[:, list(model.classes_).index(SUCCESS)]
             choice = int(choose_receiver(prob[None], mate_ok[None], opp_ok[None])[0])
-        label, cycles = _play(game, agents, p, 0, rel[choice], runners=np.array([1 + choice, 4, 5, 6, 7]),
-                              mates={1, 2, 3})
+        label, cycles = _play(
+            game, agents, p, 0, rel[choice], runners=np.array([1 + choice, 4, 5, 6, 7]), mates={1, 2, 3}
+        )
         out[name] = Outcome(label or MISS, None, choice, cycles)  # no kick in time: the pass failed
     return out
 
@@ -333,8 +381,9 @@ def training_set(n: int, seed: int = 0, workers: int | None = None) -> tuple[np.
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
-def learn_partitions(X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int = 2, seed: int = 0,
-                     alpha: float = 0.05) -> tuple:
+def learn_partitions(
+    X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int = 2, seed: int = 0, alpha: float = 0.05
+) -> tuple:
     """Beyond the paper: the four breakpoints of every variable's three fuzzy sets, chosen among
     quantiles of the training data by coordinate ascent on the cross-validated log-likelihood of the
     labels. A variable's best candidate replaces its sets only if it beats them significantly: the
@@ -365,8 +414,13 @@ def learn_partitions(X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int =
         for i, name in enumerate(FEATURES):
             labels = DISTANCE if name.startswith("d_") else ANGLE
             q = np.quantile(X[:, i], levels)
-            trials = [(a, b, c, d) for a in range(10) for b in range(a + 1, 10) for c in range(b, 10)
-                      for d in range(c + 1, 10)]
+            trials = [
+                (a, b, c, d)
+                for a in range(10)
+                for b in range(a + 1, 10)
+                for c in range(b, 10)
+                for d in range(c + 1, 10)
+            ]
             best, best_gain = None, None
             for a, b, c, d in trials:
                 trial = parts.copy()
@@ -411,8 +465,14 @@ def evaluate(strategies: dict, n_test: int, seed: int = 0, workers: int | None =
     return {k: np.array([o[k].label == SUCCESS for o in outcomes]) for k in strategies}
 
 
-def passing_experiment(n_train: int = 1000, n_test: int = 500, seed: int = 0, workers: int | None = None,
-                       training: tuple[np.ndarray, np.ndarray] | None = None, progress=None) -> dict:
+def passing_experiment(
+    n_train: int = 1000,
+    n_test: int = 500,
+    seed: int = 0,
+    workers: int | None = None,
+    training: tuple[np.ndarray, np.ndarray] | None = None,
+    progress=None,
+) -> dict:
     """Table 5: train FNB, GNB and the learned FNB on the same episodes, then play the test episodes
     with every strategy. `training` (features, labels) reuses saved training episodes."""
     workers = workers or os.cpu_count() or 1
@@ -436,8 +496,10 @@ def passing_experiment(n_train: int = 1000, n_test: int = 500, seed: int = 0, wo
         result[s] = {"success": 100.0 * wins / n_test, "ci": [100.0 * v for v in wilson(wins, n_test)], "wins": wins}
         if s in PAPER_TABLE_5:
             result[s]["paper"] = PAPER_TABLE_5[s]
-    result["differences"] = {f"{a}-{b}": paired_difference(success[a], success[b])
-                             for a, b in (("fnb", "random"), ("gnb", "random"), ("fnb", "gnb"), ("fnb_learned", "fnb"))}
+    result["differences"] = {
+        f"{a}-{b}": paired_difference(success[a], success[b])
+        for a, b in (("fnb", "random"), ("gnb", "random"), ("fnb", "gnb"), ("fnb_learned", "fnb"))
+    }
     result["n_train"], result["n_test"], result["seed"] = len(X), n_test, seed
     result["train_success_share"] = float(np.mean(y == SUCCESS))
     result["models"] = {k: m.to_json() for k, m in models.items()}

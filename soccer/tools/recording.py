@@ -33,8 +33,13 @@ def _field_lines(f: Field) -> list[np.ndarray]:
     hl, hw = f.half_length, f.half_width
     lines = [np.array([[-hl, -hw], [hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]]), np.array([[0, -hw], [0, hw]])]
     for s in (-1, 1):
-        for depth, half in ((f.penalty_depth, f.penalty_half_width), (f.goal_area_depth, f.goal_width / 2 + f.goal_area_depth)):
-            lines.append(np.array([[s * hl, half], [s * (hl - depth), half], [s * (hl - depth), -half], [s * hl, -half]]))
+        for depth, half in (
+            (f.penalty_depth, f.penalty_half_width),
+            (f.goal_area_depth, f.goal_width / 2 + f.goal_area_depth),
+        ):
+            lines.append(
+                np.array([[s * hl, half], [s * (hl - depth), half], [s * (hl - depth), -half], [s * hl, -half]])
+            )
     a = np.linspace(0, 2 * math.pi, 49)
     lines.append(f.centre_radius * np.stack([np.cos(a), np.sin(a)], axis=1))
     return [np.column_stack([p, np.zeros(len(p))]) for p in lines]
@@ -62,14 +67,18 @@ class Recording:
             self._tmp.unlink(missing_ok=True)
             raise OSError(f"cannot write the recording {self.path}: {e}") from None
         p = provenance()
-        self.rec.send_property("versions", rr.AnyValues(**{k: json.dumps(v) if isinstance(v, dict) else v
-                                                           for k, v in p.items()}))
+        self.rec.send_property(
+            "versions", rr.AnyValues(**{k: json.dumps(v) if isinstance(v, dict) else v for k, v in p.items()})
+        )
         self.frames = 0
         self._text = None
         self.rec.log("field/lines", rr.LineStrips3D(_field_lines(field), colors=[220, 220, 220]), static=True)
         self.rec.log("field/goals", rr.LineStrips3D(_goals(field), colors=[255, 255, 255], radii=0.04), static=True)
-        self.rec.log("field/landmarks", rr.Points3D(np.asarray(landmarks, float), labels=list(landmark_names),
-                                                    colors=[255, 200, 0], radii=0.3), static=True)
+        self.rec.log(
+            "field/landmarks",
+            rr.Points3D(np.asarray(landmarks, float), labels=list(landmark_names), colors=[255, 200, 0], radii=0.3),
+            static=True,
+        )
 
     def time(self, sim_time: float) -> None:
         self.rec.set_time("sim_time", duration=float(sim_time))
@@ -77,8 +86,9 @@ class Recording:
     def game(self, sim_time: float, players, sides, ball, playmode: str, score) -> None:
         """The ground truth of one moment: players (P, 3) of sides (P,), the ball (3,), the play mode."""
         self.time(sim_time)
-        self.rec.log("game/players", rr.Points3D(np.asarray(players, float), colors=TEAM_COLORS[np.asarray(sides)],
-                                                 radii=0.22))
+        self.rec.log(
+            "game/players", rr.Points3D(np.asarray(players, float), colors=TEAM_COLORS[np.asarray(sides)], radii=0.22)
+        )
         self.rec.log("game/ball", rr.Points3D(np.asarray(ball, float)[None], colors=[255, 255, 255], radii=0.111))
         text = f"{playmode}  {score[0]}:{score[1]}"
         if text != self._text:
@@ -98,12 +108,20 @@ class Recording:
         light = (80 + 175 * w / np.maximum(w.max(axis=1, keepdims=True), 1e-300)).astype(np.uint8)
         colors = np.stack([light, light, np.full_like(light, 255), np.full_like(light, 255)], axis=-1)
         base = f"{name}/" if name else ""
-        self.rec.log(base + "particles", rr.Points3D(np.concatenate([xy.reshape(-1, 2), np.zeros((a * n, 1))], axis=1),
-                                                     colors=colors.reshape(-1, 4), radii=0.03,
-                                                     class_ids=np.repeat(np.arange(a), n)))
+        self.rec.log(
+            base + "particles",
+            rr.Points3D(
+                np.concatenate([xy.reshape(-1, 2), np.zeros((a * n, 1))], axis=1),
+                colors=colors.reshape(-1, 4),
+                radii=0.03,
+                class_ids=np.repeat(np.arange(a), n),
+            ),
+        )
         est = np.asarray(estimate, float) * sign[:, None]
-        self.rec.log(base + "estimate", rr.Points3D(np.column_stack([est, np.zeros(a)]), colors=[255, 0, 255],
-                                                    radii=0.06, class_ids=np.arange(a)))
+        self.rec.log(
+            base + "estimate",
+            rr.Points3D(np.column_stack([est, np.zeros(a)]), colors=[255, 0, 255], radii=0.06, class_ids=np.arange(a)),
+        )
         vals, vecs = np.linalg.eigh(np.asarray(cov, float))
         circle = np.stack([np.cos(_ELLIPSE), np.sin(_ELLIPSE)], axis=0)  # (2, 25)
         ring = est[:, :, None] + 2 * (vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]) @ circle  # (A, 2, 25)
@@ -130,7 +148,7 @@ class Recording:
             raise OSError(f"cannot write the recording {self.path}: {e.strerror or e}") from None
         return self.path
 
-    def __enter__(self) -> "Recording":
+    def __enter__(self) -> Recording:
         return self
 
     def __exit__(self, *exc) -> None:

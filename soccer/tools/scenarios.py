@@ -37,12 +37,18 @@ def sprint(out: str | Path, config: GameConfig | None = None, seconds: float = 5
         raise ValueError(f"sprint duration must be a positive number of seconds, got {seconds}")
     game = scenario_game(config or GameConfig.draw(0))
     end = round(seconds / DT)
-    return _record(game, Path(out), (0.0, 0.0), (0.0, -10.0), Action(drive=(100.0, 0.0, 0.0)),
-                   lambda g: g.world.step_index >= end)
+    return _record(
+        game, Path(out), (0.0, 0.0), (0.0, -10.0), Action(drive=(100.0, 0.0, 0.0)), lambda g: g.world.step_index >= end
+    )
 
 
-def kick(out: str | Path, config: GameConfig | None = None, power: float = 100.0, elevation_deg: float = 0.0,
-         seconds: float = 10.0) -> Path:
+def kick(
+    out: str | Path,
+    config: GameConfig | None = None,
+    power: float = 100.0,
+    elevation_deg: float = 0.0,
+    seconds: float = 10.0,
+) -> Path:
     """Log the ball at the centre kicked along +x with `power` and `elevation_deg`, until it rests or
     `seconds` have passed."""
     for name, v in (("kick power", power), ("kick elevation", elevation_deg), ("duration", seconds)):
@@ -64,8 +70,7 @@ def kick(out: str | Path, config: GameConfig | None = None, power: float = 100.0
     return _record(game, Path(out), behind, (0.0, 0.0), action, at_rest)
 
 
-def _record(game: Game, out: Path, agent: tuple[float, float], ball: tuple[float, float], first: Action,
-            until) -> Path:
+def _record(game: Game, out: Path, agent: tuple[float, float], ball: tuple[float, float], first: Action, until) -> Path:
     """Place agent and ball (global x, y), then log every step from the first action until `until`."""
     with TrajectoryWriter(out, game.world.body_names, game.config.constants()) as log:
         game.reset()

@@ -35,11 +35,18 @@ def _random_actions(rng: np.random.Generator, n: int) -> Actions:
     def mask(p):
         return rng.random(n) < p
 
-    return Actions(drive=rng.uniform(-150, 150, (n, 3)), drive_mask=mask(0.7),
-                   kick=np.stack([rng.uniform(-0.5, 1.2, n), rng.uniform(-10, 150, n)], axis=1), kick_mask=mask(0.5),
-                   beam=rng.uniform(-80, 80, (n, 3)), beam_mask=mask(0.1),
-                   pantilt=rng.uniform(-3, 3, (n, 2)), pantilt_mask=mask(0.5), catch=mask(0.2),
-                   say=np.where(mask(0.2), rng.choice(LEGAL, n), ""))
+    return Actions(
+        drive=rng.uniform(-150, 150, (n, 3)),
+        drive_mask=mask(0.7),
+        kick=np.stack([rng.uniform(-0.5, 1.2, n), rng.uniform(-10, 150, n)], axis=1),
+        kick_mask=mask(0.5),
+        beam=rng.uniform(-80, 80, (n, 3)),
+        beam_mask=mask(0.1),
+        pantilt=rng.uniform(-3, 3, (n, 2)),
+        pantilt_mask=mask(0.5),
+        catch=mask(0.2),
+        say=np.where(mask(0.2), rng.choice(LEGAL, n), ""),
+    )
 
 
 def soak(minutes: float, seed: int = 0, progress: bool = False) -> dict:
@@ -75,8 +82,7 @@ def soak(minutes: float, seed: int = 0, progress: bool = False) -> dict:
                 pos, ball = w.player_pos[:, :2], w.ball_pos
                 counts["nan"] += int(not (np.isfinite(w.data.qpos).all() and np.isfinite(w.data.qvel).all()))
                 counts["mujoco_warnings"] += int(sum(w.data.warning[i].number for i in range(len(w.data.warning))))
-                counts["ball_outside"] += int(np.any(np.abs(ball[:2]) > box) or ball[2] < 0
-                                              or ball[2] > f.wall_height)
+                counts["ball_outside"] += int(np.any(np.abs(ball[:2]) > box) or ball[2] < 0 or ball[2] > f.wall_height)
                 counts["player_outside"] += int(np.any(np.abs(pos) > box))
                 gap = np.linalg.norm(pos[:, None] - pos[None], axis=2) + np.eye(22) * 99
                 now = gap < 2 * r - OVERLAP
@@ -87,7 +93,15 @@ def soak(minutes: float, seed: int = 0, progress: bool = False) -> dict:
             errors.append(f"game {games} (seed {seed + games - 1}) at {game.world.time:.2f} s: {e!r}")
         if progress:
             print(f"  {steps / STEPS_PER_SECOND / 60:6.1f} of {minutes:g} simulated minutes", file=sys.stderr)
-    return {"minutes": steps / STEPS_PER_SECOND / 60, "games": games, "cycles": cycles,
-            "wall_seconds": time.perf_counter() - start, "counts": counts, "errors": errors,
-            "illegal_messages_offered": offered, "illegal_messages_refused": refused,
-            "seed": seed, "machine": machine()}
+    return {
+        "minutes": steps / STEPS_PER_SECOND / 60,
+        "games": games,
+        "cycles": cycles,
+        "wall_seconds": time.perf_counter() - start,
+        "counts": counts,
+        "errors": errors,
+        "illegal_messages_offered": offered,
+        "illegal_messages_refused": refused,
+        "seed": seed,
+        "machine": machine(),
+    }

@@ -28,8 +28,7 @@ EVENTS_KEY = b"soccer3d_events"
 VERSIONS_KEY = b"soccer3d_versions"
 COLUMNS = ("t", "object", "x", "y", "z", "vx", "vy", "vz")
 _SCHEMA = pa.schema(
-    [("t", pa.float64()), ("object", pa.dictionary(pa.int16(), pa.string()))]
-    + [(c, pa.float64()) for c in COLUMNS[2:]]
+    [("t", pa.float64()), ("object", pa.dictionary(pa.int16(), pa.string()))] + [(c, pa.float64()) for c in COLUMNS[2:]]
 )
 
 
@@ -37,8 +36,9 @@ class TrajectoryWriter:
     """Collects body states step by step and writes them in row groups. Use as a context manager,
     or call `close()`; `abort()` removes the partial file. Callable as a world recorder."""
 
-    def __init__(self, path: str | os.PathLike, bodies: tuple[str, ...], constants: dict,
-                 flush_steps: int = 2000) -> None:
+    def __init__(
+        self, path: str | os.PathLike, bodies: tuple[str, ...], constants: dict, flush_steps: int = 2000
+    ) -> None:
         self.path = output_path(path, "log")
         self.bodies = tuple(bodies)
         self.constants = dict(constants)
@@ -131,7 +131,7 @@ class TrajectoryWriter:
         """Drop the partial file."""
         self._discard()
 
-    def __enter__(self) -> "TrajectoryWriter":
+    def __enter__(self) -> TrajectoryWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
@@ -145,8 +145,9 @@ class TrajectoryWriter:
 
 def read_log(path: str | os.PathLike) -> tuple[pa.Table, dict]:
     """The log's table and its constants, with `complete` (False for a log whose run was stopped, or
-    that lacks the key, as a partial file that was never finished does), `error` (why it stopped, if it did) and `versions` (what made it, `soccer.provenance`;
-    None for logs written before it was stored). Raises ValueError for a file that is not such a log."""
+    that lacks the key, as a partial file that was never finished does), `error` (why it stopped,
+    if it did) and `versions` (what made it, `soccer.provenance`; None for logs written before it
+    was stored). Raises ValueError for a file that is not such a log."""
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no such log file: {path}")

@@ -4,14 +4,13 @@ import math
 
 import numpy as np
 import pytest
+from conftest import make_world
 from scipy.integrate import solve_ivp
 
 from soccer.agent.motion import MotionModel
 from soccer.protocol.constants import Coefficients, Noise
 from soccer.sim.config import GameConfig
 from soccer.tools.experiments import model_of
-
-from conftest import make_world
 
 M = MotionModel(ball_mass=0.43)
 KICK_TIME = M.kick_time
@@ -20,6 +19,7 @@ C = Coefficients()
 
 def integrate(force, mass, xi, v0, p0, t, gravity=False):
     """Numerical solution of m dv/dt = F(t) - xi v (- m g), to compare with the closed forms."""
+
     def rhs(s, y):
         n = len(v0)
         f = force(s)
@@ -29,7 +29,7 @@ def integrate(force, mass, xi, v0, p0, t, gravity=False):
         return np.concatenate([y[n:], acc])
 
     sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([p0, v0]), t_eval=t, rtol=1e-11, atol=1e-12, max_step=0.005)
-    return sol.y[: len(v0)].T, sol.y[len(v0):].T
+    return sol.y[: len(v0)].T, sol.y[len(v0) :].T
 
 
 def test_agent_model_is_the_solution_of_eq_6():
@@ -80,7 +80,9 @@ def test_closed_forms_for_rest_distance_arrival_and_eq_41():
 def test_time_to_reach_inverts_eq_11():
     target = np.array([[10.0, 0.0], [0.0, -3.0]])
     t = M.time_to_reach(np.zeros((2, 2)), np.array([[0.5, 0.0], [0.0, 0.0]]), target)
-    assert M.agent_position(t[0], np.zeros(2), np.array([0.5, 0.0]), np.array([C.F_dmax, 0.0]))[0] == pytest.approx(10.0)
+    assert M.agent_position(t[0], np.zeros(2), np.array([0.5, 0.0]), np.array([C.F_dmax, 0.0]))[0] == pytest.approx(
+        10.0
+    )
     assert M.agent_position(t[1], np.zeros(2), np.zeros(2), np.array([0.0, -C.F_dmax]))[1] == pytest.approx(-3.0)
 
 

@@ -30,9 +30,15 @@ def test_pass_features_by_hand_for_every_pair_at_once():
 
 
 def test_the_receiver_is_the_best_worst_case_of_eq_56():
-    p = np.array([[[0.9, 0.2, 0.8],  # a good pass but one opponent is close: worst 0.2
-                   [0.6, 0.7, 0.65],  # worst 0.6: the choice
-                   [0.95, 0.5, 0.9]]])
+    p = np.array(
+        [
+            [
+                [0.9, 0.2, 0.8],  # a good pass but one opponent is close: worst 0.2
+                [0.6, 0.7, 0.65],  # worst 0.6: the choice
+                [0.95, 0.5, 0.9],
+            ]
+        ]
+    )
     assert choose_receiver(p).tolist() == [1]
     assert choose_receiver(p, opponent_ok=np.array([[True, False, True]])).tolist() == [2]  # 0.9 then
     assert choose_receiver(p, mate_ok=np.array([[True, False, False]])).tolist() == [0]
@@ -47,9 +53,11 @@ def _sightings(rng, truth, observer, noise):
     """Vision's polar readings of the ball (the server's noise: relative distance, two angles)."""
     polar = team_to_polar(np.column_stack([truth - observer, np.full(len(truth), -0.4)]))
     s_d, s_t, s_p = noise.vision_sigma
-    return polar * np.column_stack([1 + s_d * rng.standard_normal(len(truth)), np.ones(len(truth)),
-                                    np.ones(len(truth))]) + np.column_stack(
-        [np.zeros(len(truth)), s_t * rng.standard_normal(len(truth)), s_p * rng.standard_normal(len(truth))])
+    return polar * np.column_stack(
+        [1 + s_d * rng.standard_normal(len(truth)), np.ones(len(truth)), np.ones(len(truth))]
+    ) + np.column_stack(
+        [np.zeros(len(truth)), s_t * rng.standard_normal(len(truth)), s_p * rng.standard_normal(len(truth))]
+    )
 
 
 def test_the_ball_tracker_is_consistent_on_a_rolling_ball():

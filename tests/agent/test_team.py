@@ -82,8 +82,15 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
     opponent is wide makes eq. (56) choose the team-mate away from the opponent."""
     rng = np.random.default_rng(1)
     n = 600
-    X = np.column_stack([rng.uniform(0.4, 2, n), rng.uniform(2, 20, n), rng.uniform(2, 20, n),
-                         rng.uniform(0, math.pi, n), rng.uniform(0, math.pi, n)])
+    X = np.column_stack(
+        [
+            rng.uniform(0.4, 2, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(0, math.pi, n),
+            rng.uniform(0, math.pi, n),
+        ]
+    )
     gnb = GaussianNaiveBayes(5).fit(X, np.where(X[:, 4] > 0.3, "SUCCESS", "MISS"))
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(0), gnb)
@@ -163,8 +170,15 @@ def _gnb(wide: bool):
     team-mate and opponent is wide (`wide`), or when it is narrow."""
     rng = np.random.default_rng(1)
     n = 600
-    X = np.column_stack([rng.uniform(0.4, 2, n), rng.uniform(2, 20, n), rng.uniform(2, 20, n),
-                         rng.uniform(0, math.pi, n), rng.uniform(0, math.pi, n)])
+    X = np.column_stack(
+        [
+            rng.uniform(0.4, 2, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(0, math.pi, n),
+            rng.uniform(0, math.pi, n),
+        ]
+    )
     return GaussianNaiveBayes(5).fit(X, np.where((X[:, 4] > 0.3) == wide, "SUCCESS", "MISS"))
 
 
@@ -176,10 +190,16 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
     wide, narrow = _gnb(True), _gnb(False)
     scene = np.array([[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]])
     if side == "left":
-        g, joint = game(4, 1), PaperTeam(np.random.default_rng(0), wide).join(PaperTeam(np.random.default_rng(5), narrow))
+        g, joint = (
+            game(4, 1),
+            PaperTeam(np.random.default_rng(0), wide).join(PaperTeam(np.random.default_rng(5), narrow)),
+        )
         players, passer, sign = scene, 1, 1.0
     else:  # the same scene seen from the right: global (x, y) -> (-x, -y); the opponent comes first
-        g, joint = game(1, 4), PaperTeam(np.random.default_rng(0), narrow).join(PaperTeam(np.random.default_rng(5), wide))
+        g, joint = (
+            game(1, 4),
+            PaperTeam(np.random.default_rng(0), narrow).join(PaperTeam(np.random.default_rng(5), wide)),
+        )
         players, passer, sign = -scene[[4, 0, 1, 2, 3]], 2, -1.0
     joint.act(g.reset())
     place(g, players, (0.0, 0.0))

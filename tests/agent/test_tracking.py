@@ -4,13 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import make_game
 
 from soccer.agent.motion import MotionModel
 from soccer.agent.tracking import SelfTracker
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import Noise
-
-from conftest import make_game
 
 
 def test_pan_tilt_and_velocity_follow_the_commands_and_reset_on_agent_state_and_teleport():
@@ -19,8 +18,10 @@ def test_pan_tilt_and_velocity_follow_the_commands_and_reset_on_agent_state_and_
     tracker = SelfTracker(2, MotionModel.from_info(first.info[0]))
     tracker.observe(first)
     w = game.world
-    commands = [Action(drive=(100.0, 0.0, 0.0), pantilt=(math.radians(120.0), math.radians(4.0))),
-                Action(drive=(0.0, -60.0, 0.0), pantilt=(math.radians(-30.0), math.radians(-25.0)))]
+    commands = [
+        Action(drive=(100.0, 0.0, 0.0), pantilt=(math.radians(120.0), math.radians(4.0))),
+        Action(drive=(0.0, -60.0, 0.0), pantilt=(math.radians(-30.0), math.radians(-25.0))),
+    ]
     for k in range(12):
         acts = Actions.of(commands if k < 3 else [None, None])
         percepts = game.step(acts).percepts

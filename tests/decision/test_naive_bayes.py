@@ -20,19 +20,28 @@ def test_partitions_sum_to_one_and_bad_ones_are_refused():
     with pytest.raises(ValueError, match="a trapezoid has 4 breakpoints"):
         FuzzySet("a", "trapezoid", (1, 2, 3))
     crisp = Partition.three("c", ("a", "b", "c"), (1.0, 1.0, 2.0, 2.0))  # steps: crisp sets
-    assert crisp.memberships([0.5, 1.0, 1.5, 2.0, 3.0]).tolist() == [[1, 0, 0], [0, 1, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1]]
+    assert crisp.memberships([0.5, 1.0, 1.5, 2.0, 3.0]).tolist() == [
+        [1, 0, 0],
+        [0, 1, 0],
+        [0, 1, 0],
+        [0, 0, 1],
+        [0, 0, 1],
+    ]
 
 
 def two_attributes():
-    return [Partition.three("a", ("lo", "mid", "hi"), (0.0, 1.0, 2.0, 3.0)),
-            Partition("b", (FuzzySet("near", "left", (0.0, 4.0)), FuzzySet("far", "right", (0.0, 4.0))))]
+    return [
+        Partition.three("a", ("lo", "mid", "hi"), (0.0, 1.0, 2.0, 3.0)),
+        Partition("b", (FuzzySet("near", "left", (0.0, 4.0)), FuzzySet("far", "right", (0.0, 4.0)))),
+    ]
 
 
 def test_fuzzy_naive_bayes_against_eqs_47_to_50_by_hand():
     X = np.array([[0.5, 1.0], [2.5, 3.0], [1.5, 0.0]])
     y = np.array(["hit", "miss", "hit"])
     m = FuzzyNaiveBayes(two_attributes()).fit(X, y)
-    # memberships: a: 0.5 -> (0.5, 0.5, 0), 2.5 -> (0, 0.5, 0.5), 1.5 -> (0, 1, 0); b: 1 -> (.75, .25), 3 -> (.25, .75), 0 -> (1, 0)
+    # memberships: a: 0.5 -> (0.5, 0.5, 0), 2.5 -> (0, 0.5, 0.5), 1.5 -> (0, 1, 0);
+    # b: 1 -> (.75, .25), 3 -> (.25, .75), 0 -> (1, 0)
     assert m.class_prior_ == pytest.approx([(2 + 1) / (3 + 2), (1 + 1) / (3 + 2)])  # eq. (48)
     assert m.set_prob_[0] == pytest.approx([(0.5 + 1) / 6, (2.0 + 1) / 6, (0.5 + 1) / 6])  # eq. (49)
     assert m.set_prob_[1] == pytest.approx([(2.0 + 1) / 5, (1.0 + 1) / 5])
@@ -42,7 +51,10 @@ def test_fuzzy_naive_bayes_against_eqs_47_to_50_by_hand():
     score = {}
     for k, c in enumerate(m.classes_):
         pa = m.conditional_prob_[0][k][1] / m.set_prob_[0][1]
-        pb = 0.5 * m.conditional_prob_[1][k][0] / m.set_prob_[1][0] + 0.5 * m.conditional_prob_[1][k][1] / m.set_prob_[1][1]
+        pb = (
+            0.5 * m.conditional_prob_[1][k][0] / m.set_prob_[1][0]
+            + 0.5 * m.conditional_prob_[1][k][1] / m.set_prob_[1][1]
+        )
         score[c] = m.class_prior_[k] * pa * pb
     proba = m.predict_proba([[1.0, 2.0]])[0]
     assert proba == pytest.approx([score["hit"] / sum(score.values()), score["miss"] / sum(score.values())])
@@ -90,7 +102,7 @@ def test_partial_fit_in_chunks_is_fit_and_json_round_trips(make):
     whole = make().fit(X, y)
     parts = make()
     for k in range(0, 500, 70):
-        parts.partial_fit(X[k:k + 70], y[k:k + 70], classes=["MISS", "SUCCESS"])
+        parts.partial_fit(X[k : k + 70], y[k : k + 70], classes=["MISS", "SUCCESS"])
     T = rng.uniform(0, 4, (100, 2))
     assert parts.predict_log_proba(T) == pytest.approx(whole.predict_log_proba(T), rel=1e-12, abs=1e-12)
     back = NaiveBayes.load(whole.to_json())
@@ -104,20 +116,24 @@ def test_soft_class_memberships_are_weights():
     X = np.array([[0.5, 1.0], [2.5, 3.0]])
     soft = FuzzyNaiveBayes(two_attributes()).partial_fit(X, np.array([[0.3, 0.7], [1.0, 0.0]]), classes=["a", "b"])
     assert soft.class_count_ == pytest.approx([1.3, 0.7]) and soft.n_examples_ == 2
-    twice = FuzzyNaiveBayes(two_attributes()).partial_fit(np.repeat(X, [10, 10], axis=0),
-                                                          np.array(["a"] * 3 + ["b"] * 7 + ["a"] * 10), classes=["a", "b"])
+    twice = FuzzyNaiveBayes(two_attributes()).partial_fit(
+        np.repeat(X, [10, 10], axis=0), np.array(["a"] * 3 + ["b"] * 7 + ["a"] * 10), classes=["a", "b"]
+    )
     assert soft.joint_count_[0] * 10 == pytest.approx(twice.joint_count_[0])
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda m: m.fit(np.array([[np.nan, 1.0], [1.0, 1.0]]), [0, 1]), "features must be finite"),
-    (lambda m: m.fit(np.ones((3, 3)), [0, 1, 0]), "X must have shape \\(n, 2\\)"),
-    (lambda m: m.fit(np.ones((3, 2)), [0, 1]), "one label per example"),
-    (lambda m: m.fit(np.ones((2, 2)), [0, 1]).partial_fit(np.ones((1, 2)), [7]), "unknown classes \\[7\\]"),
-    (lambda m: m.partial_fit(np.ones((1, 2)), [0]), "the first partial_fit needs classes"),
-    (lambda m: m.predict(np.ones((1, 2))), "not fitted yet"),
-    (lambda m: m.partial_fit(np.ones((2, 2)), np.array([[0.5, 0.6], [1, 0]]), classes=[0, 1]), "sum to 1"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda m: m.fit(np.array([[np.nan, 1.0], [1.0, 1.0]]), [0, 1]), "features must be finite"),
+        (lambda m: m.fit(np.ones((3, 3)), [0, 1, 0]), "X must have shape \\(n, 2\\)"),
+        (lambda m: m.fit(np.ones((3, 2)), [0, 1]), "one label per example"),
+        (lambda m: m.fit(np.ones((2, 2)), [0, 1]).partial_fit(np.ones((1, 2)), [7]), "unknown classes \\[7\\]"),
+        (lambda m: m.partial_fit(np.ones((1, 2)), [0]), "the first partial_fit needs classes"),
+        (lambda m: m.predict(np.ones((1, 2))), "not fitted yet"),
+        (lambda m: m.partial_fit(np.ones((2, 2)), np.array([[0.5, 0.6], [1, 0]]), classes=[0, 1]), "sum to 1"),
+    ],
+)
 def test_bad_inputs_are_refused(call, message):
     for m in (FuzzyNaiveBayes(two_attributes()), GaussianNaiveBayes(2)):
         with pytest.raises(ValueError, match=message):

@@ -15,8 +15,18 @@ from localization.mcl import STATE, FilterParams, ParticleFilter, gaussian, meas
 from localization.resampling import RESAMPLERS, effective_sample_size, low_variance_sampler, residual
 from soccer.agent.motion import MotionModel
 
-LANDMARKS = np.array([[-52.5, 34, 0], [-52.5, -34, 0], [52.5, 34, 0], [52.5, -34, 0],
-                      [-52.5, 3.66, 0], [-52.5, -3.66, 0], [52.5, 3.66, 0], [52.5, -3.66, 0]])
+LANDMARKS = np.array(
+    [
+        [-52.5, 34, 0],
+        [-52.5, -34, 0],
+        [52.5, 34, 0],
+        [52.5, -34, 0],
+        [-52.5, 3.66, 0],
+        [-52.5, -3.66, 0],
+        [52.5, 3.66, 0],
+        [52.5, -3.66, 0],
+    ]
+)
 PARAMS = FilterParams()
 
 
@@ -153,7 +163,11 @@ def test_the_measurement_model_is_the_table_1_gaussian_densities():
             for k in np.flatnonzero(seen[a]):
                 d, th, ph = team_to_polar(LANDMARKS[k] - [x, y, PARAMS.height], pan, tilt)
                 e_t = (polar[a, k, 1] - th + math.pi) % (2 * math.pi) - math.pi
-                want += norm.logpdf(polar[a, k, 0], d, s_d * d) + norm.logpdf(e_t, 0, s_t) + norm.logpdf(polar[a, k, 2], ph, s_p)
+                want += (
+                    norm.logpdf(polar[a, k, 0], d, s_d * d)
+                    + norm.logpdf(e_t, 0, s_t)
+                    + norm.logpdf(polar[a, k, 2], ph, s_p)
+                )
             assert lik[a, n] == pytest.approx(want, rel=1e-6, abs=1e-3)
 
 
@@ -171,20 +185,29 @@ def test_a_large_batch_is_updated_in_slices_each_as_its_own_filter(monkeypatch):
     for _ in range(cycles):
         seen = rng.random((a, 8)) < 0.6
         polar = np.where(seen[..., None], rng.normal(0, 1, (a, 8, 3)) + [30.0, 0.0, 0.0], np.nan)
-        inputs.append((rng.uniform(-300, 300, (a, 2)), polar, seen, rng.uniform(-0.5, 0.5, (a, 2)),
-                       rng.random(a) < 0.5, np.where(rng.random((a, 2)) < 0.3, 0.0, np.nan), rng.random(a) < 0.1))
+        inputs.append(
+            (
+                rng.uniform(-300, 300, (a, 2)),
+                polar,
+                seen,
+                rng.uniform(-0.5, 0.5, (a, 2)),
+                rng.random(a) < 0.5,
+                np.where(rng.random((a, 2)) < 0.3, 0.0, np.nan),
+                rng.random(a) < 0.1,
+            )
+        )
     motion = MotionModel(ball_mass=0.43)
     whole = ParticleFilter(np.tile(LANDMARKS, (a, 1, 1)), PARAMS, motion, np.random.default_rng(9))
     whole.state[:] = start
     parts, shared = [], np.random.default_rng(9)
     for lo in range(0, a, 2):
         f = ParticleFilter(np.tile(LANDMARKS, (len(range(lo, min(lo + 2, a))), 1, 1)), PARAMS, motion, shared)
-        f.state[:] = start[:, lo:lo + 2]
+        f.state[:] = start[:, lo : lo + 2]
         parts.append(f)
     for x in inputs:
         whole.update(*x)
         for k, f in enumerate(parts):
-            f.update(*(v[2 * k:2 * k + 2] for v in x))
+            f.update(*(v[2 * k : 2 * k + 2] for v in x))
     for name in ("state", "log_w", "log_w_slow", "log_w_fast", "injected"):
         together = np.concatenate([getattr(f, name) for f in parts], axis=1 if name == "state" else 0)
         assert np.array_equal(getattr(whole, name), together, equal_nan=True), name
@@ -258,14 +281,17 @@ def test_an_unflagged_kidnap_is_recovered_from_by_augmented_mcl_but_not_by_plain
         assert bool(error < 0.1) is recovers, (strategy, error)
 
 
-@pytest.mark.parametrize("make, message", [
-    (lambda: FilterParams(strategy="best"), "unknown strategy 'best'"),
-    (lambda: FilterParams(resampler="lucky"), "unknown resampler 'lucky'"),
-    (lambda: FilterParams(particles=0), "particles must be a positive integer"),
-    (lambda: FilterParams(alpha_fast=1.5), "alpha_fast must be in"),
-    (lambda: FilterParams(ess_threshold=0.0), "ess_threshold must be in"),
-    (lambda: FilterParams(vision_sigma=(0.001, float("nan"), 0.002)), "must be finite"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: FilterParams(strategy="best"), "unknown strategy 'best'"),
+        (lambda: FilterParams(resampler="lucky"), "unknown resampler 'lucky'"),
+        (lambda: FilterParams(particles=0), "particles must be a positive integer"),
+        (lambda: FilterParams(alpha_fast=1.5), "alpha_fast must be in"),
+        (lambda: FilterParams(ess_threshold=0.0), "ess_threshold must be in"),
+        (lambda: FilterParams(vision_sigma=(0.001, float("nan"), 0.002)), "must be finite"),
+    ],
+)
 def test_bad_settings_are_refused(make, message):
     with pytest.raises(ValueError, match=message):
         make()

@@ -4,13 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import make_game
 
 from localization.geometry import polar_to_team, team_to_polar, wrap
 from localization.landmarks import average_position, positions_from_landmarks
 from soccer.agent.landmarks import landmark_map
 from soccer.protocol.constants import Noise
-
-from conftest import make_game
 
 
 def test_polar_and_team_frame_are_inverse():
@@ -33,8 +32,9 @@ def test_landmarks_seen_with_pan_and_tilt_give_the_true_position(side, pan_deg, 
     w.teleport([0, 1], [[-20.0, 6.0], [15.0, -9.0]], "test")
     pan_tilt = np.radians([pan_deg, tilt_deg])
     w.pan_tilt[agent] = pan_tilt
-    p = game.perception.sense(0.0, "PlayOn", 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery,
-                              np.zeros(game.n_agents, dtype=bool))
+    p = game.perception.sense(
+        0.0, "PlayOn", 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery, np.zeros(game.n_agents, dtype=bool)
+    )
     names, maps = landmark_map(first.info)
     k = [p.objects.index(n) for n in names]
     seen = p.seen[agent, k]

@@ -56,10 +56,12 @@ def test_percept_round_trip():
 
 
 def test_protocol_example_parses():
-    text = ("(Vision (Flag (id 1_l) (pol 54.3137 -148.083 -0.152227)) (Goal (id 1_r) (pol 54.9749 0.874504 -0.149385)) "
-            "(Ball (pol 6.2928 45.0858 -0.94987)) (Player (team robolog) (id 1) (pol 7.33643 37.5782 5.86774)))"
-            "(GameState (time 12.4) (playmode PlayOn))(AgentState (pan_tilt -89 -2) (battery 100) (temp 23))"
-            "(hear 0.8 -179.99 Pass_7)")
+    text = (
+        "(Vision (Flag (id 1_l) (pol 54.3137 -148.083 -0.152227)) (Goal (id 1_r) (pol 54.9749 0.874504 -0.149385)) "
+        "(Ball (pol 6.2928 45.0858 -0.94987)) (Player (team robolog) (id 1) (pol 7.33643 37.5782 5.86774)))"
+        "(GameState (time 12.4) (playmode PlayOn))(AgentState (pan_tilt -89 -2) (battery 100) (temp 23))"
+        "(hear 0.8 -179.99 Pass_7)"
+    )
     objects = ("F1L", "F2L", "F1R", "F2R", "G1L", "G2L", "G1R", "G2R", "ball", "left_1", "right_1")
     p = parse_percept(text, objects, ("robolog", "x"))
     assert p.polar("F1L") == pytest.approx([54.3137, math.radians(-148.083), math.radians(-0.152227)])
@@ -70,8 +72,13 @@ def test_protocol_example_parses():
 
 
 def test_action_round_trip_and_unknown_heads():
-    a = Action(drive=(20.0, 50.0, 0.0), kick=(math.radians(30), 80.0), pantilt=(math.radians(30), math.radians(-5)),
-               say="hi", catch=True)
+    a = Action(
+        drive=(20.0, 50.0, 0.0),
+        kick=(math.radians(30), 80.0),
+        pantilt=(math.radians(30), math.radians(-5)),
+        say="hi",
+        catch=True,
+    )
     text = serialize_action(a)
     assert text == "(drive 20 50 0)(kick 30 80)(pantilt 30 -5)(say hi)(catch)"
     back = parse_action(text)
@@ -97,22 +104,25 @@ def test_illegal_messages_cannot_be_said_nor_smuggle_commands():
     assert parse_action(text) == Action(drive=(1e155, -0.0, 3.5), say="Pass_7", catch=True)
 
 
-@pytest.mark.parametrize("text, where", [
-    ("()", "empty expression \\(\\) at position 0"),
-    ("(drive 1 2 3)()", "empty expression \\(\\) at position 13"),
-    ("drive 1 2 3", "text outside an expression at position 0"),
-    ("(drive 1 2", "unbalanced '\\(' at position 0"),
-    ("(drive 1 2 3))", "unbalanced '\\)' at position 13"),
-    ("((drive) 1)", "must start with a name, at position 0"),
-    ("(kick 30)", "bad \\(kick ...\\) at position 0: takes 2 plain values, got 1"),
-    ("(init (unum 1))(drive 1 (2) 3)", "bad \\(drive ...\\) at position 15"),
-    ("(drive 1 two 3)", "expected a finite number, got 'two'"),
-    ("(say a b)", "takes 1 plain values, got 2"),
-    ("(say caf\u00e9)", "not printable ASCII"),
-    ("(drive nan 0 0)", "expected a finite number, got 'nan'"),
-    ("(drive 1e999 0 0)", "expected a finite number, got '1e999'"),
-    ("(drive 1_0 0 0)", "expected a finite number, got '1_0'"),
-])
+@pytest.mark.parametrize(
+    "text, where",
+    [
+        ("()", "empty expression \\(\\) at position 0"),
+        ("(drive 1 2 3)()", "empty expression \\(\\) at position 13"),
+        ("drive 1 2 3", "text outside an expression at position 0"),
+        ("(drive 1 2", "unbalanced '\\(' at position 0"),
+        ("(drive 1 2 3))", "unbalanced '\\)' at position 13"),
+        ("((drive) 1)", "must start with a name, at position 0"),
+        ("(kick 30)", "bad \\(kick ...\\) at position 0: takes 2 plain values, got 1"),
+        ("(init (unum 1))(drive 1 (2) 3)", "bad \\(drive ...\\) at position 15"),
+        ("(drive 1 two 3)", "expected a finite number, got 'two'"),
+        ("(say a b)", "takes 1 plain values, got 2"),
+        ("(say caf\u00e9)", "not printable ASCII"),
+        ("(drive nan 0 0)", "expected a finite number, got 'nan'"),
+        ("(drive 1e999 0 0)", "expected a finite number, got '1e999'"),
+        ("(drive 1_0 0 0)", "expected a finite number, got '1_0'"),
+    ],
+)
 def test_malformed_commands_give_a_value_error_with_the_position(text, where):
     with pytest.raises(ValueError, match=where):
         parse_action(text)
@@ -120,14 +130,31 @@ def test_malformed_commands_give_a_value_error_with_the_position(text, where):
 
 def test_malformed_percepts_give_a_value_error():
     objects = ("F1L", "ball")
-    for text in ("(Vision (Ball (pol 1 2)))", "(GameState (time x) (playmode PlayOn))", "(hear 0.2)",
-                 "(AgentState (battery 100))", "(Vision (Flag (id 1) (pol 1 2 3)))", "(" * 70_000):
+    for text in (
+        "(Vision (Ball (pol 1 2)))",
+        "(GameState (time x) (playmode PlayOn))",
+        "(hear 0.2)",
+        "(AgentState (battery 100))",
+        "(Vision (Flag (id 1) (pol 1 2 3)))",
+        "(" * 70_000,
+    ):
         with pytest.raises(ValueError):
             parse_percept(text, objects, TEAMS)
 
 
-@pytest.mark.parametrize("value", ["123", b"abc", {1.0, 2.0, 3.0}, {"x": 1, "y": 2, "z": 3}, (1.0, True, 0.0),
-                                   ("1", 2, 3), 5.0, iter([1.0, 2.0, 3.0])])
+@pytest.mark.parametrize(
+    "value",
+    [
+        "123",
+        b"abc",
+        {1.0, 2.0, 3.0},
+        {"x": 1, "y": 2, "z": 3},
+        (1.0, True, 0.0),
+        ("1", 2, 3),
+        5.0,
+        iter([1.0, 2.0, 3.0]),
+    ],
+)
 def test_vectors_must_be_sequences_of_numbers(value):
     with pytest.raises(ValueError, match="drive must be a sequence of 3 numbers"):
         Action(drive=value)

@@ -17,8 +17,14 @@ from soccer.protocol.constants import PAN_LIMIT, TILT_LIMIT, range_of
 from soccer.protocol.field import LANDMARK_NAMES
 from soccer.protocol.percepts import INFO_FIELDS, GameInfo, Heard, Percept, Percepts
 from soccer.protocol.playmodes import PLAY_MODES
-from soccer.protocol.sexp import (MAX_DEPTH, ProtocolError, parse_action, parse_percept, serialize_action,
-                                  serialize_percept)
+from soccer.protocol.sexp import (
+    MAX_DEPTH,
+    ProtocolError,
+    parse_action,
+    parse_percept,
+    serialize_action,
+    serialize_percept,
+)
 from soccer.sim.config import GameConfig
 from soccer.sim.roster import Roster
 
@@ -62,9 +68,19 @@ def percepts(draw):
         hear.append(Heard(draw(times), None, draw(messages)))
     if draw(st.booleans()):
         hear.append(Heard(draw(times), draw(angles), draw(messages)))
-    return Percept(time=draw(times), playmode=draw(st.sampled_from(PLAY_MODES)), objects=OBJECTS, vision=vision,
-                   seen=seen, agent_state=agent_state, pan_tilt=pan_tilt, battery=battery, temperature=temperature,
-                   hear=tuple(hear), info=draw(st.none() | game_infos()))
+    return Percept(
+        time=draw(times),
+        playmode=draw(st.sampled_from(PLAY_MODES)),
+        objects=OBJECTS,
+        vision=vision,
+        seen=seen,
+        agent_state=agent_state,
+        pan_tilt=pan_tilt,
+        battery=battery,
+        temperature=temperature,
+        hear=tuple(hear),
+        info=draw(st.none() | game_infos()),
+    )
 
 
 def assert_close(back: Percept, p: Percept) -> None:
@@ -121,15 +137,79 @@ def test_every_valid_action_survives_its_text(a):
 # ---------------------------------------------------------------------- malformed text
 # atoms a hostile or broken peer would send: the protocol's own words, numbers float() reads but the
 # protocol does not, numbers out of every range, and tokens of garbage
-WORDS = ("Vision", "GameState", "AgentState", "hear", "Ball", "Flag", "Goal", "Player", "pol", "id", "team", "time",
-         "playmode", "unum", "pan_tilt", "battery", "temp", "self", "FieldLength", "BallMass", "RoboLog", "Other",
-         "PlayOn", "KickOff_Left", "left", "right", "1_l", "2_r", "3_l", "x", "drive", "kick", "beam", "say",
-         "catch", "pantilt", "init")
-NUMBERS = ("0", "1", "7", "11", "12", "-1", "100", "180", "-180", "1e999", "-1e999", "nan", "inf", "-inf", "1_0",
-           "0x10", "1e-400", "105", "0.43", "1.5e2", ".5", "5.", "+3", "--1", "1e", "infinity")
+WORDS = (
+    "Vision",
+    "GameState",
+    "AgentState",
+    "hear",
+    "Ball",
+    "Flag",
+    "Goal",
+    "Player",
+    "pol",
+    "id",
+    "team",
+    "time",
+    "playmode",
+    "unum",
+    "pan_tilt",
+    "battery",
+    "temp",
+    "self",
+    "FieldLength",
+    "BallMass",
+    "RoboLog",
+    "Other",
+    "PlayOn",
+    "KickOff_Left",
+    "left",
+    "right",
+    "1_l",
+    "2_r",
+    "3_l",
+    "x",
+    "drive",
+    "kick",
+    "beam",
+    "say",
+    "catch",
+    "pantilt",
+    "init",
+)
+NUMBERS = (
+    "0",
+    "1",
+    "7",
+    "11",
+    "12",
+    "-1",
+    "100",
+    "180",
+    "-180",
+    "1e999",
+    "-1e999",
+    "nan",
+    "inf",
+    "-inf",
+    "1_0",
+    "0x10",
+    "1e-400",
+    "105",
+    "0.43",
+    "1.5e2",
+    ".5",
+    "5.",
+    "+3",
+    "--1",
+    "1e",
+    "infinity",
+)
 atoms = st.sampled_from(WORDS + NUMBERS) | st.text(TOKEN_CHARS, min_size=1, max_size=8)
-sexps = st.recursive(atoms, lambda inner: st.tuples(atoms, st.lists(inner, max_size=4)).map(
-    lambda x: "(" + " ".join((x[0], *x[1])) + ")"), max_leaves=30)
+sexps = st.recursive(
+    atoms,
+    lambda inner: st.tuples(atoms, st.lists(inner, max_size=4)).map(lambda x: "(" + " ".join((x[0], *x[1])) + ")"),
+    max_leaves=30,
+)
 texts = st.lists(sexps, min_size=1, max_size=5).map("".join)
 
 
@@ -144,18 +224,24 @@ number = st.one_of(good_number, good_number, good_number, good_number, st.sample
 maybe = st.lists(st.none(), max_size=1).map(bool)  # a part given or left out
 pol = part("pol", number, number, number)
 seen_object = st.one_of(
-    part("Ball", pol), part("Flag", part("id", st.sampled_from(["1_l", "2_l", "1_r", "3_l", "x"])), pol),
+    part("Ball", pol),
+    part("Flag", part("id", st.sampled_from(["1_l", "2_l", "1_r", "3_l", "x"])), pol),
     part("Goal", part("id", st.sampled_from(["1_r", "2_r", "0_l"])), pol),
-    part("Player", part("team", st.sampled_from([*TEAMS, "Third"])), part("id", number), pol), sexps)
+    part("Player", part("team", st.sampled_from([*TEAMS, "Third"])), part("id", number), pol),
+    sexps,
+)
 vision = st.lists(seen_object, max_size=4).map(lambda xs: "(Vision " + " ".join(xs) + ")")
-game_state = st.tuples(part("time", number), part("playmode", st.sampled_from([*PLAY_MODES[:4], "Halftime"])),
-                       st.lists(st.sampled_from(["(unum 3)", "(team left)", "(FieldLength 105)", "(BallMass 9)"]),
-                                max_size=3)).map(lambda x: "(GameState " + " ".join((x[0], x[1], *x[2])) + ")")
+game_state = st.tuples(
+    part("time", number),
+    part("playmode", st.sampled_from([*PLAY_MODES[:4], "Halftime"])),
+    st.lists(st.sampled_from(["(unum 3)", "(team left)", "(FieldLength 105)", "(BallMass 9)"]), max_size=3),
+).map(lambda x: "(GameState " + " ".join((x[0], x[1], *x[2])) + ")")
 agent_state = part("AgentState", part("pan_tilt", number, number), part("battery", number), part("temp", number))
 heard = part("hear", number, st.sampled_from(["self"]) | number, st.sampled_from(["Pass_7", "(x)", "a b"]))
 protocol_like = st.one_of(
     st.lists(st.one_of(vision, game_state, agent_state, heard, sexps), min_size=1, max_size=6).map("".join),
-    st.tuples(vision, game_state, st.lists(agent_state | heard, max_size=3)).map(lambda x: x[0] + x[1] + "".join(x[2])))
+    st.tuples(vision, game_state, st.lists(agent_state | heard, max_size=3)).map(lambda x: x[0] + x[1] + "".join(x[2])),
+)
 
 
 def mutations(text: str):
@@ -184,12 +270,22 @@ def mutations(text: str):
     return edit()
 
 
-VALID = serialize_percept(Percept(
-    time=12.4, playmode="PlayOn", objects=OBJECTS,
-    vision=np.where(np.arange(len(OBJECTS))[:, None] < 10, [[5.0, 0.5, -0.1]], np.nan),
-    seen=np.arange(len(OBJECTS)) < 10, agent_state=True, pan_tilt=np.array([0.2, 0.1]), battery=99.5,
-    temperature=23.0, hear=(Heard(12.2, None, "Pass_7"), Heard(12.0, 1.0, "go")),
-    info=GameInfo(7, "left", 105, 68, 40, 7.32, 2, 2, 10, 75, 0.22, 10, 0.111, 0.43)), TEAMS)
+VALID = serialize_percept(
+    Percept(
+        time=12.4,
+        playmode="PlayOn",
+        objects=OBJECTS,
+        vision=np.where(np.arange(len(OBJECTS))[:, None] < 10, [[5.0, 0.5, -0.1]], np.nan),
+        seen=np.arange(len(OBJECTS)) < 10,
+        agent_state=True,
+        pan_tilt=np.array([0.2, 0.1]),
+        battery=99.5,
+        temperature=23.0,
+        hear=(Heard(12.2, None, "Pass_7"), Heard(12.0, 1.0, "go")),
+        info=GameInfo(7, "left", 105, 68, 40, 7.32, 2, 2, 10, 75, 0.22, 10, 0.111, 0.43),
+    ),
+    TEAMS,
+)
 
 
 def parses_or_refuses(parse, serialize, text):
@@ -224,33 +320,46 @@ def test_action_text_reads_as_a_valid_action_or_raises_protocol_error(text):
         assert all(math.isfinite(x) for name in ("drive", "kick", "beam", "pantilt") for x in getattr(a, name) or ())
 
 
-@pytest.mark.parametrize("text, what", [
-    ("(Vision (Flag (id (x)) (pol 1 2 3)))", "takes plain values"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self " + "(" * 20_000 + "x" + ")" * 20_000 + ")",
-     f"nested deeper than {MAX_DEPTH}"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self (beam 1 2 3))", "a time, a direction or self"),
-    ("(GameState (time 1) (playmode (x y)))(Vision)", "takes plain values"),
-    ("(GameState (time 1) (playmode Halftime))(Vision)", "playmode must be one of the server's play modes"),
-    ("(GameState (time nan) (playmode PlayOn))(Vision)", "expected a finite number, got 'nan'"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol inf nan 1e999)))", "expected a finite number"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1e999 0 0)))", "expected a finite number, got '1e999'"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol -1 0 0)))", "distance must be finite and in \\[0, inf\\]"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1 270 0)))", "angles must be finite and in"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1 2 3)) (Ball (pol 1 2 3)))", "ball seen twice"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Player (team Third) (id 1) (pol 1 2 3)))", "neither of this"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Player (team Other) (id 12) (pol 1 2 3)))", "a number 1-11"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Flag (id 3_l) (pol 1 2 3)))", "1_l, 2_l, 1_r or 2_r"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision (Tree (pol 1 2 3)))", "not a kind of seen object"),
-    ("(GameState (time 1) (playmode PlayOn) (unum 3) (team left))(Vision)", "lacks \\(FieldLength"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(AgentState (pan_tilt 0 45) (battery 100) (temp 23))",
-     "tilt must be finite and in"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self a)(hear 1 self b)", "at most two heard"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self a)(hear 1 2 b)(hear 1 3 c)", "at most two heard"),
-    ("(GameState (time 1) (playmode PlayOn))(GameState (time 1) (playmode PlayOn))(Vision)", "given twice"),
-    ("(GameState (time 1) (playmode PlayOn) (time 2))(Vision)", "\\(time ...\\) given twice"),
-    ("(GameState (time 1) (playmode PlayOn))(Vision)(See x)", "not a part of a percept"),
-    ("(Vision)", "must have a GameState"),
-])
+@pytest.mark.parametrize(
+    "text, what",
+    [
+        ("(Vision (Flag (id (x)) (pol 1 2 3)))", "takes plain values"),
+        (
+            "(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self " + "(" * 20_000 + "x" + ")" * 20_000 + ")",
+            f"nested deeper than {MAX_DEPTH}",
+        ),
+        ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self (beam 1 2 3))", "a time, a direction or self"),
+        ("(GameState (time 1) (playmode (x y)))(Vision)", "takes plain values"),
+        ("(GameState (time 1) (playmode Halftime))(Vision)", "playmode must be one of the server's play modes"),
+        ("(GameState (time nan) (playmode PlayOn))(Vision)", "expected a finite number, got 'nan'"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol inf nan 1e999)))", "expected a finite number"),
+        (
+            "(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1e999 0 0)))",
+            "expected a finite number, got '1e999'",
+        ),
+        (
+            "(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol -1 0 0)))",
+            "distance must be finite and in \\[0, inf\\]",
+        ),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1 270 0)))", "angles must be finite and in"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Ball (pol 1 2 3)) (Ball (pol 1 2 3)))", "ball seen twice"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Player (team Third) (id 1) (pol 1 2 3)))", "neither of this"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Player (team Other) (id 12) (pol 1 2 3)))", "a number 1-11"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Flag (id 3_l) (pol 1 2 3)))", "1_l, 2_l, 1_r or 2_r"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision (Tree (pol 1 2 3)))", "not a kind of seen object"),
+        ("(GameState (time 1) (playmode PlayOn) (unum 3) (team left))(Vision)", "lacks \\(FieldLength"),
+        (
+            "(GameState (time 1) (playmode PlayOn))(Vision)(AgentState (pan_tilt 0 45) (battery 100) (temp 23))",
+            "tilt must be finite and in",
+        ),
+        ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self a)(hear 1 self b)", "at most two heard"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision)(hear 1 self a)(hear 1 2 b)(hear 1 3 c)", "at most two heard"),
+        ("(GameState (time 1) (playmode PlayOn))(GameState (time 1) (playmode PlayOn))(Vision)", "given twice"),
+        ("(GameState (time 1) (playmode PlayOn) (time 2))(Vision)", "\\(time ...\\) given twice"),
+        ("(GameState (time 1) (playmode PlayOn))(Vision)(See x)", "not a part of a percept"),
+        ("(Vision)", "must have a GameState"),
+    ],
+)
 def test_the_malformed_percepts_the_fuzzing_found_are_refused(text, what):
     with pytest.raises(ProtocolError, match=what):
         parse_percept(text, OBJECTS, TEAMS)
@@ -258,8 +367,12 @@ def test_the_malformed_percepts_the_fuzzing_found_are_refused(text, what):
 
 def test_protocol_error_is_a_value_error_for_every_entry_point():
     assert issubclass(ProtocolError, ValueError)
-    for call in (lambda: parse_action("(drive 1_0 0 0)"), lambda: parse_action("(say caf\u00e9)"),
-                 lambda: parse_action("(" * (MAX_DEPTH + 1)), lambda: parse_percept(7, OBJECTS, TEAMS)):
+    for call in (
+        lambda: parse_action("(drive 1_0 0 0)"),
+        lambda: parse_action("(say caf\u00e9)"),
+        lambda: parse_action("(" * (MAX_DEPTH + 1)),
+        lambda: parse_percept(7, OBJECTS, TEAMS),
+    ):
         with pytest.raises(ProtocolError):
             call()
 
@@ -269,14 +382,33 @@ def one_agent(time, playmode, vision, seen, agent_state, pan_tilt, battery):
     """The same values as a `Percept` and as a one-agent `Percepts`: (accepted?, accepted?)."""
     outcomes = []
     for make in (
-        lambda: Percept(time=time, playmode=playmode, objects=("ball",), vision=vision, seen=seen,
-                        agent_state=agent_state, pan_tilt=pan_tilt, battery=battery,
-                        temperature=23.0 if agent_state else math.nan),
-        lambda: Percepts(time=time, playmode=playmode, objects=("ball",), vision=vision[None], seen=seen[None],
-                         agent_state=agent_state, pan_tilt=pan_tilt[None], battery=np.array([battery]),
-                         hear_time=np.full((1, 2), np.nan), hear_direction=np.full((1, 2), np.nan),
-                         hear_self=np.zeros((1, 2), bool), hear_message=np.full((1, 2), "", dtype=object),
-                         info=None, teleported=np.zeros(1, bool)),
+        lambda: Percept(
+            time=time,
+            playmode=playmode,
+            objects=("ball",),
+            vision=vision,
+            seen=seen,
+            agent_state=agent_state,
+            pan_tilt=pan_tilt,
+            battery=battery,
+            temperature=23.0 if agent_state else math.nan,
+        ),
+        lambda: Percepts(
+            time=time,
+            playmode=playmode,
+            objects=("ball",),
+            vision=vision[None],
+            seen=seen[None],
+            agent_state=agent_state,
+            pan_tilt=pan_tilt[None],
+            battery=np.array([battery]),
+            hear_time=np.full((1, 2), np.nan),
+            hear_direction=np.full((1, 2), np.nan),
+            hear_self=np.zeros((1, 2), bool),
+            hear_message=np.full((1, 2), "", dtype=object),
+            info=None,
+            teleported=np.zeros(1, bool),
+        ),
     ):
         try:
             make()
@@ -290,27 +422,49 @@ anything = st.floats() | st.sampled_from([0.0, math.pi, -math.pi, 100.0, TILT_LI
 
 
 @settings(max_examples=300)
-@given(time=anything, playmode=st.sampled_from([*PLAY_MODES[:3], "Halftime", ""]), d=anything, theta=anything,
-       phi=anything, seen=st.booleans(), agent_state=st.booleans(), pan=anything, tilt=anything, battery=anything)
-def test_percept_and_percepts_accept_and_refuse_the_same_values(time, playmode, d, theta, phi, seen, agent_state,
-                                                                pan, tilt, battery):
+@given(
+    time=anything,
+    playmode=st.sampled_from([*PLAY_MODES[:3], "Halftime", ""]),
+    d=anything,
+    theta=anything,
+    phi=anything,
+    seen=st.booleans(),
+    agent_state=st.booleans(),
+    pan=anything,
+    tilt=anything,
+    battery=anything,
+)
+def test_percept_and_percepts_accept_and_refuse_the_same_values(
+    time, playmode, d, theta, phi, seen, agent_state, pan, tilt, battery
+):
     vision = np.array([[d, theta, phi]])
     single, batch = one_agent(time, playmode, vision, np.array([seen]), agent_state, np.array([pan, tilt]), battery)
     assert single == batch
-    valid = (0 <= time < math.inf and playmode in PLAY_MODES
-             and (np.isfinite(vision).all() and d >= 0 and max(abs(theta), abs(phi)) <= math.pi if seen
-                  else np.isnan(vision).all())
-             and (abs(pan) <= PAN_LIMIT and abs(tilt) <= TILT_LIMIT and 0 <= battery <= 100 if agent_state
-                  else math.isnan(pan) and math.isnan(tilt) and math.isnan(battery)))
+    valid = (
+        0 <= time < math.inf
+        and playmode in PLAY_MODES
+        and (
+            np.isfinite(vision).all() and d >= 0 and max(abs(theta), abs(phi)) <= math.pi
+            if seen
+            else np.isnan(vision).all()
+        )
+        and (
+            abs(pan) <= PAN_LIMIT and abs(tilt) <= TILT_LIMIT and 0 <= battery <= 100
+            if agent_state
+            else math.isnan(pan) and math.isnan(tilt) and math.isnan(battery)
+        )
+    )
     assert single == valid
 
 
 def test_an_observation_that_breaks_the_rules_is_refused(quiet_env_observation):
     obs, objects = quiet_env_observation
     assert len(Percepts.from_observation(obs, objects)) == len(obs["vision"])
-    for key, value, what in (("time", np.float64(np.nan), "time must be a finite number"),
-                             ("playmode", np.int64(-1), "playmode must be one of"),
-                             ("hear_message", np.full_like(obs["hear_message"], "two words"), "say message")):
+    for key, value, what in (
+        ("time", np.float64(np.nan), "time must be a finite number"),
+        ("playmode", np.int64(-1), "playmode must be one of"),
+        ("hear_message", np.full_like(obs["hear_message"], "two words"), "say message"),
+    ):
         with pytest.raises(ValueError, match=what):
             Percepts.from_observation({**obs, key: value}, objects)
 

@@ -3,10 +3,9 @@ Every test runs on both physics modes."""
 
 import numpy as np
 import pytest
+from conftest import make_world
 
 from soccer.protocol.constants import Noise
-
-from conftest import make_world
 
 R = 0.111
 
@@ -28,17 +27,20 @@ def world(physics):
     return w
 
 
-@pytest.mark.parametrize("target, start, vel, check", [
-    ("post", (45.0, 3.70, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 52.5),
-    ("crossbar", (51.0, 0.0, 2.05), (30, 0, 0), lambda tr: tr[:, 0].max() < 52.5),
-    ("back net", (45.0, 0.0, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 54.5),
-    ("side net", (53.5, 0.0, 1.0), (0, 30, 0), lambda tr: tr[:, 1].max() < 3.66 + 0.02),
-    ("roof net", (53.5, 0.0, 0.5), (0, 0, 30), lambda tr: tr[:, 2].max() < 2.08 + 0.02),
-    ("wall +x", (55.0, 20.0, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 57.5),
-    ("wall -x", (-50.0, 20.0, 1.0), (-30, 0, 0), lambda tr: tr[:, 0].min() > -57.5),
-    ("wall +y", (10.0, 35.0, 1.0), (0, 30, 0), lambda tr: tr[:, 1].max() < 39.0),
-    ("wall -y", (10.0, -35.0, 1.0), (0, -30, 0), lambda tr: tr[:, 1].min() > -39.0),
-])
+@pytest.mark.parametrize(
+    "target, start, vel, check",
+    [
+        ("post", (45.0, 3.70, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 52.5),
+        ("crossbar", (51.0, 0.0, 2.05), (30, 0, 0), lambda tr: tr[:, 0].max() < 52.5),
+        ("back net", (45.0, 0.0, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 54.5),
+        ("side net", (53.5, 0.0, 1.0), (0, 30, 0), lambda tr: tr[:, 1].max() < 3.66 + 0.02),
+        ("roof net", (53.5, 0.0, 0.5), (0, 0, 30), lambda tr: tr[:, 2].max() < 2.08 + 0.02),
+        ("wall +x", (55.0, 20.0, 1.0), (30, 0, 0), lambda tr: tr[:, 0].max() < 57.5),
+        ("wall -x", (-50.0, 20.0, 1.0), (-30, 0, 0), lambda tr: tr[:, 0].min() > -57.5),
+        ("wall +y", (10.0, 35.0, 1.0), (0, 30, 0), lambda tr: tr[:, 1].max() < 39.0),
+        ("wall -y", (10.0, -35.0, 1.0), (0, -30, 0), lambda tr: tr[:, 1].min() > -39.0),
+    ],
+)
 def test_no_tunnelling_at_30_m_per_s(world, target, start, vel, check):
     track = fly(world, start, vel)
     assert check(track), f"the ball went through the {target}"
@@ -72,7 +74,9 @@ def test_ground_restitution_about_0_8(world, impact):
     for phase in np.linspace(0.0, 1.0, 8, endpoint=False):
         world.set_ball((0.0, 10.0, R + impact**2 / (2 * 9.81) + phase * 0.01 * impact))
         vz, z = [], []
-        world.step(int(2 * impact / 9.81 / 0.01) + 60, recorder=lambda t, p, v: (vz.extend(v[:, 0, 2]), z.extend(p[:, 0, 2])))
+        world.step(
+            int(2 * impact / 9.81 / 0.01) + 60, recorder=lambda t, p, v: (vz.extend(v[:, 0, 2]), z.extend(p[:, 0, 2]))
+        )
         vz, z = np.array(vz), np.array(z)
         first = np.flatnonzero(z < R)[0]
         after = first + np.flatnonzero((vz[first:] > 0) & (z[first:] > R))[0]

@@ -4,11 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import make_game, make_world, std_within, step
 
 from soccer.protocol.actions import Action
 from soccer.protocol.constants import BATTERY_DRAIN, Noise
-
-from conftest import make_game, make_world, std_within, step
 
 R_A, R_B = 0.22, 0.111
 ONE = np.array([True])
@@ -46,7 +45,9 @@ def test_huge_drives_clip_without_overflow_and_z_counts_as_the_server_counted_it
     assert w.drive_force[0] == pytest.approx([-F / math.sqrt(2), F / math.sqrt(2)])
     # the 2006 server clipped the length of the whole (x, y, z) vector: (100, 0, 100) drives at 70.7 %
     w.drive(ONE, [[100.0, 0.0, 100.0]])
-    assert w.drive_force[0] == pytest.approx([F / math.sqrt(2), 0.0]) and w.drive_force[0, 0] == pytest.approx(217.85, abs=0.01)
+    assert w.drive_force[0] == pytest.approx([F / math.sqrt(2), 0.0]) and w.drive_force[0, 0] == pytest.approx(
+        217.85, abs=0.01
+    )
 
 
 def test_drive_persists_until_changed(quiet_world):
@@ -121,8 +122,10 @@ def test_kick_direction_is_agent_to_ball_whatever_the_command(quiet_world):
     assert math.atan2(f[1], f[0]) == pytest.approx(math.pi / 4)
 
 
-@pytest.mark.parametrize("elev_deg, power, want_elev, want_power", [
-    (70.0, 150.0, 50.0, 100.0), (-10.0, 0.2, 0.0, 1.0), (30.0, 42.0, 30.0, 42.0)])
+@pytest.mark.parametrize(
+    "elev_deg, power, want_elev, want_power",
+    [(70.0, 150.0, 50.0, 100.0), (-10.0, 0.2, 0.0, 1.0), (30.0, 42.0, 30.0, 42.0)],
+)
 def test_kick_clamps_elevation_and_power(quiet_world, elev_deg, power, want_elev, want_power):
     w = quiet_world
     put(w, (0.0, 0.0), (R_A + R_B + 0.03, 0.0, R_B))
@@ -157,8 +160,11 @@ def _kicks(w, elev_deg, n=N_SAMPLES):
         out.append(w.kick_force[0].copy())
     f = np.array(out)
     horiz = np.hypot(f[:, 0], f[:, 1])
-    return (np.linalg.norm(f, axis=1) / w.config.coefficients.F_kmax * 100,
-            np.arctan2(f[:, 1], f[:, 0]), np.degrees(np.arctan2(f[:, 2], horiz)))
+    return (
+        np.linalg.norm(f, axis=1) / w.config.coefficients.F_kmax * 100,
+        np.arctan2(f[:, 1], f[:, 0]),
+        np.degrees(np.arctan2(f[:, 2], horiz)),
+    )
 
 
 def test_kick_power_and_direction_noise():
@@ -271,15 +277,18 @@ def test_only_the_keeper_catches_in_its_own_penalty_area():
 
 
 # ---------------------------------------------------------------- bad input
-@pytest.mark.parametrize("call", [
-    lambda w: w.drive(ONE, [[np.nan, 0, 0]]),
-    lambda w: w.kick(ONE, 0.0, np.inf),
-    lambda w: w.kick(ONE, np.nan, 50.0),
-    lambda w: w.beam(ONE, [[0, np.inf, 0]]),
-    lambda w: w.pantilt(ONE, [[np.nan, 0]]),
-    lambda w: w.set_ball((0, np.nan, 0.2)),
-    lambda w: w.drive(np.array([True, False]), [[1, 0, 0]]),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda w: w.drive(ONE, [[np.nan, 0, 0]]),
+        lambda w: w.kick(ONE, 0.0, np.inf),
+        lambda w: w.kick(ONE, np.nan, 50.0),
+        lambda w: w.beam(ONE, [[0, np.inf, 0]]),
+        lambda w: w.pantilt(ONE, [[np.nan, 0]]),
+        lambda w: w.set_ball((0, np.nan, 0.2)),
+        lambda w: w.drive(np.array([True, False]), [[1, 0, 0]]),
+    ],
+)
 def test_bad_values_raise_and_leave_the_world_unharmed(quiet_world, call):
     w = quiet_world
     put(w, (0.0, 0.0), (R_A + R_B + 0.01, 0.0, R_B))
@@ -311,7 +320,12 @@ def test_one_penalty_area_for_the_catch_and_the_referee():
     w = make_world(left=1, right=0, noise=Noise.off())
     area = w.config.field.in_own_penalty_area
     assert area(np.array([[-52.5, 0.0], [-36.0, 20.16], [-36.0, 20.2], [-52.6, 0.0], [-35.9, 0.0]])).tolist() == [
-        True, True, False, False, False]
+        True,
+        True,
+        False,
+        False,
+        False,
+    ]
     w.teleport([0], [[-52.2, 0.0]], "test")
     w.set_ball((-52.7, 0.0, R_B))  # in the goal, behind the line
     assert not w.catch(ONE)[0]

@@ -6,6 +6,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from conftest import make_world
 
 from soccer.agent.chaser import Chasers
 from soccer.agent.teams import TwoTeams
@@ -15,8 +16,6 @@ from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
 from soccer.sim.world import PhysicsError, World
-
-from conftest import make_world
 
 R = 0.111
 
@@ -53,13 +52,16 @@ def impact(u, axis):
     return -u[last] / u[first]
 
 
-@pytest.mark.parametrize("name, ball, vel, axis, limit", [
-    ("post", (45.0, 3.70, 1.0), (20.0, 0.0, 0.0), 0, 52.5),
-    ("crossbar", (50.0, 0.0, 2.1), (20.0, 0.0, 0.0), 0, 52.5),
-    ("back net", (45.0, 0.0, 1.0), (20.0, 0.0, 0.0), 0, 54.5),
-    ("wall", (50.0, 20.0, 1.0), (20.0, 0.0, 0.0), 0, 57.5),
-    ("bounce", (0.0, 10.0, 3.0), (0.0, 0.0, 0.0), 2, None),
-])
+@pytest.mark.parametrize(
+    "name, ball, vel, axis, limit",
+    [
+        ("post", (45.0, 3.70, 1.0), (20.0, 0.0, 0.0), 0, 52.5),
+        ("crossbar", (50.0, 0.0, 2.1), (20.0, 0.0, 0.0), 0, 52.5),
+        ("back net", (45.0, 0.0, 1.0), (20.0, 0.0, 0.0), 0, 54.5),
+        ("wall", (50.0, 20.0, 1.0), (20.0, 0.0, 0.0), 0, 57.5),
+        ("bounce", (0.0, 10.0, 3.0), (0.0, 0.0, 0.0), 2, None),
+    ],
+)
 def test_collisions_have_the_same_outcome_on_both_physics(name, ball, vel, axis, limit):
     (p_e, v_e), (p_m, v_m) = run("event", ball, vel, 150), run("mujoco", ball, vel, 150)
     e_event, e_mujoco = impact(v_e[:, 0, axis], axis), impact(v_m[:, 0, axis], axis)
@@ -118,8 +120,10 @@ def test_the_proof_never_misses_a_contact():
             except ValueError:
                 pass
         try:
-            world.set_ball((*(centre + rng.uniform(-2, 2, 2)), rng.choice([R, rng.uniform(R, 2.0)])),
-                           rng.uniform(-15, 15, 3) * rng.choice([0.0, 1.0]))
+            world.set_ball(
+                (*(centre + rng.uniform(-2, 2, 2)), rng.choice([R, rng.uniform(R, 2.0)])),
+                rng.uniform(-15, 15, 3) * rng.choice([0.0, 1.0]),
+            )
         except ValueError:
             continue
         world.data.qvel[world.scene.player_dof] = rng.uniform(-2, 2, (22, 2))

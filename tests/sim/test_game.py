@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import step
 
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import Noise
@@ -13,15 +14,20 @@ from soccer.sim.config import GameConfig, Timing, parse_field
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
 
-from conftest import step
-
 
 def random_actions(rng, n):
-    return Actions(drive=rng.uniform(-100, 100, (n, 3)), drive_mask=np.ones(n, bool),
-                   kick=np.stack([rng.uniform(0, 0.9, n), np.full(n, 100.0)], axis=1), kick_mask=np.ones(n, bool),
-                   beam=np.zeros((n, 3)), beam_mask=np.zeros(n, bool), pantilt=rng.uniform(-1, 1, (n, 2)),
-                   pantilt_mask=np.ones(n, bool), catch=rng.random(n) < 0.1,
-                   say=np.where(rng.random(n) < 0.1, "hi", ""))
+    return Actions(
+        drive=rng.uniform(-100, 100, (n, 3)),
+        drive_mask=np.ones(n, bool),
+        kick=np.stack([rng.uniform(0, 0.9, n), np.full(n, 100.0)], axis=1),
+        kick_mask=np.ones(n, bool),
+        beam=np.zeros((n, 3)),
+        beam_mask=np.zeros(n, bool),
+        pantilt=rng.uniform(-1, 1, (n, 2)),
+        pantilt_mask=np.ones(n, bool),
+        catch=rng.random(n) < 0.1,
+        say=np.where(rng.random(n) < 0.1, "hi", ""),
+    )
 
 
 def play(config, cycles=60, action_seed=0):
@@ -78,7 +84,7 @@ def draws(noise: Noise, cycles=20):
         out["pantilt"].append(w.pan_tilt.copy())
         obj = np.concatenate([w.scene.landmarks, w.ball_pos[None], w.player_pos])
         true = np.linalg.norm(obj[None] - w.player_pos[:, None], axis=2)
-        out["vision"].append((np.where(p.seen, p.vision[..., 0] / true - 1, np.nan) / sigma))
+        out["vision"].append(np.where(p.seen, p.vision[..., 0] / true - 1, np.nan) / sigma)
     return out
 
 
@@ -86,15 +92,22 @@ def test_switching_one_noise_source_off_leaves_every_other_draw_unchanged():
     """Common random numbers: each source draws from its own stream of the seed."""
     base = draws(Noise())
     assert np.abs(np.array(base["kick"])).sum() > 0  # kicks were drawn
-    for off, changes in (("vision_theta_deg", None), ("vision_distance", "vision"), ("drive", "drive"),
-                         ("kick_power", "kick"), ("pantilt_deg", "pantilt")):
+    for off, changes in (
+        ("vision_theta_deg", None),
+        ("vision_distance", "vision"),
+        ("drive", "drive"),
+        ("kick_power", "kick"),
+        ("pantilt_deg", "pantilt"),
+    ):
         other = draws(dataclasses.replace(Noise(), **{off: 0.0}))
         assert other["coin"] == base["coin"]
         for source in ("drive", "kick", "pantilt", "vision"):
             if source == "vision":  # compare where both runs saw the object
                 both = [np.isfinite(a) & np.isfinite(b) for a, b in zip(base[source], other[source])]
                 assert all(m.sum() > 10 for m in both)
-                same = all(np.allclose(a[m], b[m], rtol=0, atol=1e-6) for a, b, m in zip(base[source], other[source], both))
+                same = all(
+                    np.allclose(a[m], b[m], rtol=0, atol=1e-6) for a, b, m in zip(base[source], other[source], both)
+                )
             else:
                 same = all(np.array_equal(a, b) for a, b in zip(base[source], other[source]))
             assert same == (source != changes), f"switching {off} off: {source} draws the same is {same}"

@@ -4,18 +4,18 @@ import math
 
 import numpy as np
 import pytest
+from conftest import make_game, std_within, step
 
 from soccer.protocol.actions import Action, legal_message
 from soccer.protocol.constants import Noise
-
-from conftest import make_game, std_within, step
 
 R_A, R_B = 0.22, 0.111
 
 
 def env_at(left=1, right=0, noise=None, seed=0, **kw):
-    game = make_game(left=left, right=right, noise=Noise.off() if noise is None else noise, seed=seed, rules=False,
-                     **kw)
+    game = make_game(
+        left=left, right=right, noise=Noise.off() if noise is None else noise, seed=seed, rules=False, **kw
+    )
     game.reset()
     return game
 
@@ -23,8 +23,16 @@ def env_at(left=1, right=0, noise=None, seed=0, **kw):
 def sense(game):
     """The percepts of the world as it is now (not the first percept: no GameInfo)."""
     w = game.world
-    return game.perception.sense(game.game_time, game.playmode, 1, w.player_pos, w.ball_pos, w.pan_tilt, w.battery,
-                                 np.zeros(game.n_agents, dtype=bool))
+    return game.perception.sense(
+        game.game_time,
+        game.playmode,
+        1,
+        w.player_pos,
+        w.ball_pos,
+        w.pan_tilt,
+        w.battery,
+        np.zeros(game.n_agents, dtype=bool),
+    )
 
 
 def test_noise_free_vision_is_the_geometry():
@@ -97,8 +105,11 @@ def test_vision_noise_of_table_1():
     k = env.perception.objects.index("G1R")
     samples = np.array([env.perception.vision(w.player_pos, w.ball_pos, w.pan_tilt)[0][0, k] for _ in range(2000)])
     err = samples - truth[k]
-    for col, sigma, what in ((0, 0.000965 * truth[k, 0], "distance"), (1, math.radians(0.1225), "theta"),
-                             (2, math.radians(0.1480), "phi")):
+    for col, sigma, what in (
+        (0, 0.000965 * truth[k, 0], "distance"),
+        (1, math.radians(0.1225), "theta"),
+        (2, math.radians(0.1480), "phi"),
+    ):
         ok, s, se = std_within(err[:, col], sigma)
         assert ok, f"vision {what} noise sd {s} vs {sigma} (se {se})"
         assert abs(err[:, col].mean()) < 3 * sigma / math.sqrt(len(err))

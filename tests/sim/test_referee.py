@@ -10,10 +10,10 @@ import pytest
 
 from soccer.agent.chaser import Chasers
 from soccer.agent.teams import TwoTeams
-from soccer.seeding import stream
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import Noise
 from soccer.protocol.playmodes import PLAY_MODES
+from soccer.seeding import stream
 from soccer.sim.config import GameConfig, Rules, Timing
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
@@ -25,8 +25,15 @@ REACH = math.sqrt(0.37**2 - (R_A - R_B) ** 2)  # horizontal offset of a ball 0.3
 
 
 def game(left=2, right=2, seed=0, rules=None, timing=None, physics="event"):
-    cfg = GameConfig.draw(seed, field_size=(L, W), ball_mass=0.43, noise=Noise.off(),
-                          referee=rules or Rules(first_kickoff="left"), timing=timing or Timing(), physics=physics)
+    cfg = GameConfig.draw(
+        seed,
+        field_size=(L, W),
+        ball_mass=0.43,
+        noise=Noise.off(),
+        referee=rules or Rules(first_kickoff="left"),
+        timing=timing or Timing(),
+        physics=physics,
+    )
     env = Game(cfg, Roster.full(left, right))
     env.reset()
     return env
@@ -91,8 +98,10 @@ def test_goal_line_out_gives_goal_kick_or_corner_by_who_touched_last(physics):
     assert env.world.ball_pos[:2] == pytest.approx([HL, -HW])
 
 
-@pytest.mark.parametrize("kicker, goal_x, mode, score", [(0, 1, "Goal_Left", [1, 0]), (2, -1, "Goal_Right", [0, 1]),
-                                                         (0, -1, "Goal_Right", [0, 1])])
+@pytest.mark.parametrize(
+    "kicker, goal_x, mode, score",
+    [(0, 1, "Goal_Left", [1, 0]), (2, -1, "Goal_Right", [0, 1]), (0, -1, "Goal_Right", [0, 1])],
+)
 def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mode, score, physics):
     env = game(physics=physics)
     pos = [[-30, 0], [-20, 10], [30, 0], [20, -10]]
@@ -107,7 +116,9 @@ def test_goal_in_each_goal_then_the_conceding_team_kicks_off(kicker, goal_x, mod
     assert scored == [f"{mode[5:]} {score[0]}:{score[1]}, last touched by {env.world.names[kicker]}{own}"]
     ts = run_until(env, {"KickOff_Left", "KickOff_Right"}, cycles=20)
     assert env.playmode == ("KickOff_Right" if mode == "Goal_Left" else "KickOff_Left")
-    assert env.referee.events[-1].time - next(e.time for e in env.referee.events if e.detail == mode) == pytest.approx(3.0)
+    assert env.referee.events[-1].time - next(e.time for e in env.referee.events if e.detail == mode) == pytest.approx(
+        3.0
+    )
     assert env.world.ball_pos[:2] == pytest.approx([0.0, 0.0])
     team_x = env.world.player_pos[:, 0] * env.world.team_sign
     assert np.all(team_x <= 0)  # everybody in their own half
@@ -141,8 +152,11 @@ def test_opponents_within_9_15_m_of_a_set_piece_are_moved_15_to_17_m_away():
     assert np.all(d[:2] >= 15.15 - 1e-9)
     assert np.all(d[2:] < 9.15)
     assert env.world.ball_pos[:2] == pytest.approx(spot)  # held on its spot
-    cleared = [re.fullmatch(r"(\S+) to \((\S+), (\S+)\): cleared", e.detail) for e in env.referee.events
-               if e.kind == "teleport"]
+    cleared = [
+        re.fullmatch(r"(\S+) to \((\S+), (\S+)\): cleared", e.detail)
+        for e in env.referee.events
+        if e.kind == "teleport"
+    ]
     cleared = [m for m in cleared if m]
     assert {m[1] for m in cleared} == {"left_1", "left_2"}
     for m in cleared:
@@ -285,10 +299,18 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
             acts = teams.act(percepts)
             wild = rng.random(env.n_agents) < 0.3
             n = env.n_agents
-            noise = Actions(drive=rng.uniform(-100, 100, (n, 3)), drive_mask=wild,
-                            kick=np.stack([rng.uniform(0, 0.8, n), rng.uniform(20, 100, n)], axis=1), kick_mask=wild,
-                            beam=np.zeros((n, 3)), beam_mask=np.zeros(n, bool), pantilt=np.zeros((n, 2)),
-                            pantilt_mask=np.zeros(n, bool), catch=np.zeros(n, bool), say=np.full(n, "", dtype=object))
+            noise = Actions(
+                drive=rng.uniform(-100, 100, (n, 3)),
+                drive_mask=wild,
+                kick=np.stack([rng.uniform(0, 0.8, n), rng.uniform(20, 100, n)], axis=1),
+                kick_mask=wild,
+                beam=np.zeros((n, 3)),
+                beam_mask=np.zeros(n, bool),
+                pantilt=np.zeros((n, 2)),
+                pantilt_mask=np.zeros(n, bool),
+                catch=np.zeros(n, bool),
+                say=np.full(n, "", dtype=object),
+            )
             percepts = env.step(Actions.where(wild, noise, acts)).percepts
             seen_modes.add(env.playmode)
             w = env.world
@@ -359,8 +381,10 @@ def test_the_event_log_is_in_the_order_of_time_and_step():
         if k % 7 == 0:  # the trainer moves a player to a free spot before this cycle
             i = int(rng.integers(env.n_agents))
             spot = rng.uniform([-40, -25], [40, 25])
-            if np.min(np.linalg.norm(env.world.player_pos[:, :2] - spot, axis=1)) > 1.0 and \
-                    np.linalg.norm(env.world.ball_pos[:2] - spot) > 1.0:
+            if (
+                np.min(np.linalg.norm(env.world.player_pos[:, :2] - spot, axis=1)) > 1.0
+                and np.linalg.norm(env.world.ball_pos[:2] - spot) > 1.0
+            ):
                 env.world.teleport([i], [spot], "trainer")
         percepts = env.step(teams.act(percepts)).percepts
     events = env.referee.events

@@ -5,13 +5,12 @@ change no trajectory."""
 import mujoco
 import numpy as np
 import pytest
+from conftest import config
 
 from soccer.protocol.constants import Noise
 from soccer.sim.roster import Roster
 from soccer.sim.scene import _build_spec, build_scene, scene_xml
 from soccer.sim.world import World
-
-from conftest import config
 
 
 def test_exported_scene_starts_as_the_game_and_steps_as_the_world(tmp_path):
@@ -29,7 +28,7 @@ def test_exported_scene_starts_as_the_game_and_steps_as_the_world(tmp_path):
     assert d.ncon <= 1  # at most the ball on the ground
     # the ball's drag is in the file: xi_B on its three slides, none on its spin
     dof = world.scene.ball_dof
-    assert m.dof_damping[dof:dof + 6] == pytest.approx([cfg.coefficients.xi_B] * 3 + [0.0] * 3)
+    assert m.dof_damping[dof : dof + 6] == pytest.approx([cfg.coefficients.xi_B] * 3 + [0.0] * 3)
     # the same commands: drives, and a ball flying at two players and a post
     rng = np.random.default_rng(0)
     world.set_ball((40.0, 3.0, 0.6), (12.0, 0.4, 2.0))
@@ -54,14 +53,30 @@ def test_the_cheaper_physics_model_steps_bit_for_bit_as_the_full_one():
     walls = spec.worldbody.add_body(name="walls")
     for name in ("wall_x_pos", "wall_x_neg", "wall_y_pos", "wall_y_neg"):
         g = spec.geom(name)
-        walls.add_geom(name=f"{name}_in_one_body", type=g.type, size=g.size, pos=g.pos, contype=g.contype,
-                       conaffinity=g.conaffinity, condim=g.condim, solref=g.solref, solimp=g.solimp, margin=g.margin,
-                       gap=g.gap, friction=g.friction, priority=g.priority)
+        walls.add_geom(
+            name=f"{name}_in_one_body",
+            type=g.type,
+            size=g.size,
+            pos=g.pos,
+            contype=g.contype,
+            conaffinity=g.conaffinity,
+            condim=g.condim,
+            solref=g.solref,
+            solimp=g.solimp,
+            margin=g.margin,
+            gap=g.gap,
+            friction=g.friction,
+            priority=g.priority,
+        )
         spec.delete(spec.body(name))
     m = spec.compile()
     d = mujoco.MjData(m)
     world = World(cfg, roster)
-    assert m.ngeom > world.model.ngeom and m.nu == 44 and world.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    assert (
+        m.ngeom > world.model.ngeom
+        and m.nu == 44
+        and world.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION
+    )
     world.set_ball((40.0, 3.0, 0.6), (12.0, 0.4, 2.0))
     d.qpos[:], d.qvel[:] = world.data.qpos, world.data.qvel
     rng = np.random.default_rng(0)
@@ -89,7 +104,10 @@ def test_a_bare_model_steps_bit_for_bit_as_the_full_one():
             for i, xy in enumerate([(0.0, 0.5), (0.43, 0.5), (0.3, -0.3)]):
                 d.qpos[s.player_qpos[i]] = xy
             d.qfrc_applied[s.player_dof] = [(100.0, 0.0), (-100.0, 20.0), (0.0, 300.0)]
-            d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3] = (0.1, 0.1, 0.5), (3.0, 1.0, -2.0)
+            d.qpos[s.ball_qpos : s.ball_qpos + 3], d.qvel[s.ball_dof : s.ball_dof + 3] = (
+                (0.1, 0.1, 0.5),
+                (3.0, 1.0, -2.0),
+            )
             rows = []
             for _ in range(1000):
                 mujoco.mj_step(s.model, d)

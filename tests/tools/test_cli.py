@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import soccer_process
+
 from soccer import __version__
 from soccer.tools.cli import main, parser
 from soccer.tools.trajectory import TrajectoryWriter, read_log
@@ -83,33 +83,44 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
 
 
 # ---------------------------------------------------------------- item 3: values
-@pytest.mark.parametrize("argv, message", [
-    (["match", "--field", "0.5x8"], "field length must be in \\[90, 120\\] m, got 0.5"),
-    (["match", "--field", "5x68"], "field length must be in \\[90, 120\\] m, got 5"),
-    (["match", "--field", "105x8"], "field width must be in \\[45, 90\\] m, got 8"),
-    (["match", "--field", "100000x100000"], "field length must be in \\[90, 120\\] m, got 100000"),
-    (["match", "--ball-mass", "1e-3"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.001"),
-    (["match", "--ball-mass", "1e9"], "ball_mass must be in \\[0.2, 2\\] kg, got 1000000000"),
-    (["match", "--ball-mass", "0.1999999"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.1999999$"),
-    (["match", "--ball-mass", "1e-9"], "ball_mass must be in \\[0.2, 2\\] kg"),
-    (["match", "--goal-height", "100"], "goal_height must be in \\[0.5, 5\\] m, got 100"),
-    (["match", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
-    (["match", "--seed", "1.5"], "seed must be a non-negative integer, got '1.5'"),
-    (["match", "--half", "0"], "--half must be in \\[0.01, 3600\\] s, got 0"),
-    (["match", "--players", "12"], "--players must be in \\[1, 11\\], got 12"),
-    (["match", "--left", "nobody"], "a policy is one of fnb, gnb, random, chaser or FILE.py:Class, got 'nobody'"),
-    (["match", "--right", "missing.py:Team"], "no such file missing.py"),
-    (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
-    (["bench", "world", "--seconds", "-1"], "--seconds must be in \\[0.2, 3600\\] s, got -1"),
-    (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
-    (["bench", "localization", "--seconds", "5"], "--seconds applies to bench world and bench match, not to bench "
-                                                  "localization"),
-    (["bench", "decision", "--seconds", "5"], "--seconds applies to bench world and bench match, not to bench decision"),
-    (["bench", "match", "--workers", "2"], "--workers applies to bench world only, not to bench match"),
-    (["scenario", "sprint", "--seconds", "0", "--out", "x.parquet"], "--seconds must be in \\[0.01, 600\\] s, got 0"),
-    (["scenario", "kick", "--power", "150", "--out", "x.parquet"], "--power must be in \\[1, 100\\] %, got 150"),
-    (["scene", "--left", "12", "--out", "x.xml"], "--left must be in \\[0, 11\\], got 12"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["match", "--field", "0.5x8"], "field length must be in \\[90, 120\\] m, got 0.5"),
+        (["match", "--field", "5x68"], "field length must be in \\[90, 120\\] m, got 5"),
+        (["match", "--field", "105x8"], "field width must be in \\[45, 90\\] m, got 8"),
+        (["match", "--field", "100000x100000"], "field length must be in \\[90, 120\\] m, got 100000"),
+        (["match", "--ball-mass", "1e-3"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.001"),
+        (["match", "--ball-mass", "1e9"], "ball_mass must be in \\[0.2, 2\\] kg, got 1000000000"),
+        (["match", "--ball-mass", "0.1999999"], "ball_mass must be in \\[0.2, 2\\] kg, got 0.1999999$"),
+        (["match", "--ball-mass", "1e-9"], "ball_mass must be in \\[0.2, 2\\] kg"),
+        (["match", "--goal-height", "100"], "goal_height must be in \\[0.5, 5\\] m, got 100"),
+        (["match", "--seed", "-1"], "seed must be a non-negative integer, got -1"),
+        (["match", "--seed", "1.5"], "seed must be a non-negative integer, got '1.5'"),
+        (["match", "--half", "0"], "--half must be in \\[0.01, 3600\\] s, got 0"),
+        (["match", "--players", "12"], "--players must be in \\[1, 11\\], got 12"),
+        (["match", "--left", "nobody"], "a policy is one of fnb, gnb, random, chaser or FILE.py:Class, got 'nobody'"),
+        (["match", "--right", "missing.py:Team"], "no such file missing.py"),
+        (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
+        (["bench", "world", "--seconds", "-1"], "--seconds must be in \\[0.2, 3600\\] s, got -1"),
+        (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
+        (
+            ["bench", "localization", "--seconds", "5"],
+            "--seconds applies to bench world and bench match, not to bench localization",
+        ),
+        (
+            ["bench", "decision", "--seconds", "5"],
+            "--seconds applies to bench world and bench match, not to bench decision",
+        ),
+        (["bench", "match", "--workers", "2"], "--workers applies to bench world only, not to bench match"),
+        (
+            ["scenario", "sprint", "--seconds", "0", "--out", "x.parquet"],
+            "--seconds must be in \\[0.01, 600\\] s, got 0",
+        ),
+        (["scenario", "kick", "--power", "150", "--out", "x.parquet"], "--power must be in \\[1, 100\\] %, got 150"),
+        (["scene", "--left", "12", "--out", "x.xml"], "--left must be in \\[0, 11\\], got 12"),
+    ],
+)
 def test_absurd_values_are_refused_with_the_value_and_the_range(argv, message, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     try:

@@ -34,7 +34,9 @@ def run_notebook(name: str, tmp_path) -> tuple[str, list]:
     nbclient = pytest.importorskip("nbclient")
     nb = nbformat.read(ROOT / "notebooks" / name, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "stored with outputs"
-    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    nbclient.NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    ).execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     return "".join(o.get("text", "") for o in outputs), [o for o in outputs if "image/png" in o.get("data", {})]
 
@@ -48,7 +50,9 @@ def test_motion_notebook_runs(tmp_path):
 
 @pytest.mark.slow
 def test_localization_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("E2_SEEDS", "1")  # a small setting; the default is the 5 seeds of the table in docs/localization.md
+    monkeypatch.setenv(
+        "E2_SEEDS", "1"
+    )  # a small setting; the default is the 5 seeds of the table in docs/localization.md
     text, images = run_notebook("localization.ipynb", tmp_path)
     assert "seeds [0]" in text
     assert "Table 3" in text and "kfsf" in text

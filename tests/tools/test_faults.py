@@ -25,8 +25,13 @@ pytestmark = pytest.mark.slow
 def small_disk(folder: Path, size: str = "1m"):
     """A filesystem of `size` at `folder` (a tmpfs; root only), or None where none can be mounted."""
     folder.mkdir()
-    mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs",
-                                                    str(folder)], capture_output=True, check=False).returncode == 0
+    mounted = (
+        os.geteuid() == 0
+        and subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)], capture_output=True, check=False
+        ).returncode
+        == 0
+    )
     try:
         yield folder if mounted else None
     finally:
@@ -36,18 +41,25 @@ def small_disk(folder: Path, size: str = "1m"):
 
 def limit_writes(nbytes: int):
     """For a child process: files cannot grow past `nbytes` (EFBIG, as a full disk gives ENOSPC)."""
+
     def start():
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
+
     return start
 
 
 def soccer(args, cwd, preexec=None, timeout=300) -> subprocess.CompletedProcess:
     """`soccer --native ARGS` (the faults, not the CPU mode, are tested here: one interpreter start, not two)."""
-    return subprocess.run([sys.executable, "-m", "soccer", "--native", *map(str, args)], cwd=cwd, capture_output=True,
-                          timeout=timeout, preexec_fn=preexec or (lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)),
-                          check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "soccer", "--native", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        timeout=timeout,
+        preexec_fn=preexec or (lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)),
+        check=False,
+    )
 
 
 def one_line(err: bytes) -> str:
@@ -101,14 +113,19 @@ def test_a_full_disk_keeps_the_previous_file(full, option):
 
 def test_a_full_disk_under_every_other_writer_loses_nothing(full):
     folder, preexec = full
-    for args, name in ((["scene", "--out", "s.xml"], "s.xml"), (["scenario", "sprint", "--out", "k.parquet"], "k.parquet")):
+    for args, name in (
+        (["scene", "--out", "s.xml"], "s.xml"),
+        (["scenario", "sprint", "--out", "k.parquet"], "k.parquet"),
+    ):
         assert soccer(args, folder).returncode == 0
     if preexec is None:  # the tmpfs filled up to its last byte
         with contextlib.suppress(OSError), open(folder / "filler", "wb", buffering=0) as filler:
             while True:
                 filler.write(b"\0" * 4096)
-    for args, name in ((["scene", "--out", "s.xml"], "s.xml"),
-                       (["scenario", "sprint", "--seconds", "600", "--out", "k.parquet"], "k.parquet")):
+    for args, name in (
+        (["scene", "--out", "s.xml"], "s.xml"),
+        (["scenario", "sprint", "--seconds", "600", "--out", "k.parquet"], "k.parquet"),
+    ):
         before = (folder / name).read_bytes()
         r = soccer(args, folder, limit_writes(2000) if preexec is not None else None)
         assert r.returncode == 2, (args, r.stderr)
@@ -134,10 +151,28 @@ def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
     for k in range(20):
         folder = tmp_path / str(k)
         folder.mkdir()
-        proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", "match", "--players", "1", "--half", "300",
-                                 "--quiet", "--log",
-                                 "m.parquet", "--rrd", "m.rrd"], cwd=folder, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "soccer",
+                "--native",
+                "match",
+                "--players",
+                "1",
+                "--half",
+                "300",
+                "--quiet",
+                "--log",
+                "m.parquet",
+                "--rrd",
+                "m.rrd",
+            ],
+            cwd=folder,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )
         deadline = time.monotonic() + 60
         while not (folder / ".m.rrd.partial").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -187,16 +222,23 @@ def test_outputs_that_name_one_file_are_refused_before_anything_runs(tmp_path, s
     assert time.monotonic() - start < 30 and not (tmp_path / "m.out").exists() and partials(tmp_path) == []
 
 
-WRITERS = [["match", "--quiet", "--half", "0.2", "--players", "1", "--log"], ["scenario", "sprint", "--out"],
-           ["scene", "--out"], ["experiment", "localization", "--seeds", "1", "--rrd"]]
+WRITERS = [
+    ["match", "--quiet", "--half", "0.2", "--players", "1", "--log"],
+    ["scenario", "sprint", "--out"],
+    ["scene", "--out"],
+    ["experiment", "localization", "--seeds", "1", "--rrd"],
+]
 
 
 @pytest.mark.parametrize("command", WRITERS, ids=lambda c: c[0])
 def test_names_the_filesystem_refuses_are_one_line_errors(tmp_path, command, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "loop").symlink_to(tmp_path / "loop")
-    for name, why in (("x" * 300, "longer than 255 bytes"), ("loop", "is a symlink loop"),
-                      ("newdir/", "names a directory")):
+    for name, why in (
+        ("x" * 300, "longer than 255 bytes"),
+        ("loop", "is a symlink loop"),
+        ("newdir/", "names a directory"),
+    ):
         code, err = in_process([*command, name], capsys)
         assert code == 2 and why in one_line(err), (name, err)
     assert (tmp_path / "loop").is_symlink() and sorted(p.name for p in tmp_path.iterdir()) == ["loop"]
@@ -212,9 +254,26 @@ def test_a_file_name_that_is_not_utf8_works(tmp_path, command):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_the_passing_experiment_stops_within_a_second_or_two_of_a_signal(tmp_path, sig):
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", "experiment", "passing", "--train", "2000", "--test",
-                             "1000", "--workers", "2"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "soccer",
+            "--native",
+            "experiment",
+            "passing",
+            "--train",
+            "2000",
+            "--test",
+            "1000",
+            "--workers",
+            "2",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     time.sleep(5)  # playing its training episodes on two workers
     start = time.monotonic()
     proc.send_signal(sig)
@@ -228,11 +287,18 @@ def whole_files(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-@pytest.mark.parametrize("command, first, check", [
-    (["experiment", "localization", "--seeds", "40", "--rrd", "l.rrd"], ["--seeds", "1"], "recording"),
-    (["experiment", "passing", "--train", "3000", "--test", "100", "--models", "m"], ["--train", "40", "--test", "4"],
-     "models"),
-], ids=["localization", "passing"])
+@pytest.mark.parametrize(
+    "command, first, check",
+    [
+        (["experiment", "localization", "--seeds", "40", "--rrd", "l.rrd"], ["--seeds", "1"], "recording"),
+        (
+            ["experiment", "passing", "--train", "3000", "--test", "100", "--models", "m"],
+            ["--train", "40", "--test", "4"],
+            "models",
+        ),
+    ],
+    ids=["localization", "passing"],
+)
 def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command, first, check):
     """Each long-running writer stopped by Ctrl-C midway, over the files of a finished earlier run:
     exit 130 within seconds, no partial file, and what is there is whole: the localization's
@@ -240,12 +306,18 @@ def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command
     are written only once trained)."""
     head = command[:2]
     flags = dict(zip(command[2::2], command[3::2]))
-    earlier = soccer([*head, *first, *(x for k in ("--rrd", "--models") if k in flags for x in (k, flags[k]))], tmp_path)
+    earlier = soccer(
+        [*head, *first, *(x for k in ("--rrd", "--models") if k in flags for x in (k, flags[k]))], tmp_path
+    )
     assert earlier.returncode == 0, earlier.stderr
     before = whole_files(tmp_path)
-    proc = subprocess.Popen([sys.executable, "-m", "soccer", "--native", *command], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "soccer", "--native", *command],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     time.sleep(3)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)

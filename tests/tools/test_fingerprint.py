@@ -16,8 +16,9 @@ def test_a_seed_decides_the_fingerprint_and_the_fingerprint_sees_the_game(monkey
 
     def heavier(seed):
         config = draw(seed)
-        return dataclasses.replace(config, bodies=dataclasses.replace(config.bodies,
-                                                                       agent_mass=config.bodies.agent_mass * 1.01))
+        return dataclasses.replace(
+            config, bodies=dataclasses.replace(config.bodies, agent_mass=config.bodies.agent_mass * 1.01)
+        )
 
     monkeypatch.setattr(fp.GameConfig, "draw", heavier)
     assert fp.fingerprint("chaser", "chaser", 2, 0, "event", 6.0) != one

@@ -11,12 +11,12 @@ import pyarrow.parquet as pq
 import pytest
 from scipy.stats import binom
 
-from soccer.tools import scenarios
-from soccer.tools.cli import main
+from soccer.agent.motion import MotionModel
 from soccer.protocol.constants import Coefficients
 from soccer.sim.config import GameConfig
+from soccer.tools import scenarios
+from soccer.tools.cli import main
 from soccer.tools.fit import fit_logs
-from soccer.agent.motion import MotionModel
 from soccer.tools.trajectory import COLUMNS, TrajectoryWriter
 
 TRUE = Coefficients(F_dmax=250.0, xi_A=150.0, F_kmax=40.0, xi_B=0.3)
@@ -40,8 +40,8 @@ def synthetic_log(path, rng, dt=0.01, meta_dt=None, xi_jitter=0.0):
         ang = rng.uniform(-np.pi, np.pi)
         F = model.drive_force(D) * np.array([np.cos(ang), np.sin(ang)])
         s = np.arange(20) * dt
-        agent[c * 20:(c + 1) * 20, 0] = model.agent_position(s, p, v, F)
-        agent[c * 20:(c + 1) * 20, 1] = model.agent_velocity(s, v, F)
+        agent[c * 20 : (c + 1) * 20, 0] = model.agent_position(s, p, v, F)
+        agent[c * 20 : (c + 1) * 20, 1] = model.agent_velocity(s, v, F)
         p, v = model.agent_position(20 * dt, p, v, F), model.agent_velocity(20 * dt, v, F)
         if c == 30:
             p, v = p + np.array([5.0, -3.0]), np.zeros(2)  # teleported by the referee
@@ -141,8 +141,25 @@ def test_fit_works_on_whole_noisy_matches(tmp_path):
     one-minute matches: in one of 22 chasers every kick may be touched again within its 0.1 s."""
     logs = [tmp_path / f"m{seed}.parquet" for seed in (1, 2)]
     for seed, log in zip((1, 2), logs):
-        assert main(["match", "--half", "30", "--seed", str(seed), "--left", "chaser", "--right", "chaser", "--log",
-                     str(log), "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    "match",
+                    "--half",
+                    "30",
+                    "--seed",
+                    str(seed),
+                    "--left",
+                    "chaser",
+                    "--right",
+                    "chaser",
+                    "--log",
+                    str(log),
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
     r = fit_logs(logs)
     paper = Coefficients()
     assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
@@ -162,8 +179,11 @@ def test_the_logs_dt_is_read_and_used(tmp_path, dt):
 
 def covered(r, coefficients):
     """Whether each reported interval covers the coefficient (coefficients not fitted are left out)."""
-    return {name: r[name + "_ci"][0] <= getattr(coefficients, name) <= r[name + "_ci"][1]
-            for name in ("F_dmax", "xi_A", "F_kmax", "xi_B") if r[name] is not None}
+    return {
+        name: r[name + "_ci"][0] <= getattr(coefficients, name) <= r[name + "_ci"][1]
+        for name in ("F_dmax", "xi_A", "F_kmax", "xi_B")
+        if r[name] is not None
+    }
 
 
 @pytest.mark.parametrize("seed", [0, 9])
@@ -186,8 +206,25 @@ def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
     hits = []
     for seed in range(1, 5):
         out = tmp_path / f"m{seed}.parquet"
-        assert main(["match", "--half", "30", "--seed", str(seed), "--left", "chaser", "--right", "chaser", "--log", str(out),
-                     "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    "match",
+                    "--half",
+                    "30",
+                    "--seed",
+                    str(seed),
+                    "--left",
+                    "chaser",
+                    "--right",
+                    "chaser",
+                    "--log",
+                    str(out),
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
         hits += covered(fit_logs([out]), Coefficients()).values()
     assert len(hits) >= 12
     assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits
@@ -226,24 +263,45 @@ HOSTILE = [
     ("kick", {"ball_mass": 1e308}, None, "metadata ball_mass must be in [0.2, 2] kg, got 1e+308"),
     ("sprint", {"substeps": 2.5}, None, "metadata substeps must be an integer in [1, 1000]"),
     ("kick", {"noise_kick_power": float("nan")}, None, "metadata noise_kick_power must be finite"),
-    ("sprint", None, {"object": lambda t: pa.array(np.zeros(t.num_rows, np.int64))},
-     "column 'object' must hold body names (strings), got int64"),
-    ("sprint", None, {"t": lambda t: pa.array([str(v) for v in t.column("t").to_pylist()])},
-     "column 't' must hold numbers (float64), got string"),
+    (
+        "sprint",
+        None,
+        {"object": lambda t: pa.array(np.zeros(t.num_rows, np.int64))},
+        "column 'object' must hold body names (strings), got int64",
+    ),
+    (
+        "sprint",
+        None,
+        {"t": lambda t: pa.array([str(v) for v in t.column("t").to_pylist()])},
+        "column 't' must hold numbers (float64), got string",
+    ),
     ("sprint", None, {"t": _nan_like}, "column 't' has a value that is not finite (nan) in row 0"),
     ("kick", None, {"t": _nan_like}, "column 't' has a value that is not finite (nan) in row 0"),
-    ("kick", None, {"vx": lambda t: pa.array(np.where(np.arange(t.num_rows) == 7, np.inf, 0.0))},
-     "column 'vx' has a value that is not finite (inf) in row 7"),
-    ("sprint", None, {"t": lambda t: pa.array(t.column("t").to_numpy() * 2)},
-     "the metadata's dt 0.01 s disagrees with the time column's step 0.02 s"),
-    ("sprint", None, {"t": lambda t: pa.array(np.where(np.arange(t.num_rows) == 40, -1.0, t.column("t").to_numpy()))},
-     "the times of ball must increase by the metadata's dt 0.01 s, but go from -1 to 0 s"),
+    (
+        "kick",
+        None,
+        {"vx": lambda t: pa.array(np.where(np.arange(t.num_rows) == 7, np.inf, 0.0))},
+        "column 'vx' has a value that is not finite (inf) in row 7",
+    ),
+    (
+        "sprint",
+        None,
+        {"t": lambda t: pa.array(t.column("t").to_numpy() * 2)},
+        "the metadata's dt 0.01 s disagrees with the time column's step 0.02 s",
+    ),
+    (
+        "sprint",
+        None,
+        {"t": lambda t: pa.array(np.where(np.arange(t.num_rows) == 40, -1.0, t.column("t").to_numpy()))},
+        "the times of ball must increase by the metadata's dt 0.01 s, but go from -1 to 0 s",
+    ),
 ]
 
 
 @pytest.mark.parametrize("which, meta, columns, message", HOSTILE)
-def test_fit_refuses_a_hostile_log_naming_the_file_and_the_field(scenario_logs, tmp_path, capsys, which, meta,
-                                                                 columns, message):
+def test_fit_refuses_a_hostile_log_naming_the_file_and_the_field(
+    scenario_logs, tmp_path, capsys, which, meta, columns, message
+):
     src = scenario_logs[0 if which == "sprint" else 1]
     table = pq.read_table(src)
     cols = {k: f(table, k) if f is _nan_like else f(table) for k, f in (columns or {}).items()}

@@ -9,9 +9,9 @@ import time
 
 import numpy as np
 import pytest
+from conftest import soccer_process
 from rerun.chunk import RrdReader
 
-from conftest import soccer_process
 from soccer.tools.cli import main
 from soccer.tools.trajectory import read_log
 

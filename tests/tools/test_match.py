@@ -48,10 +48,17 @@ def test_a_physics_failure_stops_the_match_with_a_valid_incomplete_log(tmp_path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.parquet"]  # and no MUJOCO_LOG.TXT
 
 
-@pytest.mark.parametrize("mode, spot", [
-    ("KickIn_Left", (10.0, 34.0)), ("KickIn_Right", (-20.0, -34.0)), ("corner_kick_left", (52.5, 34.0)),
-    ("corner_kick_right", (-52.5, -34.0)), ("goal_kick_left", (-47.5, 0.0)), ("goal_kick_right", (47.5, 0.0)),
-])
+@pytest.mark.parametrize(
+    "mode, spot",
+    [
+        ("KickIn_Left", (10.0, 34.0)),
+        ("KickIn_Right", (-20.0, -34.0)),
+        ("corner_kick_left", (52.5, 34.0)),
+        ("corner_kick_right", (-52.5, -34.0)),
+        ("goal_kick_left", (-47.5, 0.0)),
+        ("goal_kick_right", (47.5, 0.0)),
+    ],
+)
 @pytest.mark.parametrize("policy", ["chaser", "fnb"])
 def test_the_teams_take_their_restarts(mode, spot, policy):
     """With a player of its team 12 m from the spot (agents run at 1.6 m/s), the team of a set piece
@@ -117,19 +124,45 @@ def test_a_team_of_ones_own_plays_from_a_file(tmp_path, capsys):
         "    def act(self, percepts):\n"
         "        drive = np.zeros((len(percepts), 3))\n"
         "        drive[:, 0] = 100.0\n"
-        "        return Actions.drives(drive)\n")
+        "        return Actions.drives(drive)\n"
+    )
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        assert main(["match", "--left", f"{team}:Runners", "--right", "random", "--players", "2", "--half", "3",
-                     "--quiet", "--json"]) == 0
+        assert (
+            main(
+                [
+                    "match",
+                    "--left",
+                    f"{team}:Runners",
+                    "--right",
+                    "random",
+                    "--players",
+                    "2",
+                    "--half",
+                    "3",
+                    "--quiet",
+                    "--json",
+                ]
+            )
+            == 0
+        )
     r = json.loads(out.getvalue())
     assert r["complete"] and r["left"] == f"{team}:Runners" and r["localization_error_median"][0] is None
     assert main(["match", "--left", f"{team}:Nobody", "--half", "1"]) == 2
     assert "has no class 'Nobody' with an act(percepts) method" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("side, at, shot", [(0, (45.0, 0.0), True), (0, (45.0, 3.0), True), (0, (45.0, 3.9), False),
-                                            (1, (45.0, 0.0), False), (1, (-45.0, 0.0), True), (0, (-20.0, 0.0), False)])
+@pytest.mark.parametrize(
+    "side, at, shot",
+    [
+        (0, (45.0, 0.0), True),
+        (0, (45.0, 3.0), True),
+        (0, (45.0, 3.9), False),
+        (1, (45.0, 0.0), False),
+        (1, (-45.0, 0.0), True),
+        (0, (-20.0, 0.0), False),
+    ],
+)
 def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_the_posts(side, at, shot):
     """Any policy's kicks count: the world's kick, judged once its force is spent, on where the ball
     rolling freely would cross the attacked goal line (posts at +-3.66 m; a 20 m kick from -20 m stops
@@ -142,8 +175,14 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
     from soccer.tools.match import Tally
 
     # the commands take effect 15 steps into the cycle: the kick's force still acts at its end
-    config = GameConfig.draw(0, field_size=(105.0, 68.0), ball_mass=0.43, noise=Noise.off(), rules=False,
-                             timing=Timing(action_latency_steps=15))
+    config = GameConfig.draw(
+        0,
+        field_size=(105.0, 68.0),
+        ball_mass=0.43,
+        noise=Noise.off(),
+        rules=False,
+        timing=Timing(action_latency_steps=15),
+    )
     game = Game(config, Roster.full(1, 1))
     game.reset()
     world = game.world  # the trainer places the ball and the players

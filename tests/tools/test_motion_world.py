@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from soccer.tools import scenarios
 from soccer.protocol.constants import Coefficients
 from soccer.sim.config import GameConfig
+from soccer.tools import scenarios
 from soccer.tools.trajectory import body_track, read_log
 
 C = Coefficients()

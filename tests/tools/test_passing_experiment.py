@@ -27,8 +27,9 @@ N_TRAIN, N_TEST = 1000, 50
 def soccer_json(argv) -> dict:
     """`soccer ARGV` run as a program, in the portable mode (where models come out the same on any CPU):
     its JSON."""
-    done = subprocess.run([sys.executable, "-m", "soccer", *argv], capture_output=True, text=True, check=False,
-                          timeout=1800)
+    done = subprocess.run(
+        [sys.executable, "-m", "soccer", *argv], capture_output=True, text=True, check=False, timeout=1800
+    )
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["versions"]["cpu"]["portable"] is True
@@ -48,8 +49,25 @@ def e3(tmp_path_factory):
     `soccer` runs, in the portable mode (the command restarts itself in it), as `make models` does."""
     folder = tmp_path_factory.mktemp("e3")
     episodes, models = folder / "episodes.parquet", folder / "models"
-    result = soccer_json(["experiment", "passing", "--train", str(N_TRAIN), "--test", str(N_TEST), "--seed", "0",
-                          "--workers", "2", "--json", "--save-episodes", str(episodes), "--models", str(models)])
+    result = soccer_json(
+        [
+            "experiment",
+            "passing",
+            "--train",
+            str(N_TRAIN),
+            "--test",
+            str(N_TEST),
+            "--seed",
+            "0",
+            "--workers",
+            "2",
+            "--json",
+            "--save-episodes",
+            str(episodes),
+            "--models",
+            str(models),
+        ]
+    )
     return result, episodes, models
 
 
@@ -91,8 +109,21 @@ def test_saved_episodes_and_models(e3):
 def test_training_on_saved_episodes_gives_the_same_models(e3, tmp_path):
     _, episodes, models = e3
     # in the fixture's mode: a model's last digits depend on the code numpy runs (the portable mode's point)
-    again = soccer_json(["experiment", "passing", "--episodes", str(episodes), "--test", "2", "--workers", "1",
-                         "--json", "--models", str(tmp_path)])
+    again = soccer_json(
+        [
+            "experiment",
+            "passing",
+            "--episodes",
+            str(episodes),
+            "--test",
+            "2",
+            "--workers",
+            "1",
+            "--json",
+            "--models",
+            str(tmp_path),
+        ]
+    )
     assert again["n_train"] == N_TRAIN and again["n_test"] == 2
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (tmp_path / f"{name}.json").read_text() == (models / f"{name}.json").read_text()
@@ -134,7 +165,9 @@ def test_paired_difference():
     d = a.astype(float) - b
     r = paired_difference(a, b)
     half = 1.959963984540054 * d.std(ddof=1) / math.sqrt(8)
-    assert r["difference"] == pytest.approx(25.0) and r["ci"] == pytest.approx([100 * (0.25 - half), 100 * (0.25 + half)])
+    assert r["difference"] == pytest.approx(25.0) and r["ci"] == pytest.approx(
+        [100 * (0.25 - half), 100 * (0.25 + half)]
+    )
     assert paired_difference(a, a) == {"difference": 0.0, "ci": [0.0, 0.0]}
 
 

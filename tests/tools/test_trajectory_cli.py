@@ -36,8 +36,25 @@ def test_scenario_logs_have_the_format(tmp_path, capsys):
 
 def test_kick_scenario_options(tmp_path):
     out = tmp_path / "kick.parquet"
-    assert main(["scenario", "kick", "--power", "50", "--elevation", "30", "--field", "105x68",
-                 "--ball-mass", "0.42", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "scenario",
+                "kick",
+                "--power",
+                "50",
+                "--elevation",
+                "30",
+                "--field",
+                "105x68",
+                "--ball-mass",
+                "0.42",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     table, consts = read_log(out)
     assert consts["ball_mass"] == 0.42 and consts["field_length"] == 105.0
     b = body_track(table, "ball")
@@ -107,7 +124,10 @@ def test_a_short_scripted_match_plays_and_logs(tmp_path, capsys):
 
 def test_scene_command_writes_mjcf(tmp_path):
     out = tmp_path / "scene.xml"
-    assert main(["scene", "--field", "100x64", "--goal-height", "1.6", "--left", "2", "--right", "1", "--out", str(out)]) == 0
+    assert (
+        main(["scene", "--field", "100x64", "--goal-height", "1.6", "--left", "2", "--right", "1", "--out", str(out)])
+        == 0
+    )
     text = out.read_text()
     assert "left_2/" in text and "right_1/" in text and "post_1_r" in text
     import mujoco
@@ -125,10 +145,12 @@ def test_a_log_names_the_versions_that_made_it_and_fit_reports_them(tmp_path, ca
     table = pq.read_table(out)
     meta = dict(table.schema.metadata)
     older = {**provenance(), "mujoco": "3.3.0"}
-    pq.write_table(table.replace_schema_metadata({**meta, VERSIONS_KEY: json.dumps(older).encode()}),
-                   tmp_path / "older.parquet")
-    pq.write_table(table.replace_schema_metadata({k: v for k, v in meta.items() if k != VERSIONS_KEY}),
-                   tmp_path / "oldest.parquet")
+    pq.write_table(
+        table.replace_schema_metadata({**meta, VERSIONS_KEY: json.dumps(older).encode()}), tmp_path / "older.parquet"
+    )
+    pq.write_table(
+        table.replace_schema_metadata({k: v for k, v in meta.items() if k != VERSIONS_KEY}), tmp_path / "oldest.parquet"
+    )
     assert read_log(tmp_path / "oldest.parquet")[1]["versions"] is None
     logs = [str(tmp_path / n) for n in ("sprint.parquet", "older.parquet", "oldest.parquet")]
     assert main(["fit", *logs, "--json"]) == 0
@@ -147,8 +169,9 @@ def test_a_match_names_its_versions_in_its_json_log_and_recording(tmp_path, caps
     from soccer.tools.recording import read_versions
 
     log, rrd = tmp_path / "m.parquet", tmp_path / "m.rrd"
-    assert main(["match", "--players", "2", "--half", "1", "--quiet", "--json", "--log", str(log), "--rrd",
-                 str(rrd)]) == 0
+    assert (
+        main(["match", "--players", "2", "--half", "1", "--quiet", "--json", "--log", str(log), "--rrd", str(rrd)]) == 0
+    )
     p = provenance()
     assert json.loads(capsys.readouterr().out)["versions"] == p
     assert read_log(log)[1]["versions"] == p
