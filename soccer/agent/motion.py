@@ -19,7 +19,7 @@ import numpy as np
 
 from localization.geometry import dot, norm
 
-from ..protocol.constants import DT, KICK_MARGIN, KICK_STEPS, RESTITUTION, STEPS_PER_PERCEPT, Coefficients, G
+from ..protocol.constants import DT, KICK_MARGIN, KICK_STEPS, RESTITUTION, STEPS_PER_PERCEPT, Coefficients, G, reach
 from ..protocol.percepts import GameInfo
 
 
@@ -59,7 +59,7 @@ class MotionModel:
     @property
     def kick_reach(self) -> float:
         """Centre-to-centre distance within which a kick takes effect (0.401 m), m."""
-        return self.agent_radius + self.ball_radius + self.kick_margin
+        return reach(self.agent_radius, self.ball_radius, self.kick_margin)
 
     @property
     def kick_time(self) -> float:

@@ -116,7 +116,7 @@ class WorldModel:
             goal_height=g.goal_height,
         )
         self.half = np.array([self.field.half_length, self.field.half_width])
-        self.catch_reach = g.agent_radius + g.ball_radius + g.catch_margin
+        self.catch_reach = g.catch_reach
         self.sweep = np.ones(n)
 
     def update(self, p: Percepts) -> None:

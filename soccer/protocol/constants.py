@@ -26,7 +26,8 @@ MAX_TEAM_SIZE = 11
 DRIVE_MAX = 100.0  # percent of F_dmax: the length of a drive vector is clipped to this
 KICK_MARGIN = 0.07  # kick reach beyond contact, m (centre to centre 0.401 m)
 CATCH_MARGIN = 0.8  # catch reach beyond contact, m
-KICK_ELEVATION_MAX = math.radians(50.0)  # elevation clamped to [0, 50] degrees
+KICK_ELEVATION_MAX_DEG = 50.0
+KICK_ELEVATION_MAX = math.radians(KICK_ELEVATION_MAX_DEG)  # elevation clamped to [0, 50] degrees
 KICK_POWER_MIN, KICK_POWER_MAX = 1.0, 100.0  # power clamped to [1, 100] percent
 PAN_STEP_MAX = math.radians(90.0)  # a pantilt command moves pan at most this far
 TILT_STEP_MAX = math.radians(10.0)
@@ -34,6 +35,13 @@ PAN_LIMIT = math.pi  # pan in [-180, 180] degrees
 TILT_LIMIT = math.radians(10.0)  # tilt in [-10, 10] degrees
 BATTERY_DRAIN = 1.0 / 432000.0  # percent per newton and step of driving
 MAX_MESSAGE = 20  # characters of a say message
+
+
+def reach(agent_radius: float, ball_radius: float, margin: float) -> float:
+    """Centre-to-centre distance (m) within which a kick or a catch takes effect: contact plus its
+    margin (the kick's 0.22 + 0.111 + 0.07 = 0.401 m)."""
+    return agent_radius + ball_radius + margin
+
 
 # ---------------------------------------------------------------------- perceptors
 HALF_FOV_H = math.radians(90.0)  # 180 degrees horizontally around pan
@@ -55,13 +63,6 @@ def finite(name: str, value) -> float:
         raise ValueError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {v}")
-    return v
-
-
-def positive(name: str, value) -> float:
-    v = finite(name, value)
-    if v <= 0:
-        raise ValueError(f"{name} must be positive, got {v}")
     return v
 
 

@@ -78,6 +78,12 @@ class Field:
         )
         return LANDMARK_NAMES, pos
 
+    def walls_limit(self, radius: float, margin: float = 0.0) -> np.ndarray:
+        """(x, y): the largest |x| and |y| of the centre of a sphere of `radius` inside the walls,
+        kept `margin` from them."""
+        hl, hw, border = self.half_length, self.half_width, self.border
+        return np.array([hl + border - radius - margin, hw + border - radius - margin])
+
     def in_own_penalty_area(self, team_xy) -> np.ndarray:
         """Whether points (..., 2) given in a team's frame lie in that team's own penalty area: from
         its goal line (x = -L/2) 16.5 m into the field, |y| <= 16.5 + 3.66. Behind the goal line is

@@ -34,6 +34,7 @@ from .constants import (
     check_ranges,
     range_of,
     ranged,
+    reach,
 )
 from .field import Field
 from .playmodes import PLAY_MODES, mode_index
@@ -83,11 +84,11 @@ class GameInfo:
     @property
     def kick_reach(self) -> float:
         """Centre-to-centre distance (m) within which a kick takes effect."""
-        return self.agent_radius + self.ball_radius + self.kick_margin
+        return reach(self.agent_radius, self.ball_radius, self.kick_margin)
 
     @property
     def catch_reach(self) -> float:
-        return self.agent_radius + self.ball_radius + self.catch_margin
+        return reach(self.agent_radius, self.ball_radius, self.catch_margin)
 
     def field(self) -> Field:
         """The field this GameState describes (FIFA's penalty and centre dimensions)."""

@@ -31,6 +31,7 @@ from ..protocol.constants import (
     in_range,
     range_of,
     ranged,
+    reach,
 )
 from ..protocol.field import Field
 from ..protocol.percepts import GameInfo
@@ -63,11 +64,11 @@ class Bodies:
 
     @property
     def kick_reach(self) -> float:
-        return self.agent_radius + self.ball_radius + self.kick_margin
+        return reach(self.agent_radius, self.ball_radius, self.kick_margin)
 
     @property
     def catch_reach(self) -> float:
-        return self.agent_radius + self.ball_radius + self.catch_margin
+        return reach(self.agent_radius, self.ball_radius, self.catch_margin)
 
 
 def parse_field(text: str) -> tuple[float, float]:

@@ -40,7 +40,7 @@ import math
 import mujoco
 import numpy as np
 
-from ..protocol.constants import DT, STEPS_PER_PERCEPT
+from ..protocol.constants import DT, STEPS_PER_PERCEPT, G
 from .config import GameConfig
 from .roster import Roster
 from .scene import build_scene
@@ -48,7 +48,6 @@ from .scene import build_scene
 SLACK = 1e-4  # m added to every bound: a ball resting on the ground still settles by some micrometres
 GROUND_HEIGHT = 1e-3  # m: the ball slides on the ground when its centre is this close to its radius ...
 GROUND_SPEED = 1e-3  # m/s ... and it moves up or down slower than this
-G = 9.81
 GROUND_OFF = 1e3  # m taken off the ground's margin in the proof: no contact with it can be found
 BALL_AWAY = (-1e4, -1e4, 1e3, 1.0, 0.0, 0.0, 0.0)  # where a cluster's ball waits while the ball moves in closed form
 

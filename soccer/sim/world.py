@@ -23,6 +23,7 @@ from ..protocol.actions import clip_drive
 from ..protocol.constants import (
     BATTERY_DRAIN,
     DT,
+    KICK_ELEVATION_MAX_DEG,
     KICK_POWER_MAX,
     KICK_POWER_MIN,
     KICK_STEPS,
@@ -40,6 +41,7 @@ from .roster import Roster
 from .scene import Scene, build_scene
 
 PLAYER_GAP = 0.5  # a placed player keeps this far (centre to centre) from every other body
+PLACE_MARGIN = 0.05  # m a placed player keeps from the walls
 PENETRATION_TOLERANCE = 1e-3  # m: a trainer's placement may not sink deeper than this into a body
 TOUCH_MARGIN = 0.01  # a player touches the ball when their centres are this close beyond contact
 PUSH_SPEED = 2.0  # m/s a collision may add to a player's or the ball's speed, for the touch bounds
@@ -222,7 +224,7 @@ class World:
         if pos.shape != (3,) or vel.shape != (3,) or not (np.isfinite(pos).all() and np.isfinite(vel).all()):
             raise ValueError(f"ball position and velocity must be 3 finite numbers, got {pos.tolist()}, {vel.tolist()}")
         f, r = self.config.field, self.config.bodies.ball_radius
-        lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r, f.wall_height - r])
+        lim = np.append(f.walls_limit(r), f.wall_height - r)
         if np.any(np.abs(pos[:2]) > lim[:2]) or not r - PENETRATION_TOLERANCE <= pos[2] <= lim[2]:
             raise ValueError(
                 f"the ball must be placed inside the walls and on or above the ground: |x| <= {lim[0]:g}, "
@@ -247,7 +249,7 @@ class World:
         if not np.isfinite(positions).all():
             raise ValueError(f"teleport positions must be finite, got {positions.tolist()}")
         f, r = self.config.field, self.config.bodies.agent_radius
-        lim = np.array([f.half_length + f.border - r, f.half_width + f.border - r])
+        lim = f.walls_limit(r)
         if np.any(np.abs(positions) > lim):
             raise ValueError(
                 f"players must be placed inside the walls, |x| <= {lim[0]:g} and |y| <= {lim[1]:g} m, "
@@ -285,9 +287,7 @@ class World:
         `keep_from`, and with `own_half` in its own half (team-frame x <= 0). Every player the rules
         move is placed this way."""
         f, b = self.config.field, self.config.bodies
-        lim = np.array(
-            [f.half_length + f.border - b.agent_radius - 0.05, f.half_width + f.border - b.agent_radius - 0.05]
-        )
+        lim = f.walls_limit(b.agent_radius, PLACE_MARGIN)
         others = np.delete(self.player_pos[:, :2], i, axis=0)
         keep = [(self.ball_pos[:2], PLAYER_GAP)] + [(np.asarray(c, float), rad) for c, rad in keep_from]
         target = np.clip(np.asarray(target, float), -lim, lim)  # the nearest point inside the walls first
@@ -360,7 +360,7 @@ class World:
         noise = self.config.noise
         rel = self.ball_pos[None, :2] - self.player_pos[ok, :2]
         azimuth = np.arctan2(rel[:, 1], rel[:, 0])
-        elev_deg = np.clip(np.degrees(elevation[ok]), 0.0, 50.0)
+        elev_deg = np.clip(np.degrees(elevation[ok]), 0.0, KICK_ELEVATION_MAX_DEG)
         pw = np.clip(power[ok], KICK_POWER_MIN, KICK_POWER_MAX)
         sigma_elev = noise.kick_elevation_sigma_deg(elev_deg)
         if noise.kick_direction_rad > 0 or noise.kick_power > 0 or np.any(sigma_elev > 0):
@@ -391,7 +391,7 @@ class World:
         y = np.clip(position[mask, 1], -f.half_width, f.half_width)
         xy = np.stack([x, y], axis=1) * self.team_sign[mask, None]
         idx = np.flatnonzero(mask)
-        lim = np.array([f.half_length + f.border, f.half_width + f.border]) - self.config.bodies.agent_radius - 0.05
+        lim = f.walls_limit(self.config.bodies.agent_radius, PLACE_MARGIN)
         xy = np.clip(xy, -lim, lim)  # as `place` clips
         if self._all_free(idx, xy):  # what `place` would do for each in turn, in one teleport
             try:
@@ -430,13 +430,7 @@ class World:
 
     def in_own_penalty_area(self, point: np.ndarray) -> np.ndarray:
         """(A,) whether a global point lies in each player's own penalty area."""
-        f = self.config.field
-        team = point[None, :2] * self.team_sign[:, None]
-        return (
-            (team[:, 0] >= -f.half_length)
-            & (team[:, 0] <= -f.half_length + f.penalty_depth)
-            & (np.abs(team[:, 1]) <= f.penalty_half_width)
-        )
+        return self.config.field.in_own_penalty_area(point[None, :2] * self.team_sign[:, None])
 
     def catch(self, mask) -> np.ndarray:
         """Goalkeepers (unum 1) catch a ball in their own penalty area within 0.22 + 0.111 + 0.8 m:
