@@ -2,7 +2,7 @@
 
 A vision percept gives each object's distance d between centres, theta = its horizontal angle in the
 agent's team frame minus the camera pan (normalised to (-pi, pi]), and phi = its elevation angle minus
-the camera tilt (PROTOCOL.md section 5). The simulator computes vision with `team_to_polar`; agents
+the camera tilt (docs/protocol.md section 5). The simulator computes vision with `team_to_polar`; agents
 and the localizer invert it with `polar_to_team`. Numpy only, any leading shape; radians and metres.
 """
 

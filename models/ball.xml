@@ -1,6 +1,6 @@
 <!-- The ball: radius 0.111 m, mass drawn per game in [0.41, 0.45] kg.
      Its contacts are frictionless (priority 1, condim 1) so it slides instead of rolling: a rolling
-     sphere would act as mass 1.4 m and break the fitted model (shared PHYSICS.md). It moves on three
+     sphere would act as mass 1.4 m and break the fitted model (docs/physics.md). It moves on three
      slide joints along the global axes, whose damping is the linear drag xi_B, and turns on a ball
      joint without damping (a free joint's damping would also stop its spin). The slides' ref is the
      body's position, so qpos is the global position. soccer/sim/scene.py writes the game's values. -->

@@ -1,4 +1,4 @@
-"""Where ground truth stops: the agent side never imports the simulator (ARCHITECTURE.md)."""
+"""Where ground truth stops: the agent side never imports the simulator (the layering of the README's Layout)."""
 
 import ast
 import subprocess

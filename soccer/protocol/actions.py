@@ -1,4 +1,4 @@
-"""Effector commands (PROTOCOL.md section 4). `Actions` holds the commands of a batch of agents as
+"""Effector commands (docs/protocol.md section 4). `Actions` holds the commands of a batch of agents as
 arrays, with a mask per effector saying who used it: it is what the game engine takes and what the
 dm_env action is (a dict of the same arrays). `Action` is one agent's commands, a convenience that
 converts to it.
@@ -6,7 +6,7 @@ converts to it.
 Units: drive (x, y, z) percent of F_dmax in the team frame (persistent until changed; z ignored);
 kick (elevation rad, power percent); beam (x, y, z) m in the team frame (BeforeKickOff only);
 pantilt (dpan, dtilt) rad, relative; say: one message; catch: the keeper's catch. Out-of-range
-values are clamped by the server as PROTOCOL.md says; values that are not finite numbers, and
+values are clamped by the server as docs/protocol.md says; values that are not finite numbers, and
 illegal messages, are refused here with a ValueError naming them.
 """
 

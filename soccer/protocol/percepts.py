@@ -1,4 +1,4 @@
-"""What an agent perceives (PROTOCOL.md section 5): Vision, GameState, AgentState and hear.
+"""What an agent perceives (docs/protocol.md section 5): Vision, GameState, AgentState and hear.
 
 One representation: `Percepts` holds the arrays of a batch of agents (leading axis A); `Percepts[i]`
 is agent i's `Percept`; `Percepts.observation()` is the dm_env observation, a dict of the same

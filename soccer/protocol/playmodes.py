@@ -1,4 +1,4 @@
-"""Play modes: the exact strings of the 2006 server (PROTOCOL.md section 6). `X_Left` means the left
+"""Play modes: the exact strings of the 2006 server (docs/protocol.md section 6). `X_Left` means the left
 team takes the set piece; `Goal_Left` means the left team scored."""
 
 from __future__ import annotations

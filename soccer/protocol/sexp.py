@@ -1,4 +1,4 @@
-"""The server protocol's s-expression text (PROTOCOL.md sections 4-5), as an encoding of `Percept`
+"""The server protocol's s-expression text (docs/protocol.md sections 4-5), as an encoding of `Percept`
 and `Action`: what `perception` produces and agents consume, written the way the 2006 server wrote
 it. Numbers are printed like C's %g with 6 significant digits, angles in degrees, so a round trip
 keeps 6 significant digits and text -> percept -> text is exact.

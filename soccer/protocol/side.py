@@ -1,5 +1,5 @@
 """The two teams. The left team's frame is the global frame; the right team's is rotated by 180
-degrees (x and y negated), so that every agent sees x pointing at the opponent goal (PROTOCOL.md
+degrees (x and y negated), so that every agent sees x pointing at the opponent goal (docs/protocol.md
 section 3). `Side.sign` is the one place that flip is written."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Constants of the field, bodies, coefficients, noise and timing, and the per-game draws.
 
 Everything here is a frozen dataclass. Values follow the paper (section 2, Table 1, eqs. 35-38) and
-the 2006 server (shared PROTOCOL.md); where they disagree the paper wins and the server's value is an
+the 2006 server (docs/protocol.md); where they disagree the paper wins and the server's value is an
 option.
 """
 
@@ -112,7 +112,7 @@ class Contact:
     ball sinks 8.5 cm into a post, under the 15 cm that would let it through."""
 
     # fewer than 5 substeps let a fast ball through posts and nets; softer contacts let it sink too
-    # deep, stiffer ones are unstable at the 2 ms substep (shared PERFORMANCE.md, PHYSICS.md)
+    # deep, stiffer ones are unstable at the 2 ms substep (docs/performance.md, docs/physics.md)
     substeps: int = ranged(5, 5, 50, integer=True)  # MuJoCo steps of DT / substeps inside every server step of DT
     stiffness: float = ranged(1.0e5, 5.0e4, 2.0e5, "N/m per kg")
     restitution: float = ranged(RESTITUTION, 0.05, 0.95)  # ball on ground, walls, posts and players
@@ -151,7 +151,7 @@ class Contact:
 
 @dataclass(frozen=True)
 class Rules:
-    """The referee's rules (PROTOCOL.md sections 6-7). Durations in game seconds, distances in m."""
+    """The referee's rules (docs/protocol.md sections 6-7). Durations in game seconds, distances in m."""
 
     first_kickoff: str = "coin"  # who kicks off the first half: "coin" (seeded toss), "left", "right"
     offside: bool = True

@@ -1,5 +1,5 @@
 """Percepts of every agent at once from the world's ground truth: Vision, GameState, AgentState and
-hear (PROTOCOL.md section 5), with the paper's Table 1 noise. What they contain is described in
+hear (docs/protocol.md section 5), with the paper's Table 1 noise. What they contain is described in
 `soccer.protocol.percepts`; this module is the only place that computes them, and the only place
 that handles `say` and hearing.
 """

@@ -1,4 +1,4 @@
-"""Play modes and rules of the 2006 server (PROTOCOL.md sections 6-7).
+"""Play modes and rules of the 2006 server (docs/protocol.md sections 6-7).
 
 The referee runs once per percept cycle on what the world tracked during it: the ball's position
 after every physics step (so a ball that enters the goal and leaves it within a cycle is still a

@@ -1,7 +1,7 @@
 """The create/init handshake: which agents play, for which team, with which uniform number.
 
 The first team name to arrive plays left, the second right, a third is refused; unum 0 means the
-next free number; at most 11 per team; a duplicate unum is refused (PROTOCOL.md section 2).
+next free number; at most 11 per team; a duplicate unum is refused (docs/protocol.md section 2).
 """
 
 from __future__ import annotations

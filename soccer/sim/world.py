@@ -1,6 +1,6 @@
 """The world of one game: effectors applied to all players as arrays, stepping, ground truth.
 
-Effectors follow PROTOCOL.md section 4 with the paper's Table 1 noise. Forces are set on MjData; the
+Effectors follow docs/protocol.md section 4 with the paper's Table 1 noise. Forces are set on MjData; the
 stepping is split only where something changes (a kick's force ends, a battery runs out), and each
 stretch is stepped by MuJoCo in C or, where no contact can begin (`physics="event"`, the default),
 advanced in closed form (`soccer.sim.freeflight`). Angles are radians; vectors given in a team

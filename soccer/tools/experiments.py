@@ -1,4 +1,4 @@
-"""The paper's experiments (shared EXPERIMENTS.md). E1: the motion models against the noise-free world
+"""The paper's experiments. E1: the motion models against the noise-free world
 (Table 2), the Goto skill over 10 m (Figure 3) and the dribble (Figure 4)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""E2: localization (paper section 4.5, Tables 3 and 4; shared EXPERIMENTS.md).
+"""E2: localization (paper section 4.5, Tables 3 and 4).
 
 An agent runs at full drive along x across the field (from 5 m inside its own goal line to 5 m before
 the opponent's), looking ahead (vision restricted to 180 x 90 degrees), with every Table 1 noise on.

@@ -1,4 +1,4 @@
-"""E3: pass evaluation (paper section 5.3-5.4, Table 5; shared EXPERIMENTS.md).
+"""E3: pass evaluation (paper section 5.3-5.4, Table 5).
 
 Every agent acts on its own percepts: it localizes (`Localizer`, started where it was placed), tracks the
 ball (`BallTracker`), and uses the skills of section 3. All Table 1 noise is on.

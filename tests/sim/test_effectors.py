@@ -1,4 +1,4 @@
-"""Effector rules of PROTOCOL.md section 4 and the paper's Table 1 noise, on the real world."""
+"""Effector rules of docs/protocol.md section 4 and the paper's Table 1 noise, on the real world."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Vision, GameState, AgentState and hear (PROTOCOL.md section 5) from the real world."""
+"""Vision, GameState, AgentState and hear (docs/protocol.md section 5) from the real world."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The referee on the real world: every situation of PROTOCOL.md sections 6-7 (kick-ins, goal kicks,
+"""The referee on the real world: every situation of docs/protocol.md sections 6-7 (kick-ins, goal kicks,
 corners and goals on both physics modes)."""
 
 import dataclasses

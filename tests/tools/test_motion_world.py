@@ -94,7 +94,7 @@ def test_lofted_kick_follows_eqs_22_and_34_until_landing(tmp_path, physics):
     flying = (b["t"] > 0.02) & (z_model > 0.111)
     flight_end = np.flatnonzero(~flying & (b["t"] > 0.2))[0]
     seg = slice(3, flight_end)
-    # Euler is first order: about 6 cm at most at a 10 ms step (shared PHYSICS.md), so 1.2 cm at 2 ms
+    # Euler is first order: about 6 cm at most at a 10 ms step (docs/physics.md), so 1.2 cm at 2 ms
     assert np.abs(b["z"][seg] - z_model[seg]).mean() < 0.01
     x_model = ball_position(b["t"], m_b, F=C.F_kmax * math.cos(math.radians(45)))
     assert np.abs(b["x"][seg] - x_model[seg]).mean() < 0.01
