@@ -18,35 +18,12 @@ from localization.mcl import PAN, TILT, VX, VY, X, Y
 from ..protocol.actions import Actions
 from ..protocol.percepts import Percepts
 from ..protocol.playmodes import SET_PIECES, mode_kind
+from .formation import formation_places
 from .localizer import Localizer
 from .skills import kick_to, look_at_ball
 
-# team-frame formation places by unum (x as a fraction of the half length, y of the half width)
-FORMATION = np.array(
-    [
-        [-0.95, 0.0],
-        [-0.7, -0.6],
-        [-0.7, -0.2],
-        [-0.7, 0.2],
-        [-0.7, 0.6],
-        [-0.4, -0.5],
-        [-0.4, -0.15],
-        [-0.4, 0.15],
-        [-0.4, 0.5],
-        [-0.15, -0.2],
-        [-0.15, 0.2],
-    ]
-)
 CHASERS = 2
 KICK_ALIGNMENT = np.radians(15.0)  # kick when the ball is within this of the line to the goal
-
-
-def formation_places(percepts: Percepts) -> np.ndarray:
-    """Team-frame formation places (A, 2) of the agents, from their GameInfo (unum, field size)."""
-    info = percepts.info
-    unum = np.array([g.unum for g in info])
-    size = np.array([[g.field_length / 2, g.field_width / 2] for g in info])
-    return FORMATION[unum - 1] * size
 
 
 class Chasers:

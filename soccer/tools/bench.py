@@ -95,7 +95,7 @@ def _match_speed(seed: int, physics: str) -> float:
     """Sim seconds per wall second of the engine in a scripted match (`play_game`)."""
     from .parallel import play_game
 
-    g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
+    g = play_game(seed, MATCH_SECONDS, physics, policy="chaser")
     return g["sim_seconds"] / g["wall_seconds"]
 
 
@@ -119,7 +119,7 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
             )
             x, env, replay = bench_env(seconds, seed, physics)
             random[physics].append(x)
-            g = play_game(seed, MATCH_SECONDS, physics, policy="chasers")
+            g = play_game(seed, MATCH_SECONDS, physics, policy="chaser")
             match[physics].append(g["sim_seconds"] / g["wall_seconds"])
             if physics == "event":
                 random_shares = env.game.world.stepping_shares()
@@ -138,7 +138,7 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
             "on both physics ...",
             file=sys.stderr,
         )
-        play_game(other, MATCH_SECONDS, "event", policy="chasers")
+        play_game(other, MATCH_SECONDS, "event", policy="chaser")
         by_seed[other] = _match_speed(other, "event") / _match_speed(other, "mujoco")
     print("  dm_control soccer 2 v 2 ...", file=sys.stderr)
     z = bench_dm_control(min(seconds, 10.0), seed)
@@ -354,7 +354,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
 
     from ..agent import team
     from ..agent.localizer import Localizer
-    from ..agent.team import PaperTeam, WorldModel
+    from ..agent.paper_team import PaperTeam, WorldModel
     from ..sim.game import Game
     from ..sim.perception import Perception
     from ..sim.roster import Roster

@@ -338,7 +338,7 @@ def _localization(args) -> int:
 
 
 def _motion(args) -> int:
-    from .experiments import motion_experiment, write_figures
+    from .motion_experiment import motion_experiment, write_figures
 
     plots = output_dir(args.plots, "--plots") if args.plots is not None else None
     result = motion_experiment(seed=args.seed)

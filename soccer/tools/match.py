@@ -3,7 +3,7 @@ passer, the scripted chasers, or a user's own class. The game engine steps all a
 match can log its trajectories and the referee's events (Parquet) and record the game, every
 agent's particle cloud and its localization error (rerun).
 
-A policy is named by POLICY: `fnb` / `gnb` (the layered agent, `soccer.agent.team.PaperTeam`, passing
+A policy is named by POLICY: `fnb` / `gnb` (the layered agent, `soccer.agent.paper_team.PaperTeam`, passing
 with the shipped Fuzzy or Gaussian Naive Bayes of E3), `random` (the same agent passing to a random
 team-mate), `chaser` (every player runs at the ball and kicks it towards the goal), or `FILE.py:Class`:
 a class in a file of yours, built as `Class(rng)` with its own random stream, whose
@@ -29,7 +29,7 @@ from decision.naive_bayes import NaiveBayes
 
 from ..agent.chaser import Chasers
 from ..agent.motion import MotionModel
-from ..agent.team import PaperTeam
+from ..agent.paper_team import PaperTeam
 from ..agent.teams import Policy, PolicyError, TwoTeams
 from ..protocol.side import Side
 from ..seeding import stream

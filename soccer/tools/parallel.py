@@ -5,7 +5,7 @@ scales with processes. `parallel_map` is the one pool of the project (E3 uses it
 plays seeded games headless and reports the aggregate simulated seconds per wall second.
 
     from soccer.tools.parallel import run_games
-    run_games(range(8), seconds=60, policy="chasers")  # 8 one-minute 11 v 11 games on every core
+    run_games(range(8), seconds=60, policy="chaser")  # 8 one-minute 11 v 11 games on every core
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 
-POLICIES = ("random", "chasers")
+POLICIES = ("random_commands", "chaser")  # what plays: random commands, or the scripted chasers
 
 
 def _worker_start() -> None:
@@ -67,7 +67,7 @@ def random_actions(rng: np.random.Generator, n: int):
 
 
 def play_game(
-    seed: int, seconds: float = 60.0, physics: str = "event", players: int = 11, policy: str = "random"
+    seed: int, seconds: float = 60.0, physics: str = "event", players: int = 11, policy: str = "random_commands"
 ) -> dict:
     """One seeded game of `players` a side for `seconds`: random commands from kick-off, or the
     scripted chasers from the start (they beam to their formation before kick-off). Its simulated
@@ -84,12 +84,10 @@ def play_game(
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
     game = Game(GameConfig.draw(seed, physics=physics), Roster.full(players, players))
     percepts = game.reset()
-    if policy == "random":
+    if policy == "random_commands":
         game.kick_off()
     rng = np.random.default_rng(seed)
-    teams = (
-        TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1))) if policy == "chasers" else None
-    )
+    teams = TwoTeams(Chasers(stream(seed, "team", 0)), Chasers(stream(seed, "team", 1))) if policy == "chaser" else None
     cycles = int(round(seconds / game.config.timing.cycle))
     wall = 0.0
     for _ in range(cycles):
@@ -110,7 +108,7 @@ def run_games(
     seconds: float = 60.0,
     physics: str = "event",
     players: int = 11,
-    policy: str = "random",
+    policy: str = "random_commands",
     workers: int | None = None,
 ) -> dict:
     """Play one game per seed, in parallel; the aggregate simulated seconds per wall second (all

@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 from soccer.agent.motion import MotionModel
 from soccer.protocol.constants import Coefficients, Noise
 from soccer.sim.config import GameConfig
-from soccer.tools.experiments import model_of
+from soccer.tools.motion_experiment import model_of
 
 M = MotionModel(ball_mass=0.43)
 KICK_TIME = M.kick_time

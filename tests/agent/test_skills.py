@@ -10,7 +10,7 @@ from soccer.agent.motion import MotionModel
 from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to
 from soccer.protocol.actions import Action, Actions
 from soccer.sim.config import GameConfig
-from soccer.tools.experiments import dribble_run, goto_run, single_agent_world
+from soccer.tools.motion_experiment import dribble_run, goto_run, single_agent_world
 
 
 @pytest.mark.parametrize("seed", [0, 1])

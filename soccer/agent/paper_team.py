@@ -39,7 +39,7 @@ from ..protocol.field import Field
 from ..protocol.percepts import OWN, Percepts
 from ..protocol.playmodes import mode_kind
 from .ball import BallTracker
-from .chaser import formation_places
+from .formation import formation_places
 from .localizer import Localizer, filter_params, variant
 from .passing import choose_receiver, pass_features
 from .skills import (

@@ -8,7 +8,7 @@ import pytest
 
 from decision.naive_bayes import GaussianNaiveBayes
 from soccer.agent.chaser import Chasers
-from soccer.agent.team import PaperTeam
+from soccer.agent.paper_team import PaperTeam
 from soccer.agent.teams import TwoTeams
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
