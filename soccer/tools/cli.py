@@ -109,10 +109,6 @@ def _config(args) -> GameConfig:
     )
 
 
-def _percent(x) -> str:
-    return "-" if x is None else f"{100 * x:.0f} %"
-
-
 def _human(value):
     """A value for people: floats to 6 significant digits, recursively."""
     if isinstance(value, float):
@@ -139,43 +135,22 @@ def _print(result: dict, as_json: bool) -> None:
 
 # ---------------------------------------------------------------------- commands
 def cmd_match(args) -> int:
-    import numpy as np
-
-    from ..agent.teams import PolicyError, TwoTeams
-    from .match import make_policy, match_config, run_match
+    from ..agent.teams import PolicyError
+    from .match import build_teams, match_config, match_summary, run_match
 
     if args.log is not None and args.log == args.rrd:  # both already resolved through links and ./
         raise ValueError(f"--log and --rrd name the same file {args.log}: give two files")
+    cfg = match_config(args.half, _config(args))
     # a policy that cannot be loaded, built or joined fails before anything is written
-    policies = [make_policy(spec, np.random.default_rng(0)) for spec in (args.left, args.right)]
     try:
-        TwoTeams(*policies, names=(args.left, args.right))
+        teams = build_teams(cfg, args.left, args.right)
     except PolicyError as e:
         raise ValueError(str(e)) from e
-    cfg = match_config(args.half, _config(args))
-    result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, progress=not args.quiet)
+    result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, not args.quiet, teams=teams)
     if args.json:
         _json(result)
     else:
-        pos = result["possession"]
-        err = result["localization_error_median"]
-        print(
-            f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
-            + ("" if result["complete"] else f"  (stopped: {result['stopped']})")
-        )
-        for k, name in enumerate((result["left"], result["right"])):
-            print(
-                f"  {name:8s} possession {_percent(pos[k])}, passes {result['passes_completed'][k]}/"
-                f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
-                f"{'-' if err[k] is None else f'{err[k]:.3f} m'} (median)"
-            )
-        print(
-            f"  {result['game_time']:g} s of game in {result['wall_seconds']:.1f} s "
-            f"({result['sim_seconds_per_wall_second']:.0f} x real time)"
-        )
-        for what in ("log", "recording"):
-            if result[what]:
-                print(f"  {what}: {result[what]}")
+        print(match_summary(result))
     if result["complete"]:
         return 0
     if result["failed"] == "policy":
@@ -253,12 +228,7 @@ def cmd_experiment(args) -> int:
 
 def _passing(args) -> int:
     from .files import output_dir, write_text
-    from .passing_experiment import (
-        STRATEGIES,
-        load_episodes,
-        passing_experiment,
-        save_episodes,
-    )
+    from .passing_experiment import load_episodes, passing_experiment, passing_table, save_episodes
 
     models_dir = output_dir(args.models, "--models") if args.models is not None else None
     training = load_episodes(args.episodes) if args.episodes is not None else None
@@ -276,15 +246,7 @@ def _passing(args) -> int:
     if args.json:
         _json(result)
         return 0
-    print(
-        f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
-        f"(seed {result['seed']})"
-    )
-    print(f"{'strategy':12s} {'SUCCESS':>8s} {'95 % interval':>16s} {'MISS':>6s} {'paper':>6s}")
-    for s in STRATEGIES:
-        r = result[s]
-        paper = f"{r['paper']:6.1f}" if "paper" in r else f"{'-':>6s}"
-        print(f"{s:12s} {r['success']:8.1f} {r['ci'][0]:7.1f} - {r['ci'][1]:5.1f} {100 - r['success']:6.1f} {paper}")
+    print(passing_table(result))
     for f in result.get("model_files", []):
         print("model:", f)
     return 0
@@ -292,7 +254,7 @@ def _passing(args) -> int:
 
 def _localization(args) -> int:
     from ..sim.config import GameConfig
-    from .localization_experiment import VARIANTS, localization_experiment
+    from .localization_experiment import localization_experiment, localization_table
     from .recording import Recording
 
     recording = None
@@ -310,35 +272,14 @@ def _localization(args) -> int:
     if args.json:
         _json(result)
         return 0
-    paper3, paper4 = result["paper"]["table_3_mcl"]["x"], result["paper"]["table_4"]
-    mcl = result["mcl"]["x"]
-    print(f"Table 3: plain MCL, error in x (m), {result['percepts']} percepts of seeds {result['seeds']}")
-    print(f"{'':10s} {'ours':>10s} {'paper':>10s}")
-    for k in ("min", "max", "mean"):
-        print(f"{k:10s} {mcl[k]:10.6f} {paper3[k]:10.6f}")
-    print("\nTable 4: AMCL, absolute error (m)")
-    print(
-        f"{'':10s} {'max':>8s} {'mean':>8s} {'std':>8s}   {'paper max':>9s} {'mean':>7s} {'std':>7s}   "
-        f"{'x mean':>7s} {'y mean':>7s}"
-    )
-    for v in VARIANTS:
-        r, p = result[v]["abs"], paper4.get(v)
-        paper = f"{p['max']:9.3f} {p['mean']:7.3f} {p['std']:7.3f}" if p else f"{'-':>9s} {'-':>7s} {'-':>7s}"
-        print(
-            f"{v:10s} {r['max']:8.4f} {r['mean']:8.4f} {r['std']:8.4f}   {paper}   "
-            f"{result[v]['x']['mean']:7.4f} {result[v]['y']['mean']:7.4f}"
-        )
-    print("\nkidnap recovery (percepts until the error is under 0.1 m after a 15 m teleport, not flagged):")
-    for v in VARIANTS:
-        r = result["kidnap_recovery_percepts"][v]
-        print(f"{v:10s} median {r['median']}, max {r['max']}" if r["median"] is not None else f"{v:10s} not recovered")
+    print(localization_table(result))
     if recording is not None:
         print("recording:", recording.path)
     return 0
 
 
 def _motion(args) -> int:
-    from .motion_experiment import motion_experiment, write_figures
+    from .motion_experiment import motion_experiment, motion_table, write_figures
 
     plots = output_dir(args.plots, "--plots") if args.plots is not None else None
     result = motion_experiment(seed=args.seed)
@@ -348,21 +289,7 @@ def _motion(args) -> int:
     if args.json:
         _json(table)
         return 0
-    print(
-        f"Table 2 (seed {args.seed}): absolute position error of the models against the noise-free pure-MuJoCo world, m"
-    )
-    print(f"{'model':16s} {'mean':>10s} {'std':>10s} {'paper mean':>11s} {'paper std':>10s}")
-    for key in ("agent", "ball_xy", "ball_z", "ball_z_bounce"):
-        row = table[key]
-        paper = (
-            f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}"
-        )
-        print(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
-    ev = table["event_driven"]
-    print(
-        f"event-driven world (mean, m): agent {ev['agent']:.2g}, ball_xy {ev['ball_xy']:.2g}, ball_z_bounce "
-        f"{ev['ball_z_bounce']:.4f}: {ev['note']}"
-    )
+    print(motion_table(table, args.seed))
     print("goto:", _human(table["goto"]))
     print("dribble:", _human(table["dribble"]))
     for f in table.get("figures", []):

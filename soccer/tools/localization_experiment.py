@@ -132,3 +132,34 @@ def localization_experiment(seeds: int = 5, recorder=None, progress=None) -> dic
         "alpha_fast 0.99; kidnap: a 15 m teleport after 100 percepts, not flagged"
     )
     return out
+
+
+def localization_table(result: dict) -> str:
+    """Tables 3 and 4 and the kidnap recovery as text, beside the paper's numbers, from the result of
+    `localization_experiment`."""
+    lines = []
+    paper3, paper4 = result["paper"]["table_3_mcl"]["x"], result["paper"]["table_4"]
+    mcl = result["mcl"]["x"]
+    lines.append(f"Table 3: plain MCL, error in x (m), {result['percepts']} percepts of seeds {result['seeds']}")
+    lines.append(f"{'':10s} {'ours':>10s} {'paper':>10s}")
+    for k in ("min", "max", "mean"):
+        lines.append(f"{k:10s} {mcl[k]:10.6f} {paper3[k]:10.6f}")
+    lines.append("\nTable 4: AMCL, absolute error (m)")
+    lines.append(
+        f"{'':10s} {'max':>8s} {'mean':>8s} {'std':>8s}   {'paper max':>9s} {'mean':>7s} {'std':>7s}   "
+        f"{'x mean':>7s} {'y mean':>7s}"
+    )
+    for v in VARIANTS:
+        r, p = result[v]["abs"], paper4.get(v)
+        paper = f"{p['max']:9.3f} {p['mean']:7.3f} {p['std']:7.3f}" if p else f"{'-':>9s} {'-':>7s} {'-':>7s}"
+        lines.append(
+            f"{v:10s} {r['max']:8.4f} {r['mean']:8.4f} {r['std']:8.4f}   {paper}   "
+            f"{result[v]['x']['mean']:7.4f} {result[v]['y']['mean']:7.4f}"
+        )
+    lines.append("\nkidnap recovery (percepts until the error is under 0.1 m after a 15 m teleport, not flagged):")
+    for v in VARIANTS:
+        r = result["kidnap_recovery_percepts"][v]
+        lines.append(
+            f"{v:10s} median {r['median']}, max {r['max']}" if r["median"] is not None else f"{v:10s} not recovered"
+        )
+    return "\n".join(lines)

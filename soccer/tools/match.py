@@ -108,6 +108,16 @@ def match_config(half: float, base: GameConfig, halves: int = 2) -> GameConfig:
     return dataclasses.replace(base, timing=timing)
 
 
+def build_teams(config: GameConfig, left: str, right: str) -> TwoTeams:
+    """The two policies POLICY names, each with its random stream of the game's seed, as one game's
+    (`TwoTeams`); ValueError or `PolicyError` if either cannot be loaded, built or joined."""
+    return TwoTeams(
+        make_policy(left, stream(config.seed, "team", 0)),
+        make_policy(right, stream(config.seed, "team", 1)),
+        names=(left, right),
+    )
+
+
 def run_match(
     config: GameConfig,
     left: str = "fnb",
@@ -117,15 +127,13 @@ def run_match(
     rrd: str | Path | None = None,
     progress: bool = True,
     on_cycle: Callable[[Cycle], None] | None = None,
+    teams: TwoTeams | None = None,
 ) -> dict:
     """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
     `log` and record the game and every agent's particle cloud to `rrd`, if given; `on_cycle` sees
-    every `Cycle`. A summary."""
-    teams = TwoTeams(
-        make_policy(left, stream(config.seed, "team", 0)),
-        make_policy(right, stream(config.seed, "team", 1)),
-        names=(left, right),
-    )
+    every `Cycle`. `teams`: the two policies already built by `build_teams` (else built here). A
+    summary."""
+    teams = teams if teams is not None else build_teams(config, left, right)
     result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd, on_cycle)
     result["left"], result["right"] = left, right
     return result
@@ -320,3 +328,26 @@ def play(
         "field": [config.field.length, config.field.width],
         "ball_mass": config.ball_mass,
     }
+
+
+def match_summary(result: dict) -> str:
+    """A match's result as the lines `soccer match` prints: the score, each team's possession, passes,
+    shots and localization error, the speed, and the files written."""
+    pos, err = result["possession"], result["localization_error_median"]
+    lines = [
+        f"{result['left']} {result['score'][0]} : {result['score'][1]} {result['right']}"
+        + ("" if result["complete"] else f"  (stopped: {result['stopped']})")
+    ]
+    for k, name in enumerate((result["left"], result["right"])):
+        share = "-" if pos[k] is None else f"{100 * pos[k]:.0f} %"
+        lines.append(
+            f"  {name:8s} possession {share}, passes {result['passes_completed'][k]}/"
+            f"{result['passes_tried'][k]} completed, shots {result['shots'][k]}, localization error "
+            f"{'-' if err[k] is None else f'{err[k]:.3f} m'} (median)"
+        )
+    lines.append(
+        f"  {result['game_time']:g} s of game in {result['wall_seconds']:.1f} s "
+        f"({result['sim_seconds_per_wall_second']:.0f} x real time)"
+    )
+    lines += [f"  {what}: {result[what]}" for what in ("log", "recording") if result[what]]
+    return "\n".join(lines)

@@ -314,3 +314,24 @@ def write_figures(result: MotionResult, folder: str | Path) -> list[Path]:
     ax.legend()
     save(fig, "fig4_dribble.png")
     return paths
+
+
+def motion_table(table: dict, seed: int) -> str:
+    """Table 2 as text, beside the paper's numbers, and the event-driven world's errors, from `MotionResult.table`."""
+    lines = []
+    lines.append(
+        f"Table 2 (seed {seed}): absolute position error of the models against the noise-free pure-MuJoCo world, m"
+    )
+    lines.append(f"{'model':16s} {'mean':>10s} {'std':>10s} {'paper mean':>11s} {'paper std':>10s}")
+    for key in ("agent", "ball_xy", "ball_z", "ball_z_bounce"):
+        row = table[key]
+        paper = (
+            f"{row['paper_mean']:11.6f} {row['paper_std']:10.6f}" if "paper_mean" in row else f"{'-':>11s} {'-':>10s}"
+        )
+        lines.append(f"{key:16s} {row['mean']:10.6f} {row['std']:10.6f} {paper}")
+    ev = table["event_driven"]
+    lines.append(
+        f"event-driven world (mean, m): agent {ev['agent']:.2g}, ball_xy {ev['ball_xy']:.2g}, ball_z_bounce "
+        f"{ev['ball_z_bounce']:.4f}: {ev['note']}"
+    )
+    return "\n".join(lines)

@@ -537,3 +537,20 @@ def load_episodes(path) -> tuple[np.ndarray, np.ndarray]:
     if not set(y.tolist()) <= set(CLASSES):
         raise ValueError(f"{path}: labels must be {CLASSES}, got {sorted(set(y.tolist()))}")
     return np.column_stack([table.column(f).to_numpy() for f in FEATURES]), y
+
+
+def passing_table(result: dict) -> str:
+    """Table 5 as text, beside the paper's numbers, from `passing_experiment`'s result."""
+    lines = []
+    lines.append(
+        f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
+        f"(seed {result['seed']})"
+    )
+    lines.append(f"{'strategy':12s} {'SUCCESS':>8s} {'95 % interval':>16s} {'MISS':>6s} {'paper':>6s}")
+    for s in STRATEGIES:
+        r = result[s]
+        paper = f"{r['paper']:6.1f}" if "paper" in r else f"{'-':>6s}"
+        lines.append(
+            f"{s:12s} {r['success']:8.1f} {r['ci'][0]:7.1f} - {r['ci'][1]:5.1f} {100 - r['success']:6.1f} {paper}"
+        )
+    return "\n".join(lines)
