@@ -30,13 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from decision.fuzzy import Partition
+from decision.learning import learn_partitions
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from localization.geometry import polar_to_team
 
 from ..agent.ball import BallTracker
 from ..agent.localizer import Localizer
-from ..agent.passing import ANGLE, DISTANCE, FEATURES, HAND_PARTITIONS, choose_receiver, pass_features
+from ..agent.passing import FEATURES, HAND_PARTITIONS, choose_receiver, pass_features
 from ..agent.skills import goto_drive, intercept, kick_power_for, kick_to, look_at_ball
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_STEP_MAX
@@ -381,63 +381,6 @@ def training_set(n: int, seed: int = 0, workers: int | None = None) -> tuple[np.
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
-def learn_partitions(
-    X: np.ndarray, y: np.ndarray, folds: int = 5, passes: int = 2, seed: int = 0, alpha: float = 0.05
-) -> tuple:
-    """Beyond the paper: the four breakpoints of every variable's three fuzzy sets, chosen among
-    quantiles of the training data by coordinate ascent on the cross-validated log-likelihood of the
-    labels. A variable's best candidate replaces its sets only if it beats them significantly: the
-    paired per-episode gain in log-likelihood is above zero by a one-sided z-test at `alpha`,
-    Bonferroni-corrected for the candidates tried (with 210 of them, z > 3.5), so that the search
-    does not keep breakpoints that only fit the noise of the folds. Returns the partitions, their
-    cross-validated log-likelihood and the search's record: per variable and pass, the best
-    candidate's gain (nats), its z and whether it was taken."""
-    from scipy.stats import norm
-
-    levels = np.linspace(0.05, 0.95, 10)
-    fold = stream(seed, "e3-folds").permutation(len(X)) % folds
-
-    def score(candidate) -> np.ndarray:
-        """The held-out log-likelihood of every episode's label (n,)."""
-        out = np.empty(len(X))
-        for k in range(folds):
-            m = FuzzyNaiveBayes(candidate).fit(X[fold != k], y[fold != k])
-            lp = m.predict_log_proba(X[fold == k])
-            out[fold == k] = lp[np.arange(len(lp)), np.searchsorted(m.classes_, y[fold == k])]
-        return out
-
-    parts = list(HAND_PARTITIONS)
-    current = score(parts)
-    record = []
-    for _ in range(passes):
-        changed = False
-        for i, name in enumerate(FEATURES):
-            labels = DISTANCE if name.startswith("d_") else ANGLE
-            q = np.quantile(X[:, i], levels)
-            trials = [
-                (a, b, c, d)
-                for a in range(10)
-                for b in range(a + 1, 10)
-                for c in range(b, 10)
-                for d in range(c + 1, 10)
-            ]
-            best, best_gain = None, None
-            for a, b, c, d in trials:
-                trial = parts.copy()
-                trial[i] = Partition.three(name, labels, (q[a], q[b], q[c], q[d]))
-                gain = score(trial) - current
-                if best_gain is None or gain.sum() > best_gain.sum():
-                    best, best_gain = trial, gain
-            z = best_gain.mean() / max(best_gain.std(ddof=1) / math.sqrt(len(X)), 1e-300)
-            taken = bool(z > norm.isf(alpha / len(trials)))
-            record.append({"variable": name, "gain": float(best_gain.sum()), "z": float(z), "taken": taken})
-            if taken:
-                parts, current, changed = best, current + best_gain, True
-        if not changed:
-            break
-    return tuple(parts), float(current.sum()), record
-
-
 def wilson(successes: int, n: int, z: float = 1.959963984540054) -> list[float]:
     """The Wilson score 95 % interval of a rate."""
     if n == 0:
@@ -485,7 +428,7 @@ def passing_experiment(
     models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y), "gnb": GaussianNaiveBayes(len(FEATURES)).fit(X, y)}
     if progress:
         progress("learning the fuzzy sets")
-    learned, _, record = learn_partitions(X, y, seed=seed)
+    learned, _, record = learn_partitions(X, y, HAND_PARTITIONS, stream(seed, "e3-folds"))
     models["fnb_learned"] = FuzzyNaiveBayes(learned).fit(X, y)
     if progress:
         progress(f"{n_test} test episodes x {len(STRATEGIES)} strategies")
