@@ -45,8 +45,8 @@ class Chasers:
         self.places = formation_places(percepts)
         objects = percepts.objects
         self.ball = objects.index("ball")
-        self.players = np.array([k for k, n in enumerate(objects) if n.startswith(("left_", "right_"))])
-        self.player_side = np.array([0 if objects[k].startswith("left_") else 1 for k in self.players])
+        self.players = np.flatnonzero(percepts.object_sides >= 0)
+        self.player_side = percepts.object_sides[self.players]
         self.side = np.array([int(g.side) for g in info])
         # the opponent goal's posts: G1R, G2R for the left team, G1L, G2L for the right
         self.posts = np.array([[objects.index(f"G{k}{'R' if s == 0 else 'L'}") for k in (1, 2)] for s in self.side])

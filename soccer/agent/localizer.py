@@ -15,7 +15,7 @@ import numpy as np
 
 from localization.mcl import PAN, TILT, VX, VY, Estimate, FilterParams, ParticleFilter, X, Y
 
-from ..protocol.actions import Actions, clip_drive
+from ..protocol.actions import Actions, persistent_drive
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX, Coefficients, Noise
 from ..protocol.percepts import Percepts
 from .landmarks import landmark_map
@@ -90,8 +90,7 @@ class Localizer:
 
     def commanded(self, actions: Actions) -> None:
         """Record this cycle's commands: the drive persists until changed, a pantilt acts once."""
-        if actions.drive_mask.any():
-            self.drive[actions.drive_mask] = clip_drive(actions.drive[actions.drive_mask])[:, :2]
+        self.drive = persistent_drive(self.drive, actions)
         self.pantilt = np.where(actions.pantilt_mask[:, None], actions.pantilt, 0.0)
         self.pantilt_mask = actions.pantilt_mask.copy()
 

@@ -35,7 +35,6 @@ from decision.naive_bayes import NaiveBayes
 from localization.geometry import norm, polar_to_team, unit
 
 from ..protocol.actions import Actions
-from ..protocol.field import Field
 from ..protocol.percepts import OWN, Percepts
 from ..protocol.playmodes import mode_kind
 from .ball import BallTracker
@@ -101,20 +100,12 @@ class WorldModel:
         info = first.info
         # the agents may be of one team or of both (a stack stepping both teams: see PaperTeam.join)
         self.side = np.array([int(g.side) for g in info])
-        self.players = np.array(
-            [k for k, name in enumerate(objects) if name.startswith(("left_", "right_"))], dtype=int
-        )
-        player_side = np.array([0 if objects[k].startswith("left_") else 1 for k in self.players], dtype=int)
+        self.players = np.flatnonzero(first.object_sides >= 0)
+        player_side = first.object_sides[self.players]
         self.mate = self.side[:, None] == player_side[None, :]  # (A, P): which players are each agent's team-mates
         self.unum = np.array([g.unum for g in info])
         g = info[0]
-        self.field = Field(
-            length=g.field_length,
-            width=g.field_width,
-            goal_width=g.goal_width,
-            goal_depth=g.goal_depth,
-            goal_height=g.goal_height,
-        )
+        self.field = g.field()
         self.half = np.array([self.field.half_length, self.field.half_width])
         self.catch_reach = g.catch_reach
         self.sweep = np.ones(n)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..protocol.actions import Actions, clip_drive
+from ..protocol.actions import Actions, persistent_drive
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX
 from ..protocol.percepts import Percepts
 from .motion import MotionModel
@@ -37,8 +37,6 @@ class SelfTracker:
         if m.any():
             d = np.clip(actions.pantilt[m], [-PAN_STEP_MAX, -TILT_STEP_MAX], [PAN_STEP_MAX, TILT_STEP_MAX])
             self.pan_tilt[m] = np.clip(self.pan_tilt[m] + d, [-PAN_LIMIT, -TILT_LIMIT], [PAN_LIMIT, TILT_LIMIT])
-        m = actions.drive_mask
-        if m.any():
-            self.drive[m] = clip_drive(actions.drive[m])[:, :2]
+        self.drive = persistent_drive(self.drive, actions)
         force = self.model.drive_force(self.drive)
         self.vel = self.model.agent_velocity(self.model.cycle, self.vel, force)

@@ -73,6 +73,17 @@ def clip_drive(v: np.ndarray) -> np.ndarray:
     return np.where(over, v / np.where(length > 0, length, 1.0) * DRIVE_MAX, v)
 
 
+def persistent_drive(drive: np.ndarray, actions: Actions) -> np.ndarray:
+    """The drives (A, 2) in force after `actions`: a drive command (clipped as the server clips it,
+    z dropped) replaces the last one, which persists until then."""
+    m = actions.drive_mask
+    if not m.any():
+        return drive
+    out = drive.copy()
+    out[m] = clip_drive(actions.drive[m])[:, :2]
+    return out
+
+
 def _vector(name: str, value, size: int) -> tuple[float, ...] | None:
     """A command's numbers as a tuple of `size` finite floats; None stays None."""
     if value is None:

@@ -116,6 +116,18 @@ class GameInfo:
 INFO_FIELDS = tuple(f.name for f in dataclasses.fields(GameInfo))
 
 
+@functools.lru_cache(maxsize=64)
+def _object_sides(objects: tuple[str, ...]) -> np.ndarray:
+    out = np.array([0 if n.startswith("left_") else 1 if n.startswith("right_") else -1 for n in objects])
+    out.setflags(write=False)
+    return out
+
+
+def object_sides(objects: tuple[str, ...]) -> np.ndarray:
+    """(K,) the side of every vision row: 0 a left player, 1 a right player, -1 a landmark or the ball."""
+    return _object_sides(tuple(objects))
+
+
 @dataclass(frozen=True)
 class Heard:
     """A heard message: game time it was said, direction of the speaker in the listener's team frame
@@ -166,6 +178,11 @@ class Percept:
             raise ValueError(f"info must be a GameInfo or None, got {self.info!r}")
         _check_bool("teleported", self.teleported, ())
 
+    @property
+    def object_sides(self) -> np.ndarray:
+        """(K,) the side of every vision row (`object_sides`)."""
+        return object_sides(self.objects)
+
     def polar(self, name: str) -> np.ndarray | None:
         """(d, theta, phi) of a named object, or None if it was not seen."""
         k = self.objects.index(name)
@@ -207,6 +224,11 @@ class Percepts:
 
     def __len__(self) -> int:
         return self.vision.shape[0]
+
+    @property
+    def object_sides(self) -> np.ndarray:
+        """(K,) the side of every vision row (`object_sides`)."""
+        return object_sides(self.objects)
 
     def __getitem__(self, i: int) -> Percept:
         heard = sorted((float(self.hear_time[i, s]), s) for s in (OWN, OPPONENTS) if self.hear_message[i, s])

@@ -97,7 +97,7 @@ class _Agents:
         self.ball = BallTracker(len(first), self.model)
         self.k_ball = first.objects.index("ball")
         self.sweep = np.ones(len(first))
-        self.names = [n for n in first.objects if n.startswith(("left_", "right_"))]
+        self.names = [first.objects[k] for k in np.flatnonzero(first.object_sides >= 0)]
 
     def observe(self, p: Percepts, actions: Actions | None) -> None:
         for idx, loc in zip(self.teams, self.loc):
