@@ -143,15 +143,10 @@ class Actions:
         if n < 0:
             raise ValueError(f"drive_mask must have shape (A,), got {np.shape(self.drive_mask)}")
         for name, size in VECTORS:
-            mask = _mask(f"{name}_mask", getattr(self, name + "_mask"), n)
-            values = _array(name, getattr(self, name), (n, size))
-            if mask.any() and not np.isfinite(values[mask]).all():
-                bad = mask & ~np.isfinite(values).all(axis=1)
-                i = int(np.flatnonzero(bad)[0])
-                raise ValueError(f"{name} of agent {i} must be finite, got {values[i].tolist()}")
+            mask, values = command_rows(name, getattr(self, name + "_mask"), getattr(self, name), n, size)
             object.__setattr__(self, name, values)
             object.__setattr__(self, name + "_mask", mask)
-        object.__setattr__(self, "catch", _mask("catch", self.catch, n))
+        object.__setattr__(self, "catch", check_mask("catch", self.catch, n))
         say = np.asarray(self.say, dtype=object)
         if say.shape != (n,):
             raise ValueError(f"say must have shape ({n},), got {say.shape}")
@@ -300,7 +295,23 @@ def layout(n_agents: int, half_length: float, half_width: float, height: float):
     }
 
 
-def _mask(name: str, value, n: int) -> np.ndarray:
+def command_rows(
+    name: str, mask, values, n: int, size: int, names: Sequence[str] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """An effector's (mask (n,), values (n, size)) checked as every command is: a boolean mask, real
+    numbers of that shape, finite in the rows the mask selects (ValueError naming the first agent
+    that breaks it, by `names` if given)."""
+    mask = check_mask(f"{name}_mask", mask, n)
+    values = _array(name, values, (n, size))
+    if mask.any() and not np.isfinite(values[mask]).all():
+        i = int(np.flatnonzero(mask & ~np.isfinite(values).all(axis=1))[0])
+        who = f"agent {i}" if names is None else names[i]
+        raise ValueError(f"{name} of {who} must be finite, got {values[i].tolist()}")
+    return mask, values
+
+
+def check_mask(name: str, value, n: int) -> np.ndarray:
+    """`value` if it is a boolean array of shape (n,), else ValueError naming it."""
     m = np.asarray(value)
     if m.shape != (n,) or m.dtype != np.bool_:
         raise ValueError(f"{name} must be a boolean array of shape ({n},), got {m.dtype} {m.shape}")

@@ -19,7 +19,7 @@ import numpy as np
 
 from localization.geometry import norm
 
-from ..protocol.actions import clip_drive
+from ..protocol.actions import check_mask, clip_drive, command_rows
 from ..protocol.constants import (
     BATTERY_DRAIN,
     DT,
@@ -77,30 +77,6 @@ class Teleport:
 
 _PANTILT_STEP = np.array([PAN_STEP_MAX, TILT_STEP_MAX])  # rad, per command
 _PANTILT_LIMIT = np.array([PAN_LIMIT, TILT_LIMIT])
-
-
-def require_finite(what: str, values: np.ndarray, mask: np.ndarray, names: tuple[str, ...]) -> None:
-    """Raise ValueError naming the first player of `mask` whose `values` row is not finite."""
-    if np.isfinite(values).all():
-        return
-    bad = mask & ~np.isfinite(values).reshape(len(mask), -1).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{what} of {names[i]} must be finite, got {values[i].tolist()}")
-
-
-def _as_mask(mask, n: int) -> np.ndarray:
-    m = np.asarray(mask, dtype=bool)
-    if m.shape != (n,):
-        raise ValueError(f"player mask must have shape ({n},), got {m.shape}")
-    return m
-
-
-def _rows(values, n: int, width: int, what: str) -> np.ndarray:
-    v = np.asarray(values, dtype=float)
-    if v.shape != (n, width):
-        raise ValueError(f"{what} must have shape ({n}, {width}), got {v.shape}")
-    return v
 
 
 class World:
@@ -315,9 +291,7 @@ class World:
         """Set the persistent drive of the masked players: a team-frame vector in percent of F_dmax,
         the length of (x, y, z) clipped to 100 (`clip_drive`), then x and y each times N(1, sigma)
         drawn once per command. The z component then has no effect (spheres cannot jump)."""
-        n = self.n_players
-        mask, vector = _as_mask(mask, n), _rows(vector, n, 3, "drive vector")
-        require_finite("drive", vector, mask, self.names)
+        mask, vector = command_rows("drive", mask, vector, self.n_players, 3, self.names)
         if not mask.any():
             return
         v = clip_drive(vector[mask])
@@ -346,13 +320,11 @@ class World:
         then noised, the power clamped to [1, 100] then noised; the force acts for 10 steps.
         Returns the (A,) mask of kicks that took effect."""
         n = self.n_players
-        mask = _as_mask(mask, n)
+        both = np.stack(np.broadcast_arrays(np.asarray(elevation, float), np.asarray(power, float), np.zeros(n)), 1)
+        mask, both = command_rows("kick", mask, both[:, :2], n, 2, self.names)  # (elevation, power)
         if not mask.any():
             return np.zeros(n, dtype=bool)
-        elevation, power = (np.asarray(x, float) for x in (elevation, power))
-        elevation, power = (x if x.shape == (n,) else np.broadcast_to(x, (n,)) for x in (elevation, power))
-        require_finite("kick elevation", elevation, mask, self.names)
-        require_finite("kick power", power, mask, self.names)
+        elevation, power = both[:, 0], both[:, 1]
         ok = mask & self.in_kick_reach() & (self.kick_until <= self.step_index)
         if not ok.any():
             return ok
@@ -381,9 +353,7 @@ class World:
         """Teleport the masked players to a team-frame position: x clamped to the own half, y to the
         field, z forced to the agent radius, velocity zeroed. No noise. A spot another body occupies
         gives the nearest free one (`place`)."""
-        n = self.n_players
-        mask, position = _as_mask(mask, n), _rows(position, n, 3, "beam position")
-        require_finite("beam", position, mask, self.names)
+        mask, position = command_rows("beam", mask, position, self.n_players, 3, self.names)
         if not mask.any():
             return
         f = self.config.field
@@ -416,9 +386,7 @@ class World:
     def pantilt(self, mask, delta) -> None:
         """Relative camera move (rad): each part clamped to 90 / 10 degrees per command, plus
         N(0, 0.25 deg); the result clamped to pan [-180, 180] and tilt [-10, 10] degrees."""
-        n = self.n_players
-        mask, delta = _as_mask(mask, n), _rows(delta, n, 2, "pantilt")
-        require_finite("pantilt", delta, mask, self.names)
+        mask, delta = command_rows("pantilt", mask, delta, self.n_players, 2, self.names)
         if not mask.any():
             return
         d = np.minimum(np.maximum(delta[mask], -_PANTILT_STEP), _PANTILT_STEP)
@@ -436,7 +404,7 @@ class World:
         """Goalkeepers (unum 1) catch a ball in their own penalty area within 0.22 + 0.111 + 0.8 m:
         it is placed at rest in front of the keeper, and other players within 2 m are moved 5 to 7 m
         away. Returns the (A,) mask of the catch that took effect (at most one)."""
-        mask = _as_mask(mask, self.n_players)
+        mask = check_mask("catch", mask, self.n_players)
         if not mask.any():
             return np.zeros(self.n_players, dtype=bool)
         ball = self.ball_pos
