@@ -21,9 +21,10 @@ from ..protocol.percepts import Percepts
 from ..seeding import check_seed
 from .config import GameConfig
 from .perception import Perception
+from .placement import Teleport
 from .referee import Event, Referee
 from .roster import Roster
-from .world import Recorder, Teleport, World
+from .world import Recorder, World
 
 
 @dataclass(frozen=True, eq=False)

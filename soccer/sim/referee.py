@@ -34,7 +34,8 @@ from ..protocol.playmodes import PLAY_MODES, SET_PIECES, mode_kind, mode_name
 from ..protocol.side import Side
 from ..seeding import stream
 from .config import GameConfig
-from .world import PLAYER_GAP, World
+from .placement import PLAYER_GAP
+from .world import World
 
 
 @dataclass(frozen=True)
