@@ -5,8 +5,7 @@ Particles are arrays (A, N, 6): agents x particles x state, the state being x, y
 in the agent's team frame, and the camera's pan and tilt (rad): the paper's pose [x, y, pan, tilt]
 plus the velocity its motion model needs. The filter stores them state-major, `state` (6, A, N), of
 which `particles` is a view, and the models take that layout; in float32 (micrometres at field
-scale and 1e-7 rad, far below the noise; an update of 22 x 1,000 particles took 3.5 ms against 4.2 in
-float64). Log-weights are (A, N). Numpy only: the agent's motion
+scale and 1e-7 rad, far below the noise). Log-weights are (A, N). Numpy only: the agent's motion
 model (eqs. 7-11) is handed in by the caller, as an object with `agent_position(t, p0, v0, force)`,
 `agent_velocity(t, v0, force)` and `cycle` (soccer.agent.motion.MotionModel is one).
 
@@ -23,9 +22,8 @@ landmark is in sight), at rest.
 
 Deliberate difference from Algorithm 3, by default: w_avg averages the vision likelihood per seen
 landmark (its geometric mean, AgentState's term left out), so that a change in how many landmarks are
-in view, or an AgentState percept, is not taken for a kidnap (`w_avg="raw"` is Algorithm 3 as written).
-Measured on E2 (5 seeds): KFSF's mean error 0.031 m against 0.044 m as written; kidnap recovery in a
-median of 2 percepts either way.
+in view, or an AgentState percept, is not taken for a kidnap (`w_avg="raw"` is Algorithm 3 as written;
+docs/localization.md compares the two on E2).
 """
 
 from __future__ import annotations

@@ -119,9 +119,8 @@ class Contact:
     net_restitution: float = ranged(0.1, 0.05, 0.95)  # nets swallow the ball
     # The ground's own contact with the ball (it has priority): the impedance ramps from 0 to 0.95
     # over 5 cm of penetration, so the bounce hardly depends on where in a substep the impact falls
-    # (measured in the world: restitution 0.789-0.799, spread over the impact phase at most 0.008,
-    # from 1 to 13 m/s; a step impedance spreads by 0.03); the damping is the one measured to give
-    # 0.8 with that ramp, and the margin the resting penetration, so that the ball rests with its centre at its radius.
+    # (docs/calibration.md); the damping gives a restitution of 0.8 with that ramp, and the margin is
+    # the resting penetration, so that the ball rests with its centre at its radius.
     ground_damping: float = ranged(79.0, 1.0, 1000.0)
     ground_impedance_width: float = ranged(0.05, 0.001, 0.2, "m")
     ground_margin: float = ranged(0.0107, 0.0, 0.05, "m")

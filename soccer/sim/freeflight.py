@@ -14,10 +14,7 @@ with MuJoCo's own collision pass on a copy of the model whose geom margins are i
 each body can move under its forces: |v| T + |a| T^2 / 2 (drag only slows it; in MuJoCo 4 a pair's
 margin is the sum of its geoms'). A body in no contact of the copy cannot touch anything within T
 while every body keeps to its bound. The ball's contact with the ground is allowed while it slides.
-Two refinements were measured and left out, because they cost more time than they saved in scripted
-matches: margins from the tighter bound of the solution above, |v0| b + |a| tau (T - b) with
-b = tau (1 - exp(-T / tau)) (twice the steps in closed form, but more and shorter stretches, each with
-its proof), and dropping the pairs of moving bodies that move apart or past each other.
+(The refinements measured and left out: docs/performance.md.)
 
 `FreeFlight.step(n, involved)` then moves the uninvolved bodies in closed form and steps the involved
 ones (and the ball) in MuJoCo, in a model of the field with only as many players as are involved
@@ -26,9 +23,7 @@ bounds, so their paths are checked afterwards: the proof holds, and the steps ar
 body first went further than its bound. If that was in the first step, or a kick was acting on the
 ball when it went beyond its bound (Euler's steps carry a kicked ball a little further than the exact
 solution; a shorter proof clears it, and it then flies in closed form), nothing is kept and the
-caller tries a shorter stretch, down to one MuJoCo step of the whole world. (Redoing every stretch
-in which the ball went beyond its bound, as this module first did, wasted 12-21 % of the cluster
-steps of 60 s scripted matches, seeds 3 and 1: a chaser pushing the ball does that most of the time.)
+caller tries a shorter stretch, down to one MuJoCo step of the whole world.
 """
 
 from __future__ import annotations
