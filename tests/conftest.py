@@ -34,8 +34,8 @@ def make_world(left=1, right=0, noise=None, seed=0, **kwargs) -> World:
     return World(config(seed, noise, **kwargs), Roster.full(left, right))
 
 
-def make_game(left=1, right=0, noise=None, seed=0, rules=True, **kwargs) -> Game:
-    return Game(config(seed, noise, rules=rules, **kwargs), Roster.full(left, right))
+def make_game(left=1, right=0, noise=None, seed=0, refereed=True, **kwargs) -> Game:
+    return Game(config(seed, noise, refereed=refereed, **kwargs), Roster.full(left, right))
 
 
 def step(game: Game, actions):

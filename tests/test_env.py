@@ -85,7 +85,7 @@ def test_the_observation_is_the_percepts_arrays():
 
 def test_actions_as_dicts_lists_and_batches_act_the_same():
     def run(make):
-        env = SoccerEnv(GameConfig.draw(5, noise=Noise.off(), rules=False), Roster.full(2, 0))
+        env = SoccerEnv(GameConfig.draw(5, noise=Noise.off(), refereed=False), Roster.full(2, 0))
         env.reset()
         for _ in range(5):
             env.step(make())

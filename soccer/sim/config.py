@@ -185,7 +185,7 @@ class GameConfig:
     timing: Timing = _default(default_factory=Timing)
     contact: Contact = _default(default_factory=Contact)
     seed: int = 0
-    rules: bool = True  # False: the rule-free mode for experiments (beam any time, time runs)
+    refereed: bool = True  # False: the rule-free mode for experiments (no referee: PlayOn throughout, beam any time)
     referee: Rules = _default(default_factory=Rules)
     # "event": contact-free stretches in closed form (the paper's motion models, exactly), MuJoCo's
     # steps where a contact could begin; "mujoco": MuJoCo's steps throughout (the reference)
@@ -205,8 +205,8 @@ class GameConfig:
                 raise ValueError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
         check_ranges(self, "game")
         object.__setattr__(self, "seed", check_seed(self.seed))
-        if not isinstance(self.rules, (bool, np.bool_)):
-            raise ValueError(f"rules must be True or False, got {self.rules!r}")
+        if not isinstance(self.refereed, (bool, np.bool_)):
+            raise ValueError(f"refereed must be True or False, got {self.refereed!r}")
         if self.physics not in PHYSICS:
             raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, got {self.physics!r}")
         c, b = self.coefficients, self.bodies

@@ -13,7 +13,7 @@ corner (last touched by the defenders) or a goal kick. Set pieces hold the ball 
 1 s pause opponents within 9.15 m are moved 15.15-17.15 m away; the first touch gives PlayOn (goal
 kick: the ball leaving the penalty area); 30 s without a touch gives a drop ball. Offside (on a
 team-mate's touch, FIFA-like) gives offside_X, a free kick for X. Halves of 300 s; GameOver.
-With `rules=False` (experiments) the game is PlayOn throughout and nothing is held or moved.
+With `refereed=False` (experiments) the game is PlayOn throughout and nothing is held or moved.
 
 Offside positions are judged with the players where they are at the end of the cycle of the pass
 (at most 0.2 s, about 0.3 m of running, after the touch): the world tracks the ball, not the
@@ -68,7 +68,7 @@ class Referee:
     def reset(self) -> None:
         """Start the game again, in BeforeKickOff (PlayOn without rules); the world must be at its start."""
         world = self.world
-        self.playmode = "BeforeKickOff" if self.config.rules else "PlayOn"
+        self.playmode = "BeforeKickOff" if self.config.refereed else "PlayOn"
         self.half = 1
         self.game_steps = 0  # game time in physics steps: it runs only while the game is on
         self.mode_steps = 0
@@ -83,7 +83,7 @@ class Referee:
         first = self.rules.first_kickoff
         self.first_kicker = int(self.rng.integers(2)) if first == "coin" else ("left", "right").index(first)
         self._event("playmode", self.playmode)
-        if self.config.rules:
+        if self.config.refereed:
             self._hold_before_kickoff()
 
     @property
@@ -96,12 +96,12 @@ class Referee:
 
     @property
     def beam_allowed(self) -> bool:
-        return self.playmode == "BeforeKickOff" or not self.config.rules
+        return self.playmode == "BeforeKickOff" or not self.config.refereed
 
     @property
     def ball_held(self) -> bool:
         """Kicks and catches are ignored: before kick-off, after a goal, in a set piece's pause."""
-        if not self.config.rules:
+        if not self.config.refereed:
             return False
         kind, _ = mode_kind(self.playmode)
         pause = self.mode_steps * DT < self.rules.set_piece_pause_s - 1e-9
@@ -109,7 +109,7 @@ class Referee:
 
     @property
     def catch_allowed(self) -> bool:
-        return self.playmode == "PlayOn" or not self.config.rules
+        return self.playmode == "PlayOn" or not self.config.refereed
 
     @property
     def game_over(self) -> bool:
@@ -151,7 +151,7 @@ class Referee:
         # the teleports made before the rules act (a trainer's, beams) come first in the log, which is
         # in the order of (time, step); the world keeps them until the game takes them after this call
         logged = self._log_teleports(0)
-        if not self.config.rules:
+        if not self.config.refereed:
             return
         world = self.world
         path = np.array(world.ball_path)  # (n+1, 3): positions before and after every step

@@ -54,7 +54,7 @@ class Run:
 
 def record(seed: int, kidnap: bool = False) -> Run:
     """Run the scenario in the world and record it."""
-    config = GameConfig.draw(seed, rules=False)
+    config = GameConfig.draw(seed, refereed=False)
     game = Game(config, Roster.full(1, 0))
     first = game.reset()
     w = game.world

@@ -73,7 +73,7 @@ def _game(seed: int, left: int, right: int) -> Game:
     """One game per process and roster, reused (reset) for every episode."""
     key = (seed, left, right)
     if key not in _GAMES:
-        _GAMES[key] = Game(GameConfig.draw(seed, rules=False), Roster.full(left, right))
+        _GAMES[key] = Game(GameConfig.draw(seed, refereed=False), Roster.full(left, right))
     return _GAMES[key]
 
 

@@ -27,7 +27,7 @@ REST_SPEED = 0.005  # m/s: below this, on the ground, the ball is at rest
 
 def scenario_game(config: GameConfig) -> Game:
     """One left agent, rule-free, noise off: the set-up of the paper's motion experiments."""
-    cfg = dataclasses.replace(config, noise=Noise.off(), rules=False)
+    cfg = dataclasses.replace(config, noise=Noise.off(), refereed=False)
     return Game(cfg, Roster.full(1, 0))
 
 

@@ -13,7 +13,7 @@ from soccer.protocol.constants import Noise
 
 
 def test_pan_tilt_and_velocity_follow_the_commands_and_reset_on_agent_state_and_teleport():
-    game = make_game(left=2, right=0, noise=Noise(), seed=3, rules=False)
+    game = make_game(left=2, right=0, noise=Noise(), seed=3, refereed=False)
     first = game.reset()
     tracker = SelfTracker(2, MotionModel.from_info(first.info[0]))
     tracker.observe(first)

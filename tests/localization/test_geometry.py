@@ -25,7 +25,7 @@ def test_polar_and_team_frame_are_inverse():
 @pytest.mark.parametrize("side", [0, 1])
 @pytest.mark.parametrize("pan_deg, tilt_deg", [(0.0, 0.0), (35.0, 10.0), (-120.0, -7.0)])
 def test_landmarks_seen_with_pan_and_tilt_give_the_true_position(side, pan_deg, tilt_deg):
-    game = make_game(left=1, right=1, noise=Noise.off(), rules=False)
+    game = make_game(left=1, right=1, noise=Noise.off(), refereed=False)
     first = game.reset()
     agent = side
     w = game.world

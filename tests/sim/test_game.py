@@ -66,7 +66,7 @@ def draws(noise: Noise, cycles=20):
     cameras level, the ball at a kicker's feet) and the same commands: the drive forces, the kick
     forces, the camera angles and vision's normalised errors (observed / true - 1 over sigma for the
     distance of every object seen)."""
-    game = Game(GameConfig.draw(11, noise=noise, rules=False), Roster.full(3, 3))
+    game = Game(GameConfig.draw(11, noise=noise, refereed=False), Roster.full(3, 3))
     rng = np.random.default_rng(5)
     game.reset()
     w = game.world
@@ -145,7 +145,7 @@ def test_before_kick_off_holds_the_ball_and_stops_time_then_kick_off_and_game_ov
 
 
 def test_sense_latency_delivers_the_percept_of_0_1_s_before():
-    base = GameConfig.draw(1, noise=Noise.off(), rules=False)
+    base = GameConfig.draw(1, noise=Noise.off(), refereed=False)
     cfg = dataclasses.replace(base, timing=Timing(sense_latency_steps=10))
     assert Timing.server_2006().sense_latency_steps == Timing.server_2006().action_latency_steps == 10
     game = Game(cfg, Roster.full(1, 0))
@@ -161,7 +161,7 @@ def test_sense_latency_delivers_the_percept_of_0_1_s_before():
 
 
 def test_action_latency_delays_the_drive_by_0_1_s():
-    base = GameConfig.draw(1, noise=Noise.off(), rules=False)
+    base = GameConfig.draw(1, noise=Noise.off(), refereed=False)
     cfg = dataclasses.replace(base, timing=Timing(action_latency_steps=10))
     game = Game(cfg, Roster.full(1, 0))
     game.reset()

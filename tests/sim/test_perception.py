@@ -14,7 +14,7 @@ R_A, R_B = 0.22, 0.111
 
 def env_at(left=1, right=0, noise=None, seed=0, **kw):
     game = make_game(
-        left=left, right=right, noise=Noise.off() if noise is None else noise, seed=seed, rules=False, **kw
+        left=left, right=right, noise=Noise.off() if noise is None else noise, seed=seed, refereed=False, **kw
     )
     game.reset()
     return game

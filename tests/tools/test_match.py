@@ -180,7 +180,7 @@ def test_a_kick_is_a_shot_when_the_free_ball_would_cross_the_goal_line_between_t
         field_size=(105.0, 68.0),
         ball_mass=0.43,
         noise=Noise.off(),
-        rules=False,
+        refereed=False,
         timing=Timing(action_latency_steps=15),
     )
     game = Game(config, Roster.full(1, 1))
