@@ -7,6 +7,10 @@ UV := $(BIN)/uv
 # uv never downloads a Python of its own here, and reads no configuration of the machine it runs on
 export UV_PYTHON_DOWNLOADS := never
 export UV_NO_CONFIG := 1
+# the installed packages are compiled to bytecode once, at install: where PYTHONDONTWRITEBYTECODE is set
+# (as in many CI and container set-ups), every process would otherwise compile rerun, scipy and the rest
+# from source again (1.3 s of each command's start)
+export UV_COMPILE_BYTECODE := 1
 LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strategy fewest --quiet
 
 .PHONY: match test test-fast lint lint-check test-latest bench models notebooks lock clean
