@@ -288,28 +288,29 @@ def whole_files(folder: Path) -> dict[str, bytes]:
 
 
 @pytest.mark.parametrize(
-    "command, first, check",
+    "command, earlier, check",
     [
-        (["experiment", "localization", "--seeds", "40", "--rrd", "l.rrd"], ["--seeds", "1"], "recording"),
+        (
+            ["experiment", "localization", "--seeds", "40", "--rrd", "l.rrd"],
+            {"l.rrd": b"an earlier recording"},
+            "recording",
+        ),
         (
             ["experiment", "passing", "--train", "3000", "--test", "100", "--models", "m"],
-            ["--train", "40", "--test", "4"],
+            {"m/fnb.json": b"{}", "m/gnb.json": b"{}"},
             "models",
         ),
     ],
     ids=["localization", "passing"],
 )
-def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command, first, check):
-    """Each long-running writer stopped by Ctrl-C midway, over the files of a finished earlier run:
-    exit 130 within seconds, no partial file, and what is there is whole: the localization's
-    recording of the seeds it finished, the passing experiment's previous models untouched (models
-    are written only once trained)."""
-    head = command[:2]
-    flags = dict(zip(command[2::2], command[3::2]))
-    earlier = soccer(
-        [*head, *first, *(x for k in ("--rrd", "--models") if k in flags for x in (k, flags[k]))], tmp_path
-    )
-    assert earlier.returncode == 0, earlier.stderr
+def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command, earlier, check):
+    """Each long-running writer stopped by Ctrl-C midway, over the files an earlier run left: exit 130
+    within seconds, no partial file, and what is there is whole: the localization's recording of the
+    seeds it finished (replacing the earlier one), the earlier models untouched (models are written
+    only once trained)."""
+    for name, data in earlier.items():
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        (tmp_path / name).write_bytes(data)
     before = whole_files(tmp_path)
     proc = subprocess.Popen(
         [sys.executable, "-m", "soccer", "--native", *command],
@@ -318,7 +319,7 @@ def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command
         stderr=subprocess.PIPE,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(3)
+    time.sleep(4)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and "Traceback" not in err.decode(), err
