@@ -134,32 +134,25 @@ def test_fit_command_reports_errors(tmp_path, capsys):
     assert "no such log file" in capsys.readouterr().err
 
 
+@pytest.fixture(scope="module")
+def chaser_logs(tmp_path_factory):
+    """{seed: log} of one-minute 11 v 11 matches of the chasers with all noise on, seeds 1-4, as
+    `soccer match --log` writes them."""
+    folder = tmp_path_factory.mktemp("matches")
+    logs = {}
+    for seed in range(1, 5):
+        logs[seed] = folder / f"m{seed}.parquet"
+        args = ["match", "--half", "30", "--seed", seed, "--left", "chaser", "--right", "chaser", "--log", logs[seed]]
+        assert main([*map(str, args), "--quiet"]) == 0
+    return logs
+
+
 @pytest.mark.slow
-def test_fit_works_on_whole_noisy_matches(tmp_path):
+def test_fit_works_on_whole_noisy_matches(chaser_logs):
     """Scripted players drive mostly at full power and kick flat at full power; all noise is on.
     Drive noise (0.5 % per command) and kick power noise (0.4 %) average out over the segments. Two
     one-minute matches: in one of 22 chasers every kick may be touched again within its 0.1 s."""
-    logs = [tmp_path / f"m{seed}.parquet" for seed in (1, 2)]
-    for seed, log in zip((1, 2), logs):
-        assert (
-            main(
-                [
-                    "match",
-                    "--half",
-                    "30",
-                    "--seed",
-                    str(seed),
-                    "--left",
-                    "chaser",
-                    "--right",
-                    "chaser",
-                    "--log",
-                    str(log),
-                    "--quiet",
-                ]
-            )
-            == 0
-        )
+    logs = [chaser_logs[seed] for seed in (1, 2)]
     r = fit_logs(logs)
     paper = Coefficients()
     assert r["segments"]["agent_full_drive"] > 100 and r["segments"]["ball_full_kick"] >= 1
@@ -199,32 +192,13 @@ def test_intervals_cover_the_coefficients_on_noise_free_scenario_logs(tmp_path, 
 
 
 @pytest.mark.slow
-def test_intervals_cover_the_coefficients_on_noisy_matches(tmp_path):
+def test_intervals_cover_the_coefficients_on_noisy_matches(chaser_logs):
     """The intervals of 4 noisy matches (up to 16; F_kmax needs a clean kick): if each covered with
     exactly 0.95, fewer than the binomial's 5 % quantile would cover with probability under 5 %; the
     systematic half-widths make them wider."""
     hits = []
     for seed in range(1, 5):
-        out = tmp_path / f"m{seed}.parquet"
-        assert (
-            main(
-                [
-                    "match",
-                    "--half",
-                    "30",
-                    "--seed",
-                    str(seed),
-                    "--left",
-                    "chaser",
-                    "--right",
-                    "chaser",
-                    "--log",
-                    str(out),
-                    "--quiet",
-                ]
-            )
-            == 0
-        )
+        out = chaser_logs[seed]
         hits += covered(fit_logs([out]), Coefficients()).values()
     assert len(hits) >= 12
     assert sum(hits) >= binom.ppf(0.05, len(hits), 0.95), hits
