@@ -33,13 +33,24 @@ def learn_partitions(
     levels = np.linspace(0.05, 0.95, 10)
     fold = rng.permutation(len(X)) % folds
 
+    _, codes = np.unique(y, return_inverse=True)  # integer labels: the same model, counted faster
+    splits = [(fold != k, fold == k) for k in range(folds)]
+    memberships: dict = {}  # (column, partition) -> per fold, the memberships of its training and test rows
+
+    def sets(i: int, part: Partition) -> list[tuple[np.ndarray, np.ndarray]]:
+        if (i, part) not in memberships:
+            mu = part.memberships(X[:, i])
+            memberships[(i, part)] = [(mu[train], mu[test]) for train, test in splits]
+        return memberships[(i, part)]
+
     def score(candidate) -> np.ndarray:
         """The held-out log-likelihood of every example's label (n,)."""
         out = np.empty(len(X))
-        for k in range(folds):
-            m = FuzzyNaiveBayes(candidate).fit(X[fold != k], y[fold != k])
-            lp = m.predict_log_proba(X[fold == k])
-            out[fold == k] = lp[np.arange(len(lp)), np.searchsorted(m.classes_, y[fold == k])]
+        mus = [sets(i, p) for i, p in enumerate(candidate)]
+        for k, (train, test) in enumerate(splits):
+            m = FuzzyNaiveBayes(candidate).fit_sets([mu[k][0] for mu in mus], codes[train])
+            lp = m.predict_log_proba_sets([mu[k][1] for mu in mus])
+            out[test] = lp[np.arange(len(lp)), np.searchsorted(m.classes_, codes[test])]
         return out
 
     parts = list(start)

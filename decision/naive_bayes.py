@@ -152,12 +152,31 @@ class FuzzyNaiveBayes(NaiveBayes):
         self.joint_count_ = [np.zeros((C, len(p.sets))) for p in self.partitions]  # sum_e mu_x^e mu_c^e
 
     def _count(self, X, Y) -> None:
-        self.n_examples_ += len(X)
+        self._count_sets([p.memberships(X[:, i]) for i, p in enumerate(self.partitions)], Y)
+
+    def _count_sets(self, mus: list[np.ndarray], Y: np.ndarray) -> None:
+        """Add examples given as their attributes' set memberships (one (n, S) per attribute) and
+        their class memberships Y (n, C)."""
+        self.n_examples_ += len(Y)
         self.class_count_ += Y.sum(axis=0)
-        for i, p in enumerate(self.partitions):
-            mu = p.memberships(X[:, i])  # (n, S)
+        for i, mu in enumerate(mus):
             self.set_count_[i] += mu.sum(axis=0)
             self.joint_count_[i] += Y.T @ mu
+
+    def fit_sets(self, mus: Sequence[np.ndarray], y) -> FuzzyNaiveBayes:
+        """`fit` on examples given as their attributes' set memberships (one (n, S) array per
+        attribute, as `Partition.memberships` gives them) instead of their values: the same model,
+        for a caller that reuses memberships (a search over partitions)."""
+        self._clear()
+        self.classes_ = np.unique(y)
+        self._start()
+        self._count_sets(list(mus), self._memberships(y, len(mus[0])))
+        return self
+
+    def predict_log_proba_sets(self, mus: Sequence[np.ndarray]) -> np.ndarray:
+        """`predict_log_proba` of examples given as their attributes' set memberships."""
+        jll = self._sets_log_likelihood(list(mus))
+        return jll - logsumexp(jll, axis=1)[:, None]
 
     @property
     def class_prior_(self) -> np.ndarray:
@@ -176,9 +195,12 @@ class FuzzyNaiveBayes(NaiveBayes):
 
     def _joint_log_likelihood(self, X) -> np.ndarray:
         """Eq. (47) in logs: log P(c) + sum_i log sum_j P(x_ij | c) / P(x_ij) mu_ij(x)."""
-        out = np.tile(np.log(self.class_prior_), (len(X), 1))
-        for i, (p, cond, prob) in enumerate(zip(self.partitions, self.conditional_prob_, self.set_prob_)):
-            out += np.log(p.memberships(X[:, i]) @ (cond / prob).T)  # (n, S) @ (S, C)
+        return self._sets_log_likelihood([p.memberships(X[:, i]) for i, p in enumerate(self.partitions)])
+
+    def _sets_log_likelihood(self, mus: list[np.ndarray]) -> np.ndarray:
+        out = np.tile(np.log(self.class_prior_), (len(mus[0]), 1))
+        for mu, cond, prob in zip(mus, self.conditional_prob_, self.set_prob_):
+            out += np.log(mu @ (cond / prob).T)  # (n, S) @ (S, C)
         return out
 
     def _state(self) -> dict:
