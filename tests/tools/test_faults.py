@@ -2,6 +2,7 @@
 outputs that name one file, names the filesystem refuses. Nothing that was there before is lost, and
 nothing half-written is left."""
 
+import concurrent.futures
 import contextlib
 import os
 import random
@@ -145,29 +146,17 @@ def test_write_text_on_a_full_disk_keeps_the_previous_file(tmp_path):
 
 
 def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
-    """Twenty matches each stopped by two SIGINTs, the second 20-100 ms after the first: every one
-    leaves a whole log marked incomplete and a whole recording, and no partial file."""
-    rng = random.Random(0)
-    for k in range(20):
+    """Twenty matches each stopped by two SIGINTs, the second 20-100 ms after the first (seeded delays;
+    two matches at a time): every one leaves a whole log marked incomplete and a whole recording, and
+    no partial file."""
+
+    def one(k: int) -> tuple:
+        rng = random.Random(k)
         folder = tmp_path / str(k)
         folder.mkdir()
+        args = ["match", "--players", "1", "--half", "300", "--quiet", "--log", "m.parquet", "--rrd", "m.rrd"]
         proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "soccer",
-                "--native",
-                "match",
-                "--players",
-                "1",
-                "--half",
-                "300",
-                "--quiet",
-                "--log",
-                "m.parquet",
-                "--rrd",
-                "m.rrd",
-            ],
+            [sys.executable, "-m", "soccer", "--native", *args],
             cwd=folder,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -181,7 +170,12 @@ def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
         time.sleep(rng.uniform(0.02, 0.1))
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
-        assert proc.returncode == 130, err
+        return folder, proc.returncode, err
+
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:  # the processes; the files are checked here
+        runs = list(pool.map(one, range(20)))
+    for folder, code, err in runs:
+        assert code == 130, err
         _, consts = read_log(folder / "m.parquet")
         assert consts["complete"] is False
         assert rrd_whole(folder / "m.rrd")
