@@ -15,6 +15,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from conftest import soccer_process
 
 from soccer.tools.files import write_text
 from soccer.tools.trajectory import read_log
@@ -155,13 +156,7 @@ def test_a_second_ctrl_c_while_finishing_loses_nothing(tmp_path):
         folder = tmp_path / str(k)
         folder.mkdir()
         args = ["match", "--players", "1", "--half", "300", "--quiet", "--log", "m.parquet", "--rrd", "m.rrd"]
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "soccer", "--native", *args],
-            cwd=folder,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        )
+        proc = soccer_process(["--native", *args], folder)
         deadline = time.monotonic() + 60
         while not (folder / ".m.rrd.partial").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -248,26 +243,8 @@ def test_a_file_name_that_is_not_utf8_works(tmp_path, command):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_the_passing_experiment_stops_within_a_second_or_two_of_a_signal(tmp_path, sig):
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "soccer",
-            "--native",
-            "experiment",
-            "passing",
-            "--train",
-            "2000",
-            "--test",
-            "1000",
-            "--workers",
-            "2",
-        ],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    args = ["--native", "experiment", "passing", "--train", "2000", "--test", "1000", "--workers", "2"]
+    proc = soccer_process(args, tmp_path)
     time.sleep(5)  # playing its training episodes on two workers
     start = time.monotonic()
     proc.send_signal(sig)
@@ -306,13 +283,7 @@ def test_every_other_long_writer_interrupted_keeps_whole_files(tmp_path, command
         (tmp_path / name).parent.mkdir(exist_ok=True)
         (tmp_path / name).write_bytes(data)
     before = whole_files(tmp_path)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "soccer", "--native", *command],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = soccer_process(["--native", *command], tmp_path)
     time.sleep(4)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
