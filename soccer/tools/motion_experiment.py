@@ -1,5 +1,5 @@
-"""The paper's experiments. E1: the motion models against the noise-free world
-(Table 2), the Goto skill over 10 m (Figure 3) and the dribble (Figure 4)."""
+"""E1: the paper's motion models against the noise-free world (Table 2), the Goto skill over 10 m
+(Figure 3) and the dribble (Figure 4)."""
 
 from __future__ import annotations
 
@@ -11,16 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from localization.geometry import polar_to_team
-from localization.landmarks import average_position
-
-from ..agent.landmarks import landmark_map
 from ..agent.motion import MotionModel
 from ..agent.skills import dribble_cycles, dribble_kick_power, goto
-from ..agent.tracking import SelfTracker
+from ..agent.tracking import NoiseFreeBelief
 from ..protocol.actions import Action, Actions
-from ..protocol.constants import PAN_STEP_MAX
-from ..protocol.percepts import Percepts
 from ..protocol.side import Side
 from ..sim.config import GameConfig
 from . import scenarios
@@ -39,43 +33,6 @@ def _stats(err: np.ndarray, paper=None) -> dict:
     if paper is not None:
         out["paper_mean"], out["paper_std"] = paper
     return out
-
-
-class NoiseFreeBelief:
-    """A noise-free single agent's beliefs, from its percepts and its own commands only: its
-    position from the landmarks it sees (the map from GameInfo), its pan, tilt and velocity from its
-    commands (`SelfTracker`), the ball's position from vision."""
-
-    def __init__(self, first: Percepts) -> None:
-        self.model = MotionModel.from_info(first.info[0])
-        names, self.landmarks = landmark_map(first.info)
-        self.k_landmarks = [first.objects.index(n) for n in names]
-        self.k_ball = first.objects.index("ball")
-        self.tracker = SelfTracker(1, self.model)
-
-    @property
-    def vel(self) -> np.ndarray:
-        return self.tracker.vel[0]
-
-    def observe(self, percepts: Percepts) -> tuple[np.ndarray, np.ndarray | None]:
-        """Own position (2,) and the ball's (2,), None if unseen."""
-        self.tracker.observe(percepts)
-        pan, tilt = self.tracker.pan_tilt[0]
-        k = self.k_landmarks
-        pos = average_position(percepts.vision[0, k], percepts.seen[0, k], self.landmarks[0], pan, tilt)
-        ball = None
-        if percepts.seen[0, self.k_ball]:
-            ball = pos + polar_to_team(percepts.vision[0, self.k_ball], pan, tilt)[:2]
-        return pos, ball
-
-    def look_at_ball(self, percepts: Percepts) -> tuple[float, float]:
-        """A pantilt command that centres the ball (or turns 90 degrees to find it)."""
-        seen = percepts.seen[0, self.k_ball]
-        turn = float(np.clip(percepts.vision[0, self.k_ball, 1], -PAN_STEP_MAX, PAN_STEP_MAX)) if seen else PAN_STEP_MAX
-        return (turn, 0.0)
-
-    def commanded(self, actions: Actions) -> None:
-        self.tracker.commanded(actions)
 
 
 def single_agent_world(config: GameConfig, agent_xy, ball_xy):
