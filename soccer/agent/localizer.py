@@ -115,3 +115,31 @@ class Localizer:
 def variant(params: FilterParams, strategy: str | None, **changes) -> FilterParams:
     """The same settings with another SampleLandmarkModel (None: plain MCL)."""
     return dataclasses.replace(params, strategy=strategy, **changes)
+
+
+class Localizers:
+    """Separate localizers of groups of agents (each its own random stream and start: the two teams
+    of an experiment), used as one localizer of all `n` agents: the commands and percepts split by
+    group, the estimates merged (zero for agents of no group)."""
+
+    def __init__(self, groups: list[tuple[np.ndarray, Localizer]], n: int) -> None:
+        if not groups:
+            raise ValueError("Localizers needs at least one group of agents")
+        self.groups, self.n = groups, n
+        self.model = groups[0][1].model
+
+    def observe(self, percepts: Percepts) -> None:
+        for idx, loc in self.groups:
+            loc.observe(percepts.take(idx))
+
+    def commanded(self, actions: Actions) -> None:
+        for idx, loc in self.groups:
+            loc.commanded(actions.take(idx))
+
+    def estimate(self) -> Estimate:
+        n = self.n
+        out = Estimate(np.zeros((n, 6)), np.zeros((n, 2, 2)), np.zeros(n), np.zeros(n))
+        for idx, loc in self.groups:
+            e = loc.estimate()
+            out.mean[idx], out.cov[idx], out.pan_std[idx], out.tilt_std[idx] = e.mean, e.cov, e.pan_std, e.tilt_std
+        return out

@@ -2,10 +2,8 @@
 
     percepts -> localization (AMCL with KFSF) -> world model -> decisions -> skills -> Actions
 
-World model (`WorldModel`, per agent): its pose from the localizer; the ball's position and velocity
-from a Kalman filter on the ball model of eqs. (26)-(29), fed with its own sightings and, when it has
-not seen the ball for a while, with what team-mates say ("b<x>,<y>", team frame); where it sees
-team-mates and opponents.
+World model: `soccer.agent.belief.Belief` (per agent: its pose from the localizer, the ball from a
+Kalman filter fed by its own sightings and what team-mates say, the players it sees).
 
 Decisions (`PaperTeam.act`, per agent):
 - before each kick-off, everyone beams to its formation place;
@@ -32,12 +30,12 @@ import math
 import numpy as np
 
 from decision.naive_bayes import NaiveBayes
-from localization.geometry import norm, polar_to_team, unit
+from localization.geometry import norm, unit
 
 from ..protocol.actions import Actions
-from ..protocol.percepts import OWN, Percepts
+from ..protocol.percepts import Percepts
 from ..protocol.playmodes import mode_kind
-from .ball import BallTracker
+from .belief import Belief
 from .formation import formation_places
 from .localizer import Localizer, filter_params, variant
 from .passing import choose_receiver, pass_features
@@ -59,9 +57,6 @@ PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
 DECIDE = 2.0  # m: within this of the ball the one who has it decides what to do with it
 FIRST_MARGIN = 0.5  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner
 INTERCEPT_STEP = 0.1  # s between the points of the ball's path the intercept skill tries
-HEARD_AFTER = 0.4  # s without a sighting before an agent takes what a team-mate says
-HEARD_SIGMA = 1.0  # m: what a team-mate says, as a sighting
-SAY_EVERY = 2  # cycles: the server passes one message per team every 0.4 s
 # where the field players stand in play, by unum 2-11: x behind the ball (team frame), y across the field.
 # Defenders stay in their half; midfielders support; forwards stay level with the ball (onside) and wide,
 # where a pass finds them in space
@@ -87,78 +82,6 @@ PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, al
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
 
 
-class WorldModel:
-    """What each agent of a team believes, updated from its percepts (A agents, team frame)."""
-
-    def __init__(self, first: Percepts, rng: np.random.Generator, strategy: str | None = "kfsf") -> None:
-        self.localizer = Localizer(first, rng, variant(filter_params(first), strategy))
-        self.model = self.localizer.model
-        n = len(first)
-        self.ball = BallTracker(n, self.model)
-        objects = first.objects
-        self.k_ball = objects.index("ball")
-        info = first.info
-        # the agents may be of one team or of both (a stack stepping both teams: see PaperTeam.join)
-        self.side = np.array([int(g.side) for g in info])
-        self.players = np.flatnonzero(first.object_sides >= 0)
-        player_side = first.object_sides[self.players]
-        self.mate = self.side[:, None] == player_side[None, :]  # (A, P): which players are each agent's team-mates
-        self.unum = np.array([g.unum for g in info])
-        g = info[0]
-        self.field = g.field()
-        self.half = np.array([self.field.half_length, self.field.half_width])
-        self.catch_reach = g.catch_reach
-        self.sweep = np.ones(n)
-
-    def update(self, p: Percepts) -> None:
-        """Localize with this percept, then place the ball and the players it shows."""
-        self.localizer.observe(p)
-        e = self.localizer.estimate()
-        self.pos, self.vel, self.cov = e.mean[:, 0:2], e.mean[:, 2:4], e.cov
-        self.pan, self.tilt = e.mean[:, 4], e.mean[:, 5]
-        self.ball.predict(self.model.cycle)
-        k = self.k_ball
-        self.ball_seen = p.seen[:, k]
-        seen_rel = self.ball.observe(
-            p.vision[:, k], self.ball_seen, self.pos, self.pan, self.tilt, self.cov, (e.pan_std, e.tilt_std)
-        )
-        heard = self._heard(p)
-        take = ~self.ball_seen & (self.ball.age > HEARD_AFTER) & np.isfinite(heard[:, 0])
-        self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
-        # the ball as seen (more precise than a difference of two estimates), else as believed
-        self.ball_rel = np.where(self.ball_seen[:, None], seen_rel, self.ball.position - self.pos)
-        # every player it sees (A, P, 2), as team-mates and as opponents (NaN for the others)
-        rel = polar_to_team(p.vision[:, self.players], self.pan[:, None], self.tilt[:, None])[..., :2]
-        seen, mate = p.seen[:, self.players], self.mate[..., None]
-        self.mates_rel, self.opps_rel = np.where(mate, rel, np.nan), np.where(mate, np.nan, rel)
-        self.mates_seen, self.opps_seen = seen & self.mate, seen & ~self.mate
-
-    @staticmethod
-    def _heard(p: Percepts) -> np.ndarray:
-        """The ball's position (A, 2) a team-mate said, NaN where none did."""
-        out = np.full((len(p), 2), np.nan)
-        texts = p.hear_message[:, OWN]
-        for i in np.flatnonzero((texts != "") & ~p.hear_self[:, OWN]):
-            text = texts[i]
-            if text.startswith("b"):
-                try:
-                    x, y = (float(v) for v in text[1:].split(","))
-                except ValueError:
-                    continue
-                if math.isfinite(x) and math.isfinite(y):
-                    out[i] = (x, y)
-        return out
-
-    def say(self, cycle: int) -> np.ndarray:
-        """What each agent says (A,): the ball's position when it sees it, every SAY_EVERY cycles."""
-        out = np.full(len(self.ball_seen), "", dtype=object)
-        if cycle % SAY_EVERY == 0:
-            b = np.nan_to_num(self.ball.position)
-            for i in np.flatnonzero(self.ball_seen):
-                out[i] = f"b{b[i, 0]:.1f},{b[i, 1]:.1f}"
-        return out
-
-
 class PaperTeam:
     """The layered agent for a team. `classifier`: a fitted `decision` model with classes MISS and
     SUCCESS that scores the pass attributes (None: pass to a random team-mate); `strategy`: the
@@ -180,7 +103,7 @@ class PaperTeam:
             raise ValueError(f"pass_threshold must be in [0, 1], got {pass_threshold}")
         self.rng, self.classifier, self.strategy, self.pass_threshold = rng, classifier, strategy, pass_threshold
         self.passing = ((classifier, pass_threshold),) * 2  # (classifier, threshold) of the left and right agents
-        self.wm: WorldModel | None = None
+        self.wm: Belief | None = None
         self.intents: dict[int, str] = {}
         self.cycle = 0
 
@@ -200,7 +123,7 @@ class PaperTeam:
 
     def act(self, percepts: Percepts) -> Actions:
         if percepts.info is not None:
-            self.wm = WorldModel(percepts, self.rng, self.strategy)
+            self.wm = Belief(percepts, Localizer(percepts, self.rng, variant(filter_params(percepts), self.strategy)))
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
             self.places = formation_places(percepts)
             unum, side = self.wm.unum, self.wm.side

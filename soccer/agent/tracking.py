@@ -3,18 +3,19 @@ the camera's pan and tilt (each command clamped as the effector clamps it; reset
 reports them) and the velocity (eq. 10 under the drive commanded, which persists until changed;
 zeroed when the agent is teleported). Team frame, radians, m/s. Commands are taken to act for the
 whole next cycle (no action latency). With the landmark fix of a noise-free world, it makes the
-belief of E1's noise-free agent (`NoiseFreeBelief`)."""
+localizer of E1's noise-free agent (`LandmarkFix`, `noise_free_belief`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from localization.geometry import polar_to_team
 from localization.landmarks import average_position
+from localization.mcl import Estimate
 
 from ..protocol.actions import Actions, persistent_drive
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX
 from ..protocol.percepts import Percepts
+from .belief import Belief
 from .landmarks import landmark_map
 from .motion import MotionModel
 
@@ -47,38 +48,33 @@ class SelfTracker:
         self.vel = self.model.agent_velocity(self.model.cycle, self.vel, force)
 
 
-class NoiseFreeBelief:
-    """A noise-free single agent's beliefs, from its percepts and its own commands only: its
-    position from the landmarks it sees (the map from GameInfo), its pan, tilt and velocity from its
-    commands (`SelfTracker`), the ball's position from vision."""
+class LandmarkFix:
+    """Noise-free self-estimation of A agents: the position the landmarks in sight give (their
+    average, `average_position`), pan, tilt and velocity from the agents' own commands
+    (`SelfTracker`). Exact in a noise-free world: the localizer of E1's agent (`noise_free_belief`)."""
 
     def __init__(self, first: Percepts) -> None:
         self.model = MotionModel.from_info(first.info[0])
         names, self.landmarks = landmark_map(first.info)
-        self.k_landmarks = [first.objects.index(n) for n in names]
-        self.k_ball = first.objects.index("ball")
-        self.tracker = SelfTracker(1, self.model)
+        self.rows = [first.objects.index(n) for n in names]
+        self.tracker = SelfTracker(len(first), self.model)
+        self.pos = np.full((len(first), 2), np.nan)
 
-    @property
-    def vel(self) -> np.ndarray:
-        return self.tracker.vel[0]
-
-    def observe(self, percepts: Percepts) -> tuple[np.ndarray, np.ndarray | None]:
-        """Own position (2,) and the ball's (2,), None if unseen."""
+    def observe(self, percepts: Percepts) -> None:
         self.tracker.observe(percepts)
-        pan, tilt = self.tracker.pan_tilt[0]
-        k = self.k_landmarks
-        pos = average_position(percepts.vision[0, k], percepts.seen[0, k], self.landmarks[0], pan, tilt)
-        ball = None
-        if percepts.seen[0, self.k_ball]:
-            ball = pos + polar_to_team(percepts.vision[0, self.k_ball], pan, tilt)[:2]
-        return pos, ball
-
-    def look_at_ball(self, percepts: Percepts) -> tuple[float, float]:
-        """A pantilt command that centres the ball (or turns 90 degrees to find it)."""
-        seen = percepts.seen[0, self.k_ball]
-        turn = float(np.clip(percepts.vision[0, self.k_ball, 1], -PAN_STEP_MAX, PAN_STEP_MAX)) if seen else PAN_STEP_MAX
-        return (turn, 0.0)
+        vision, seen = percepts.vision[:, self.rows], percepts.seen[:, self.rows]
+        for i, (pan, tilt) in enumerate(self.tracker.pan_tilt):
+            self.pos[i] = average_position(vision[i], seen[i], self.landmarks[i], pan, tilt)
 
     def commanded(self, actions: Actions) -> None:
         self.tracker.commanded(actions)
+
+    def estimate(self) -> Estimate:
+        n = len(self.pos)
+        mean = np.column_stack([self.pos, self.tracker.vel, self.tracker.pan_tilt])
+        return Estimate(mean, np.zeros((n, 2, 2)), np.zeros(n), np.zeros(n))
+
+
+def noise_free_belief(first: Percepts) -> Belief:
+    """The belief of agents in a noise-free world (E1): a `Belief` whose localizer is `LandmarkFix`."""
+    return Belief(first, LandmarkFix(first))

@@ -352,9 +352,10 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     and the cost of one 0.2 s cycle by layer."""
     import tempfile
 
-    from ..agent import team
+    from ..agent import paper_team
+    from ..agent.belief import Belief
     from ..agent.localizer import Localizer
-    from ..agent.paper_team import PaperTeam, WorldModel
+    from ..agent.paper_team import PaperTeam
     from ..sim.game import Game
     from ..sim.perception import Perception
     from ..sim.roster import Roster
@@ -370,12 +371,12 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         (Perception, "sense", "perception"),
         (Localizer, "observe", "localization"),
         (Localizer, "commanded", "localization"),
-        (WorldModel, "update", "world model"),
+        (Belief, "update", "world model"),
         (PaperTeam, "_decide", "decisions"),
         (match_tool, "_record", "recording"),
     ]
     layers += [
-        (team, name, "skills")
+        (paper_team, name, "skills")
         for name in (
             "goto_drive",
             "intercept",

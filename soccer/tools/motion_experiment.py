@@ -11,10 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..agent.belief import Belief
 from ..agent.motion import MotionModel
 from ..agent.skills import dribble_cycles, dribble_kick_power, goto
-from ..agent.tracking import NoiseFreeBelief
+from ..agent.tracking import noise_free_belief
 from ..protocol.actions import Action, Actions
+from ..protocol.percepts import Percepts
 from ..protocol.side import Side
 from ..sim.config import GameConfig
 from . import scenarios
@@ -35,6 +37,14 @@ def _stats(err: np.ndarray, paper=None) -> dict:
     return out
 
 
+def sight(belief: Belief, percepts: Percepts) -> tuple[np.ndarray, np.ndarray | None]:
+    """A single agent's belief updated with `percepts`: its position (2,) and the ball's (2,), None
+    if unseen (seen: where its vision puts it)."""
+    belief.update(percepts)
+    pos = belief.pos[0]
+    return pos, (pos + belief.ball_rel[0] if belief.ball_seen[0] else None)
+
+
 def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     """A noise-free, rule-free game with one agent and the ball placed, after one idle cycle so
     that the agent's percept shows the placement. Returns the game, the list its steps are
@@ -47,7 +57,7 @@ def single_agent_world(config: GameConfig, agent_xy, ball_xy):
     start = game.world.time
     rows: list = [(0.0, *game.world.body_states())]
     game.recorder = lambda t, p, v: rows.extend(zip(t - start, p, v))
-    return game, rows, NoiseFreeBelief(first), percepts
+    return game, rows, noise_free_belief(first), percepts
 
 
 def model_of(config: GameConfig) -> MotionModel:
@@ -73,8 +83,8 @@ def goto_run(config: GameConfig, distance: float = 10.0, seconds: float = 10.0) 
     target = np.array([distance, 0.0])
     commands = []
     for _ in range(int(round(seconds / model.cycle))):
-        pos, _ = agent.observe(percepts)
-        acts = goto(model, pos[None], agent.vel[None], target[None])
+        pos, _ = sight(agent, percepts)
+        acts = goto(model, pos[None], agent.vel[:1], target[None])
         commands.append(acts.drive[0])
         percepts = game.step(acts).percepts
         agent.commanded(acts)
@@ -122,7 +132,7 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
     kick_power = 0.0
     kick_times = []
     while True:
-        pos, ball = agent.observe(percepts)
+        pos, ball = sight(agent, percepts)
         if ball is None or ball[0] >= distance:
             break
         if since_kick is not None:
@@ -130,7 +140,7 @@ def dribble_run(config: GameConfig, distance: float = 20.0, d: float = 1.0) -> D
         in_reach = math.hypot(*(ball - pos), model.agent_radius - model.ball_radius) <= model.kick_reach - 0.005
         kick = None
         if in_reach and (since_kick is None or since_kick >= cycles):
-            kick_power = float(dribble_kick_power(model, agent.vel, ball_vel, direction, cycles))
+            kick_power = float(dribble_kick_power(model, agent.vel[0], ball_vel, direction, cycles))
             kick = (0.0, kick_power)
             since_kick = 0
             kick_times.append(rows[-1][0])

@@ -34,8 +34,8 @@ from decision.learning import learn_partitions
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from localization.geometry import polar_to_team
 
-from ..agent.ball import BallTracker
-from ..agent.localizer import Localizer
+from ..agent.belief import Belief
+from ..agent.localizer import Localizer, Localizers
 from ..agent.passing import FEATURES, HAND_PARTITIONS, choose_receiver, pass_features
 from ..agent.skills import goto_drive, intercept, kick_power_for, kick_to, look_at_ball
 from ..protocol.actions import Actions
@@ -81,63 +81,20 @@ def _rows(objects, names):
     return np.array([objects.index(n) for n in names])
 
 
-class _Agents:
-    """What every agent of an episode believes: localization per team, the ball per agent."""
-
-    def __init__(self, first: Percepts, starts: np.ndarray, pan_tilt: np.ndarray, seed: int) -> None:
-        self.side = np.array([int(g.side) for g in first.info])
-        self.teams = [np.flatnonzero(self.side == s) for s in (0, 1)]
-        self.loc = [
-            Localizer(first.take(idx), stream(seed, "team", s), start=starts[idx], start_pan_tilt=pan_tilt[idx])
-            if len(idx)
-            else None
-            for s, idx in enumerate(self.teams)
-        ]
-        self.model = self.loc[0].model
-        self.ball = BallTracker(len(first), self.model)
-        self.k_ball = first.objects.index("ball")
-        self.sweep = np.ones(len(first))
-        self.names = [first.objects[k] for k in np.flatnonzero(first.object_sides >= 0)]
-
-    def observe(self, p: Percepts, actions: Actions | None) -> None:
-        for idx, loc in zip(self.teams, self.loc):
-            if loc is not None:
-                if actions is not None:
-                    loc.commanded(actions.take(idx))
-                loc.observe(p.take(idx))
-        est = self.estimates()
-        self.ball.predict(self.model.cycle)
-        self.ball.observe(
-            p.vision[:, self.k_ball],
-            p.seen[:, self.k_ball],
-            est["pos"],
-            est["pan"],
-            est["tilt"],
-            est["cov"],
-            (est["pan_std"], est["tilt_std"]),
-        )
-
-    def estimates(self) -> dict:
-        n = len(self.side)
-        out = {
-            "pos": np.zeros((n, 2)),
-            "vel": np.zeros((n, 2)),
-            "pan": np.zeros(n),
-            "tilt": np.zeros(n),
-            "cov": np.zeros((n, 2, 2)),
-            "pan_std": np.zeros(n),
-            "tilt_std": np.zeros(n),
-        }
-        for idx, loc in zip(self.teams, self.loc):
-            if loc is not None:
-                e = loc.estimate()
-                out["pos"][idx], out["vel"][idx], out["cov"][idx] = e.mean[:, 0:2], e.mean[:, 2:4], e.cov
-                out["pan"][idx], out["tilt"][idx] = e.mean[:, 4], e.mean[:, 5]
-                out["pan_std"][idx], out["tilt_std"][idx] = e.pan_std, e.tilt_std
-        return out
+def _beliefs(first: Percepts, starts: np.ndarray, pan_tilt: np.ndarray, seed: int) -> Belief:
+    """What every agent of an episode believes (`Belief`): each team localized by its own
+    `Localizer` (its own random stream, started where the agents were put), the ball per agent."""
+    side = np.array([int(g.side) for g in first.info])
+    teams = [np.flatnonzero(side == s) for s in (0, 1)]
+    groups = [
+        (idx, Localizer(first.take(idx), stream(seed, "team", s), start=starts[idx], start_pan_tilt=pan_tilt[idx]))
+        for s, idx in enumerate(teams)
+        if len(idx)
+    ]
+    return Belief(first, Localizers(groups, len(first)))
 
 
-def _place(game: Game, positions: np.ndarray, ball: np.ndarray, seed: int) -> tuple[Percepts, _Agents]:
+def _place(game: Game, positions: np.ndarray, ball: np.ndarray, seed: int) -> tuple[Percepts, Belief]:
     """Reset the game with the noise of `seed`, place everybody (global x, y) looking at the ball,
     and return the percepts of the idle cycle after (with GameInfo), and the agents' beliefs, started
     where they were placed."""
@@ -153,20 +110,19 @@ def _place(game: Game, positions: np.ndarray, ball: np.ndarray, seed: int) -> tu
     p = game.step(Actions.none(game.n_agents)).percepts
     # the first percept carries GameInfo; later ones do not: hand the agents GameInfo with this one
     p = Percepts(**{**p.__dict__, "info": first.info})
-    agents = _Agents(p, positions * w.team_sign[:, None], pan_tilt, seed)
-    agents.observe(p, None)
+    agents = _beliefs(p, positions * w.team_sign[:, None], pan_tilt, seed)
+    agents.update(p)
     return p, agents
 
 
-def _look_towards(game: Game, agents: _Agents, p: Percepts, agent: int, point: np.ndarray) -> Percepts:
+def _look_towards(game: Game, agents: Belief, p: Percepts, agent: int, point: np.ndarray) -> Percepts:
     """Turn `agent`'s camera towards a point (its team frame), 90 degrees a command and within the
     pan limits of +-180 degrees (so sometimes the long way round), the others looking at the ball;
     returns the percepts it then has."""
     n = game.n_agents
     for _ in range(4):
-        est = agents.estimates()
-        to = point - est["pos"][agent]
-        turn = math.atan2(to[1], to[0]) - est["pan"][agent]  # both in [-pi, pi]: no wrap across the limit
+        to = point - agents.pos[agent]
+        turn = math.atan2(to[1], to[0]) - agents.pan[agent]  # both in [-pi, pi]: no wrap across the limit
         if abs(turn) < math.radians(5.0):
             break
         pan = np.zeros((n, 2))
@@ -182,34 +138,33 @@ def _look_towards(game: Game, agents: _Agents, p: Percepts, agent: int, point: n
             n,
         )
         p = game.step(acts).percepts
-        agents.observe(p, acts)
+        agents.commanded(acts)
+        agents.update(p)
     return p
 
 
-def _sight(p: Percepts, agents: _Agents, agent: int, rows) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _sight(p: Percepts, agents: Belief, agent: int, rows) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """What `agent` has of the ball (its tracker, relative to where it believes it is) and of the
     players of `rows` (its vision: relative vectors, and whether seen)."""
-    est = agents.estimates()
-    ball = agents.ball.position[agent] - est["pos"][agent]
-    rel = polar_to_team(p.vision[agent, rows], est["pan"][agent], est["tilt"][agent])[:, :2]
+    ball = agents.ball.position[agent] - agents.pos[agent]
+    rel = polar_to_team(p.vision[agent, rows], agents.pan[agent], agents.tilt[agent])[:, :2]
     return ball, rel, p.seen[agent, rows]
 
 
-def _look_at_ball(p: Percepts, agents: _Agents) -> np.ndarray:
+def _look_at_ball(p: Percepts, agents: Belief) -> np.ndarray:
     """Pan commands (A,) that keep the ball in view (`skills.look_at_ball`, aimed at the tracked ball
     when it is out of sight)."""
-    est = agents.estimates()
-    to = agents.ball.position - est["pos"]
+    to = agents.ball.position - agents.pos
     believed = np.where(agents.ball.known, np.arctan2(to[:, 1], to[:, 0]), np.nan)
     turn, agents.sweep = look_at_ball(
-        p.seen[:, agents.k_ball], p.vision[:, agents.k_ball, 1], est["pan"], believed, agents.sweep
+        p.seen[:, agents.k_ball], p.vision[:, agents.k_ball, 1], agents.pan, believed, agents.sweep
     )
     return turn
 
 
 def _play(
     game: Game,
-    agents: _Agents,
+    agents: Belief,
     p: Percepts,
     passer: int,
     receiver_rel: np.ndarray,
@@ -220,14 +175,12 @@ def _play(
     intercept once they see the ball moving. Returns the label (None: no kick) and the cycles."""
     model = agents.model
     n = game.n_agents
-    est = agents.estimates()
-    target = est["pos"][passer] + receiver_rel  # the passer's team frame
+    target = agents.pos[passer] + receiver_rel  # the passer's team frame
     ball0 = agents.ball.position[passer]
     power = float(kick_power_for(model, np.linalg.norm(target - ball0), ARRIVAL_SPEED))
     kicked_at, cycles = None, 0
     hl, hw = game.config.field.half_length, game.config.field.half_width
     while True:
-        est = agents.estimates()
         drive = np.zeros((n, 3))
         pan = np.zeros((n, 2))
         pan[:, 0] = _look_at_ball(p, agents)
@@ -236,24 +189,24 @@ def _play(
         if kicked_at is None:
             # near the ball, the relative vector it sees is far better than the difference of two
             # estimates (its own position jitters by centimetres from cycle to cycle)
-            here = est["pos"][passer]
+            here = agents.pos[passer]
             if p.seen[passer, agents.k_ball]:
-                ball_rel = polar_to_team(p.vision[passer, agents.k_ball], est["pan"][passer], est["tilt"][passer])[:2]
+                ball_rel = polar_to_team(p.vision[passer, agents.k_ball], agents.pan[passer], agents.tilt[passer])[:2]
             else:
                 ball_rel = agents.ball.position[passer] - here
-            a = kick_to(model, np.zeros((1, 2)), est["vel"][passer][None], ball_rel[None], (target - here)[None], power)
+            a = kick_to(model, np.zeros((1, 2)), agents.vel[passer][None], ball_rel[None], (target - here)[None], power)
             drive[passer], kick_mask[passer], kick[passer] = a.drive[0], a.kick_mask[0], a.kick[0]
         # the runners go for the ball once they see it move
         moving = runners[np.linalg.norm(np.nan_to_num(agents.ball.velocity[runners]), axis=1) > MOVING]
         if len(moving):
             point, _ = intercept(
                 model,
-                est["pos"][moving],
-                est["vel"][moving],
+                agents.pos[moving],
+                agents.vel[moving],
                 agents.ball.position[moving],
                 agents.ball.velocity[moving],
             )
-            drive[moving] = goto_drive(model, est["pos"][moving], est["vel"][moving], point)
+            drive[moving] = goto_drive(model, agents.pos[moving], agents.vel[moving], point)
         acts = Actions.from_dict(
             {
                 "drive": drive,
@@ -279,7 +232,8 @@ def _play(
                 return MISS, cycles
         elif cycle.time > KICK_TIMEOUT:
             return None, cycles
-        agents.observe(p, acts)
+        agents.commanded(acts)
+        agents.update(p)
 
 
 def training_episode(seed: int, index: int) -> Outcome:

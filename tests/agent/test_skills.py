@@ -9,8 +9,9 @@ import pytest
 from soccer.agent.motion import MotionModel
 from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to
 from soccer.protocol.actions import Action, Actions
+from soccer.protocol.constants import PAN_STEP_MAX
 from soccer.sim.config import GameConfig
-from soccer.tools.motion_experiment import dribble_run, goto_run, single_agent_world
+from soccer.tools.motion_experiment import dribble_run, goto_run, sight, single_agent_world
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -37,8 +38,8 @@ def test_goto_in_two_dimensions_from_a_moving_start():
     percepts = env.step(Actions.none(1)).percepts  # the drive persists
     agent.commanded(Actions.none(1))
     for _ in range(50):
-        pos, _ = agent.observe(percepts)
-        acts = goto(model, pos[None], agent.vel[None], target[None])
+        pos, _ = sight(agent, percepts)
+        acts = goto(model, pos[None], agent.vel[:1], target[None])
         percepts = env.step(acts).percepts
         agent.commanded(acts)
     assert np.linalg.norm(env.world.player_pos[0, :2] - target) < 0.05
@@ -62,9 +63,12 @@ def test_kick_to_a_target_with_the_power_for_its_distance():
     target = np.array([-12.0, -8.0])
     distance = float(np.linalg.norm(target))
     for _ in range(100):
-        pos, ball = agent.observe(percepts)
-        look = agent.look_at_ball(percepts)
-        acts = kick_to(model, pos[None], agent.vel[None], ball[None], target[None], kick_power_for(model, distance))
+        pos, ball = sight(agent, percepts)
+        # centre the ball in view (or turn 90 degrees to find it)
+        k = percepts.objects.index("ball")
+        turn = np.clip(percepts.vision[0, k, 1], -PAN_STEP_MAX, PAN_STEP_MAX) if percepts.seen[0, k] else PAN_STEP_MAX
+        look = (float(turn), 0.0)
+        acts = kick_to(model, pos[None], agent.vel[:1], ball[None], target[None], kick_power_for(model, distance))
         if acts.kick_mask[0]:
             assert np.all(acts.drive[0] == 0) and acts.kick[0, 1] == pytest.approx(kick_power_for(model, distance))
             env.step(acts)
