@@ -22,15 +22,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from localization.mcl import logsumexp
+
 from .fuzzy import Partition
 
 MIN_VARIANCE = 1e-12  # where every value of an attribute was the same
-
-
-def logsumexp(x: np.ndarray, axis: int = -1) -> np.ndarray:
-    m = np.max(x, axis=axis, keepdims=True)
-    m = np.where(np.isfinite(m), m, 0.0)
-    return np.squeeze(m + np.log(np.sum(np.exp(x - m), axis=axis, keepdims=True)), axis=axis)
 
 
 class NaiveBayes:
