@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..agent.belief import Belief
 from ..agent.localizer import Localizer, filter_params, variant
 from ..protocol.actions import Action, Actions
 from ..protocol.percepts import Percepts
@@ -78,16 +79,16 @@ def record(seed: int, kidnap: bool = False) -> Run:
 def localize(run: Run, strategy: str | None, seed: int, recorder=None, name: str = "") -> np.ndarray:
     """The estimated positions (T, 2) of one filter variant on a recorded run."""
     params = variant(filter_params(run.first), strategy)
-    loc = Localizer(run.first, stream(seed, "agent", 0), params, start=run.start[None])
+    belief = Belief(run.first, Localizer(run.first, stream(seed, "agent", 0), params, start=run.start[None]))
     out = np.empty((len(run.percepts), 2))
-    loc.commanded(run.commands)
+    belief.commanded(run.commands)
     for k, p in enumerate(run.percepts):
-        loc.observe(p)
-        loc.commanded(run.commands)
-        out[k] = loc.position[0]
+        belief.update(p)
+        belief.commanded(run.commands)
+        out[k] = belief.pos[0]
         if recorder is not None:
-            f, e = loc.filter, loc.estimate()
-            recorder.localization(p.time, name, f.particles, f.weights, e.mean[:, :2], e.cov, run.truth[k][None])
+            f = belief.localizer.filter
+            recorder.localization(p.time, name, f.particles, f.weights, belief.pos, belief.cov, run.truth[k][None])
     return out
 
 
