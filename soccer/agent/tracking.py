@@ -58,13 +58,14 @@ class LandmarkFix:
         names, self.landmarks = landmark_map(first.info)
         self.rows = [first.objects.index(n) for n in names]
         self.tracker = SelfTracker(len(first), self.model)
-        self.pos = np.full((len(first), 2), np.nan)
+        self.pos = np.full((len(first), 2), np.nan)  # until the first percept
 
     def observe(self, percepts: Percepts) -> None:
         self.tracker.observe(percepts)
-        vision, seen = percepts.vision[:, self.rows], percepts.seen[:, self.rows]
-        for i, (pan, tilt) in enumerate(self.tracker.pan_tilt):
-            self.pos[i] = average_position(vision[i], seen[i], self.landmarks[i], pan, tilt)
+        pan, tilt = self.tracker.pan_tilt.T
+        self.pos = average_position(
+            percepts.vision[:, self.rows], percepts.seen[:, self.rows], self.landmarks, pan, tilt
+        )
 
     def commanded(self, actions: Actions) -> None:
         self.tracker.commanded(actions)

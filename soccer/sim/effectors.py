@@ -69,8 +69,9 @@ class Effectors:
         then noised, the power clamped to [1, 100] then noised; the force acts for 10 steps.
         Returns the (A,) mask of kicks that took effect."""
         n = self.n_players
-        both = np.stack(np.broadcast_arrays(np.asarray(elevation, float), np.asarray(power, float), np.zeros(n)), 1)
-        mask, both = command_rows("kick", mask, both[:, :2], n, 2, self.names)  # (elevation, power)
+        both = np.empty((n, 2))  # (elevation, power), each a number or one per player
+        both[:, 0], both[:, 1] = elevation, power
+        mask, both = command_rows("kick", mask, both, n, 2, self.names)
         if not mask.any():
             return np.zeros(n, dtype=bool)
         elevation, power = both[:, 0], both[:, 1]

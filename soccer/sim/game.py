@@ -132,15 +132,16 @@ class Game:
         w, timing, ref = self.world, self.config.timing, self.referee
         w.begin_cycle()
         ref.begin_cycle()
-        n = self.n_agents
-        self._kicked, self._caught = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        kicked, caught = np.zeros(self.n_agents, dtype=bool), np.zeros(self.n_agents, dtype=bool)
         events, score = len(ref.events), self.score
         self._pending.append((w.step_index + timing.action_latency_steps, actions))
         end = w.step_index + timing.steps_per_percept
         sense = timing.sense_latency_steps
         while w.step_index < end:
             while self._pending and self._pending[0][0] <= w.step_index:
-                self._apply(self._pending.popleft()[1])
+                k, c = self._apply(self._pending.popleft()[1])
+                kicked |= k
+                caught |= c
             # the next capture: a step c with (c + sense latency) a multiple of the percept interval
             cap = w.step_index + 1 + (-(w.step_index + 1 + sense)) % timing.steps_per_percept
             stop = min(end, cap, self._pending[0][0] if self._pending else end)
@@ -163,9 +164,9 @@ class Game:
         return Cycle(
             percepts=self.percepts,
             actions=actions,
-            kicked=self._kicked,
+            kicked=kicked,
             kicking=w.kick_until > w.step_index,
-            caught=self._caught,
+            caught=caught,
             touches=tuple(sorted(set(w.touches))),
             teleports=teleports,
             events=tuple(ref.events[events:]),
@@ -178,20 +179,21 @@ class Game:
             score=self.score,
         )
 
-    def _apply(self, a: Actions) -> None:
-        """The effectors, in the server's order, under the referee's permissions."""
+    def _apply(self, a: Actions) -> tuple[np.ndarray, np.ndarray]:
+        """The effectors, in the server's order, under the referee's permissions; the (A,) masks of
+        the kicks and of the catch that took effect."""
         w, ref = self.world, self.referee
         if a.beam_mask.any() and ref.beam_allowed:
             w.beam(a.beam_mask, a.beam)
         w.drive(a.drive_mask, a.drive)
-        if not ref.ball_held:
-            self._kicked |= w.kick(a.kick_mask, a.kick[:, 0], a.kick[:, 1])
-        if ref.catch_allowed:
-            self._caught |= w.catch(a.catch)
+        none = np.zeros(self.n_agents, dtype=bool)
+        kicked = none if ref.ball_held else w.kick(a.kick_mask, a.kick[:, 0], a.kick[:, 1])
+        caught = w.catch(a.catch) if ref.catch_allowed else none
         w.pantilt(a.pantilt_mask, a.pantilt)
         speakers = np.flatnonzero(a.say != "")
         if len(speakers):
             self.perception.say(speakers, a.say[speakers], ref.game_time, w.time)
+        return kicked, caught
 
     def _capture(self) -> Percepts:
         w = self.world
