@@ -38,7 +38,6 @@ from ..sim.game import Cycle, Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
 from .files import finish_all
-from .recording import Recording
 from .trajectory import TrajectoryWriter
 
 POLICIES = ("fnb", "gnb", "random", "chaser")
@@ -139,7 +138,7 @@ def run_match(
     return result
 
 
-def _record(recording: Recording, game: Game, teams) -> None:
+def _record(recording, game: Game, teams) -> None:
     """One frame of the recording: the truth, and the clouds of the policies that localize."""
     w = game.world
     t = w.time
@@ -244,6 +243,8 @@ def play(
     log = TrajectoryWriter(out, game.world.body_names, config.constants()) if out is not None else None
     recording = None
     if rrd is not None:
+        from .recording import Recording  # rerun loads only for a recorded match (0.8 s of a start)
+
         try:
             recording = Recording(rrd, config.field, *config.field.landmarks())
         except BaseException:
