@@ -64,6 +64,7 @@ bench: $(BIN)/.bench
 	$(BIN)/soccer bench localization --json
 	$(BIN)/soccer bench decision --json
 	$(BIN)/soccer bench match --json
+	$(BIN)/soccer bench tournament --json
 
 # the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0 (soccer computes in
 # the portable mode, so that the same bits come out on every x86-64 CPU)
@@ -76,7 +77,7 @@ notebooks: $(BIN)/.notebooks
 
 # the lock files again, from the newest versions the ranges allow (with the uv of the lock)
 lock: $(BIN)/.test
-	$(UV) pip compile pyproject.toml --extra test --extra dev -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra dist -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
 	$(UV) pip compile requirements/uv.in -c requirements.txt $(LOCK_FLAGS) -o requirements/uv.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements.txt $(LOCK_FLAGS) -o requirements/bench.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements.txt $(LOCK_FLAGS) -o requirements/notebooks.txt

@@ -425,3 +425,75 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "targets": "at least 50 simulated s per wall s without recording, 20 with",
         "machine": machine(),
     }
+
+
+def _noop(x):
+    return x
+
+
+def _per_task(on, tasks: int = 40) -> float:
+    """Seconds a backend spends on one task that does nothing: started, answered and collected."""
+    from contextlib import closing
+
+    start = time.perf_counter()
+    with closing(on.imap(_noop, list(range(tasks)))) as results:
+        for _ in results:
+            pass
+    return (time.perf_counter() - start) / tasks * on.workers  # per task, per worker
+
+
+def bench_tournament(game_seconds: float = 60.0, seeds: int = 4, workers: int = 2, policies=("fnb", "chaser")) -> dict:
+    """The same small round robin (11 v 11, `seeds` seeds, `game_seconds` of game each) on one local
+    process, on `workers` local processes and on `workers` Ray workers of a local Ray instance: matches
+    per wall hour of each, their ratios, Ray's start and its cost per task (a task that does nothing,
+    beside a forked process's), and whether the backends gave the same rows."""
+    import tempfile
+
+    from .parallel import Local, Ray
+    from .tournament import Settings, read_results, run_tournament
+
+    settings = Settings(half=game_seconds / 2)
+    seed_list = list(range(seeds))
+    out: dict = {"machine": machine(), "policies": list(policies), "seeds": seeds, "game_seconds": game_seconds}
+    tables = {}
+    with tempfile.TemporaryDirectory() as tmp:
+
+        def run(name, on):
+            print(f"  {name} ...", file=sys.stderr)
+            r = run_tournament(policies, seed_list, settings, Path(tmp) / name, on, progress=False)
+            rows = read_results(Path(r["results"]))
+            tables[name] = sorted(
+                tuple((k, v) for k, v in row.items() if k not in ("wall_seconds", "versions")) for row in rows
+            )
+            sim = sum(row["sim_seconds"] for row in rows)
+            return {
+                "workers": on.workers,
+                "matches": r["rows"],
+                "wall_seconds": r["wall_seconds"],
+                "matches_per_hour": 3600 * r["rows"] / r["wall_seconds"],
+                "sim_seconds_per_wall_second": sim / r["wall_seconds"],
+            }
+
+        out["local_1"] = run("local_1", Local(1))
+        local = Local(workers)
+        out["local"] = run("local", local)
+        out["local"]["per_task_seconds"] = _per_task(local)
+        start = time.perf_counter()
+        ray = Ray(workers)
+        out["ray_start_seconds"] = time.perf_counter() - start
+        try:
+            _per_task(ray, 8)  # the workers start
+            out["ray"] = run("ray", ray)
+            out["ray"]["per_task_seconds"] = _per_task(ray)
+        finally:
+            ray.close()
+    per_match = out["local_1"]["wall_seconds"] / out["local_1"]["matches"]
+    out["matches_per_hour_per_core"] = 3600 / per_match
+    out["full_matches_per_hour_per_core"] = 3600 / (per_match * 600.0 / game_seconds)  # 2 x 300 s, scaled
+    out["ray_over_local"] = out["ray"]["matches_per_hour"] / out["local"]["matches_per_hour"]
+    out["local_speedup"] = out["local"]["matches_per_hour"] / out["local_1"]["matches_per_hour"]
+    out["ray_overhead_per_match_seconds"] = (
+        (out["ray"]["wall_seconds"] - out["local"]["wall_seconds"]) * workers / out["ray"]["matches"]
+    )
+    out["same_rows"] = tables["ray"] == tables["local"] == tables["local_1"]
+    return out

@@ -9,6 +9,7 @@ adds the traceback behind an error. Every command runs in the portable mode
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
@@ -55,6 +56,40 @@ def _seed(text: str) -> int:
     return check_seed(value)
 
 
+def _seeds(text: str) -> list[int]:
+    from .tournament import parse_seeds
+
+    return parse_seeds(text)
+
+
+def _players(text: str) -> int:
+    return in_range("--players", _number(text), 1, 11, integer=True)
+
+
+def _backend_args(p: argparse.ArgumentParser, what: str) -> None:
+    from .parallel import BACKENDS
+
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="local",
+        help=f"what runs the {what}: local, processes on this machine (default), or ray, Ray tasks on a "
+        "local Ray instance or the cluster of --address (the dist extra)",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="with --backend ray: the address of a running Ray cluster (e.g. 10.0.0.1:6379, or auto)",
+    )
+    p.add_argument(
+        "--workers",
+        type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
+        default=None,
+        help=f"{what} at once, 1-256 (default: one per core, or the cluster's CPUs)",
+    )
+
+
 def _file(what: str):
     return _type(lambda text: output_path(text, what))
 
@@ -66,8 +101,9 @@ def _folder(text: str) -> Path:
     return path
 
 
-def _game_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=_type(_seed), default=0, help="seed of every random draw (default 0)")
+def _game_args(p: argparse.ArgumentParser, seed: bool = True) -> None:
+    if seed:
+        p.add_argument("--seed", type=_type(_seed), default=0, help="seed of every random draw (default 0)")
     p.add_argument(
         "--field",
         type=_type(parse_field),
@@ -159,6 +195,40 @@ def cmd_match(args) -> int:
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
 
 
+def _backend(args):
+    from .parallel import backend
+
+    return backend(args.backend, args.workers, args.address)
+
+
+def cmd_tournament(args) -> int:
+    from .tournament import Settings, parse_policies, report, run_tournament
+
+    policies = parse_policies(args.policies)
+    settings = Settings(
+        half=args.half,
+        players=args.players,
+        physics=args.physics,
+        field_size=args.field,
+        ball_mass=args.ball_mass,
+        goal_height=args.goal_height,
+    )
+    # what else prints while the matches play (Ray's notes of a lost worker) goes to stderr: stdout is the result's
+    with contextlib.redirect_stdout(sys.stderr):
+        on = _backend(args)
+        try:
+            result = run_tournament(policies, args.seeds, settings, args.out, on, progress=not args.quiet)
+        finally:
+            on.close()
+    if args.json:
+        _json(result)
+    else:
+        print(report(result))
+    if result["stopped"]:
+        return {"terminated": 143}.get(result["stopped"], 130)
+    return 1 if result["failures"] else 0
+
+
 def cmd_scenario(args) -> int:
     from . import scenarios
 
@@ -174,12 +244,12 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_decision, bench_localization, bench_match, bench_world
+    from .bench import bench_decision, bench_localization, bench_match, bench_tournament, bench_world
 
-    if args.seconds is not None and args.what not in ("world", "match"):
-        raise ValueError(f"--seconds applies to bench world and bench match, not to bench {args.what}")
-    if args.workers != 1 and args.what != "world":
-        raise ValueError(f"--workers applies to bench world only, not to bench {args.what}")
+    if args.seconds is not None and args.what not in ("world", "match", "tournament"):
+        raise ValueError(f"--seconds applies to bench world, match and tournament, not to bench {args.what}")
+    if args.workers is not None and args.what not in ("world", "tournament"):
+        raise ValueError(f"--workers applies to bench world and tournament, not to bench {args.what}")
     if args.what == "world":
         import importlib.util
 
@@ -191,7 +261,9 @@ def cmd_bench(args) -> int:
     if args.what == "match":
         _print(bench_match(half=(args.seconds or 600.0) / 2, seed=args.seed), args.json)
     elif args.what == "world":
-        _print(bench_world(seconds=args.seconds or 20.0, seed=args.seed, workers=args.workers), args.json)
+        _print(bench_world(seconds=args.seconds or 20.0, seed=args.seed, workers=args.workers or 1), args.json)
+    elif args.what == "tournament":
+        _print(bench_tournament(game_seconds=args.seconds or 60.0, workers=args.workers or 2), args.json)
     elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
     else:
@@ -223,19 +295,28 @@ def cmd_fit(args) -> int:
 
 
 def cmd_experiment(args) -> int:
-    return {"motion": _motion, "localization": _localization, "passing": _passing}[args.name](args)
+    if args.name == "motion":
+        if args.backend != "local" or args.address is not None or args.workers is not None:
+            raise ValueError("--backend, --address and --workers apply to experiment passing and localization")
+        return _motion(args)
+    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+        on = _backend(args)
+    try:
+        return {"localization": _localization, "passing": _passing}[args.name](args, on)
+    finally:
+        with contextlib.redirect_stdout(sys.stderr):
+            on.close()
 
 
-def _passing(args) -> int:
+def _passing(args, on) -> int:
     from .files import output_dir, write_text
     from .passing_experiment import load_episodes, passing_experiment, passing_table, save_episodes
 
     models_dir = output_dir(args.models, "--models") if args.models is not None else None
     training = load_episodes(args.episodes) if args.episodes is not None else None
     progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
-    result = passing_experiment(
-        args.train, args.test, seed=args.seed, workers=args.workers, training=training, progress=progress
-    )
+    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+        result = passing_experiment(args.train, args.test, seed=args.seed, training=training, progress=progress, on=on)
     X, y = result.pop("training")
     if args.save_episodes is not None:
         save_episodes(args.save_episodes, X, y, args.seed)
@@ -252,7 +333,7 @@ def _passing(args) -> int:
     return 0
 
 
-def _localization(args) -> int:
+def _localization(args, on) -> int:
     from ..sim.config import GameConfig
     from .localization_experiment import localization_experiment, localization_table
     from .recording import Recording
@@ -263,7 +344,8 @@ def _localization(args) -> int:
         recording = Recording(args.rrd, field, *field.landmarks())
     progress = None if args.json else (lambda k, n: print(f"  seed {k} of {n}", file=sys.stderr))
     try:
-        result = localization_experiment(args.seeds, recording, progress)
+        with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+            result = localization_experiment(args.seeds, recording, progress, on)
     finally:
         if recording is not None:
             recording.close()
@@ -388,12 +470,7 @@ def parser() -> argparse.ArgumentParser:
             f"Bayes of E3), random (passing to a random team-mate), chaser (everyone runs at the ball), "
             f"or FILE.py:Class, a class of yours built as Class(rng) (default {default})",
         )
-    m.add_argument(
-        "--players",
-        type=_type(lambda t: in_range("--players", _number(t), 1, 11, integer=True)),
-        default=11,
-        help="players a side, 1-11 (default 11)",
-    )
+    m.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
     m.add_argument(
         "--half",
         type=_ranged("--half", 0.01, 3600.0, "s"),
@@ -417,6 +494,41 @@ def parser() -> argparse.ArgumentParser:
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
+
+    t = sub.add_parser(
+        "tournament",
+        help="a round robin of policies over seeds, resumable, with ratings and their intervals",
+        description="Every ordered pair of distinct policies plays every seed (each policy on both sides of "
+        "the same seeds); one row per finished match in OUT/results.parquet, then Bradley-Terry ratings, "
+        "goal differences and pass completion with 95 %% intervals, on the terminal and in OUT/report.html. "
+        "Run again with the same --out to play only the missing matches.",
+    )
+    t.add_argument(
+        "--policies",
+        required=True,
+        metavar="P,P,...",
+        help="comma-separated policies: fnb, gnb, random, chaser or FILE.py:Class (at least two)",
+    )
+    t.add_argument(
+        "--seeds",
+        type=_type(_seeds),
+        required=True,
+        metavar="N|A:B",
+        help="the seeds: N for 0 .. N-1, A:B for A .. B-1",
+    )
+    t.add_argument(
+        "--half",
+        type=_ranged("--half", 0.01, 3600.0, "s"),
+        default=300.0,
+        help="game time of each of the two halves, 0.01-3600 s (default 300)",
+    )
+    t.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
+    _game_args(t, seed=False)
+    _backend_args(t, "matches")
+    t.add_argument("--out", type=_type(_folder), required=True, metavar="DIR", help="results and report folder")
+    t.add_argument("--quiet", action="store_true", help="no progress bar")
+    t.add_argument("--json", action="store_true", help="print the result as JSON")
+    t.set_defaults(func=cmd_tournament)
 
     s = sub.add_parser("scenario", help="run a noise-free motion scenario and log it")
     s.add_argument(
@@ -450,27 +562,29 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
     b.add_argument(
         "what",
-        choices=("world", "localization", "decision", "match"),
+        choices=("world", "localization", "decision", "match", "tournament"),
         help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
         "raw mj_step and dm_control; localization: one filter "
         "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
         "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
         "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
-        "the world alone, and its cycle by layer",
+        "the world alone, and its cycle by layer; tournament: a round robin on one and on W local "
+        "processes and on W Ray workers, matches per hour and Ray's cost per task",
     )
     b.add_argument(
         "--seconds",
         type=_ranged("--seconds", 0.2, 3600.0, "s"),
         default=None,
         help="world: simulated seconds of random play per measurement (default 20); match: game time of "
-        "the match, in two halves (default 600); 0.2-3600",
+        "the match, in two halves (default 600); tournament: of each match (default 60); 0.2-3600",
     )
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
     b.add_argument(
         "--workers",
         type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
-        default=1,
-        help="world: also play 2 W random games on W processes against 1 (default 1: not)",
+        default=None,
+        help="world: also play 2 W random games on W processes against 1 (default 1: not); tournament: "
+        "local processes and Ray workers (default 2)",
     )
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.set_defaults(func=cmd_bench)
@@ -520,12 +634,7 @@ def parser() -> argparse.ArgumentParser:
         default=500,
         help="passing: test episodes per strategy, 1-1000000 (default 500)",
     )
-    e.add_argument(
-        "--workers",
-        type=_type(lambda t: in_range("--workers", _number(t), 1, 256, integer=True)),
-        default=None,
-        help="passing: processes to run episodes in (default: one per core)",
-    )
+    _backend_args(e, "episodes (passing) or seeds (localization)")
     e.add_argument(
         "--episodes",
         type=Path,

@@ -96,20 +96,35 @@ def _stats(e: np.ndarray) -> dict:
     return {"min": float(e.min()), "max": float(e.max()), "mean": float(e.mean()), "std": float(e.std())}
 
 
-def localization_experiment(seeds: int = 5, recorder=None, progress=None) -> dict:
-    """Tables 3-4 and the kidnap recovery over `seeds` seeds (0 .. seeds-1)."""
-    errors = {v: [] for v in VARIANTS}
-    recovery = {v: [] for v in VARIANTS}
-    for seed in range(seeds):
-        plain, kid = record(seed), record(seed, kidnap=True)
-        for v, strategy in VARIANTS.items():
-            est = localize(plain, strategy, seed, recorder if seed == 0 else None, v)
-            errors[v].append(est - plain.truth)
-            e = np.linalg.norm(localize(kid, strategy, seed) - kid.truth, axis=1)[kid.kidnap :]
-            ok = np.flatnonzero(e < RECOVERED)
-            recovery[v].append(int(ok[0]) + 1 if len(ok) else None)  # percepts after the teleport
+def seed_errors(seed: int, recorder=None) -> tuple[dict, dict]:
+    """One seed of E2: every variant's errors (T, 2) on the plain run, and the percepts it took to
+    recover after the kidnap (None: never)."""
+    plain, kid = record(seed), record(seed, kidnap=True)
+    errors, recovery = {}, {}
+    for v, strategy in VARIANTS.items():
+        errors[v] = localize(plain, strategy, seed, recorder, v) - plain.truth
+        e = np.linalg.norm(localize(kid, strategy, seed) - kid.truth, axis=1)[kid.kidnap :]
+        ok = np.flatnonzero(e < RECOVERED)
+        recovery[v] = int(ok[0]) + 1 if len(ok) else None  # percepts after the teleport
+    return errors, recovery
+
+
+def localization_experiment(seeds: int = 5, recorder=None, progress=None, on=None) -> dict:
+    """Tables 3-4 and the kidnap recovery over `seeds` seeds (0 .. seeds-1), the seeds mapped on the
+    backend `on` (`soccer.tools.parallel`; default: this process). With a `recorder`, seed 0 runs here
+    and records its particle clouds."""
+    from .parallel import Local
+
+    on = on or Local(1)
+    here = [0] if recorder is not None else []
+    away = [s for s in range(seeds) if s not in here]
+    per_seed = {s: seed_errors(s, recorder) for s in here}
+    for i, result in on.imap(seed_errors, away):
+        per_seed[away[i]] = result
         if progress:
-            progress(seed + 1, seeds)
+            progress(len(per_seed), seeds)
+    errors = {v: [per_seed[s][0][v] for s in range(seeds)] for v in VARIANTS}
+    recovery = {v: [per_seed[s][1][v] for s in range(seeds)] for v in VARIANTS}
     out: dict = {}
     for v in VARIANTS:
         e = np.concatenate(errors[v])

@@ -318,10 +318,12 @@ def _test_chunk(args):
     return [evaluation_episode(seed, i, strategies) for i in indices]
 
 
-def _map(fn, seed, n, workers, extra=()):
-    """fn over n episodes in chunks (4 per worker), on `workers` processes; results in episode order."""
+def _map(fn, seed, n, workers, extra=(), on=None):
+    """fn over n episodes in chunks (4 per worker), on `workers` processes of this machine or the
+    backend `on` (`soccer.tools.parallel`); results in episode order."""
+    workers = on.workers if on is not None else workers
     chunks = [list(range(k, n, workers * 4)) for k in range(min(n, workers * 4))]
-    results = parallel_map(fn, [(seed, c, *extra) for c in chunks], workers)
+    results = parallel_map(fn, [(seed, c, *extra) for c in chunks], workers, on)
     out = [None] * n
     for c, r in zip(chunks, results):
         for i, v in zip(c, r):
@@ -329,9 +331,9 @@ def _map(fn, seed, n, workers, extra=()):
     return out
 
 
-def training_set(n: int, seed: int = 0, workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def training_set(n: int, seed: int = 0, workers: int | None = None, on=None) -> tuple[np.ndarray, np.ndarray]:
     """Features (n, 5) and labels (n,) of n training episodes."""
-    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1)
+    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1, on=on)
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
@@ -354,11 +356,11 @@ def paired_difference(a: np.ndarray, b: np.ndarray, z: float = 1.959963984540054
     return {"difference": 100.0 * d.mean(), "ci": [100.0 * (d.mean() - half), 100.0 * (d.mean() + half)]}
 
 
-def evaluate(strategies: dict, n_test: int, seed: int = 0, workers: int | None = None) -> dict:
+def evaluate(strategies: dict, n_test: int, seed: int = 0, workers: int | None = None, on=None) -> dict:
     """Play the test episodes with every strategy ({name: classifier or None for random});
     {name: (n_test,) bool, SUCCESS per episode}."""
     saved = {k: None if m is None else m.to_json() for k, m in strategies.items()}
-    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved,))
+    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved,), on)
     return {k: np.array([o[k].label == SUCCESS for o in outcomes]) for k in strategies}
 
 
@@ -369,14 +371,16 @@ def passing_experiment(
     workers: int | None = None,
     training: tuple[np.ndarray, np.ndarray] | None = None,
     progress=None,
+    on=None,
 ) -> dict:
     """Table 5: train FNB, GNB and the learned FNB on the same episodes, then play the test episodes
-    with every strategy. `training` (features, labels) reuses saved training episodes."""
-    workers = workers or os.cpu_count() or 1
+    with every strategy, the episodes on `workers` processes here or the backend `on`
+    (`soccer.tools.parallel`). `training` (features, labels) reuses saved training episodes."""
+    workers = on.workers if on is not None else workers or os.cpu_count() or 1
     if training is None:
         if progress:
             progress(f"{n_train} training episodes on {workers} workers")
-        X, y = training_set(n_train, seed, workers)
+        X, y = training_set(n_train, seed, workers, on)
     else:
         X, y = training
     models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y), "gnb": GaussianNaiveBayes(len(FEATURES)).fit(X, y)}
@@ -386,7 +390,7 @@ def passing_experiment(
     models["fnb_learned"] = FuzzyNaiveBayes(learned).fit(X, y)
     if progress:
         progress(f"{n_test} test episodes x {len(STRATEGIES)} strategies")
-    success = evaluate({**models, "random": None}, n_test, seed, workers)
+    success = evaluate({**models, "random": None}, n_test, seed, workers, on)
     result: dict = {}
     for s in STRATEGIES:
         wins = int(success[s].sum())

@@ -106,13 +106,13 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
         (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
         (
             ["bench", "localization", "--seconds", "5"],
-            "--seconds applies to bench world and bench match, not to bench localization",
+            "--seconds applies to bench world, match and tournament, not to bench localization",
         ),
         (
             ["bench", "decision", "--seconds", "5"],
-            "--seconds applies to bench world and bench match, not to bench decision",
+            "--seconds applies to bench world, match and tournament, not to bench decision",
         ),
-        (["bench", "match", "--workers", "2"], "--workers applies to bench world only, not to bench match"),
+        (["bench", "match", "--workers", "2"], "--workers applies to bench world and tournament, not to bench match"),
         (
             ["scenario", "sprint", "--seconds", "0", "--out", "x.parquet"],
             "--seconds must be in \\[0.01, 600\\] s, got 0",
