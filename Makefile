@@ -66,10 +66,11 @@ bench: $(BIN)/.bench
 	$(BIN)/soccer bench match --json
 	$(BIN)/soccer bench tournament --json
 
-# the pass classifiers the agents play with: trained on E3's 1,000 training episodes of seed 0 (soccer computes in
-# the portable mode, so that the same bits come out on every x86-64 CPU)
+# the pass classifiers the agents play with, and the episodes they learnt from: E3's 1,000 training episodes of
+# seed 0 (soccer computes in the portable mode, so that the same bits come out on every x86-64 CPU)
 models: $(BIN)/.test
-	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data
+	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data \
+		--save-episodes soccer/agent/data/e3_training.parquet
 
 # JupyterLab on the notebooks; open the address it prints (--allow-root: containers run as root)
 notebooks: $(BIN)/.notebooks

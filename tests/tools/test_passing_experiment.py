@@ -15,13 +15,15 @@ import pytest
 from scipy.stats import binom
 
 import soccer.agent
-from decision.naive_bayes import FuzzyNaiveBayes, NaiveBayes
+from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from soccer.agent.passing import FEATURES
 from soccer.tools.cli import main
 from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
 
-# the fixture trains on seed 0's 1,000 training episodes, what `make models` plays for the shipped classifiers
+SHIPPED = Path(soccer.agent.__file__).parent / "data"
+EPISODES = SHIPPED / "e3_training.parquet"  # seed 0's 1,000 training episodes, what `make models` plays and trains on
 N_TRAIN, N_TEST = 1000, 50
+REPLAYED = range(0, N_TRAIN, 10)  # the training episodes played again here: every tenth
 
 
 def soccer_json(argv) -> dict:
@@ -45,35 +47,41 @@ def run_json(argv):
 
 @pytest.fixture(scope="module")
 def e3(tmp_path_factory):
-    """E3 of seed 0 as `make models` trains it (1,000 training episodes), with 50 test episodes: run as
-    `soccer` runs, in the portable mode (the command restarts itself in it), as `make models` does."""
-    folder = tmp_path_factory.mktemp("e3")
-    episodes, models = folder / "episodes.parquet", folder / "models"
-    result = soccer_json(
-        [
-            "experiment",
-            "passing",
-            "--train",
-            str(N_TRAIN),
-            "--test",
-            str(N_TEST),
-            "--seed",
-            "0",
-            "--workers",
-            "2",
-            "--json",
-            "--save-episodes",
-            str(episodes),
-            "--models",
-            str(models),
-        ]
+    """E3 of seed 0 as `make models` trains it, on its 1,000 shipped training episodes, with 50 test
+    episodes: run as `soccer` runs, in the portable mode (the command restarts itself in it), as `make
+    models` does."""
+    models = tmp_path_factory.mktemp("e3")
+    argv = ["experiment", "passing", "--episodes", EPISODES, "--test", N_TEST, "--seed", 0, "--workers", 2]
+    return soccer_json([*map(str, argv), "--json", "--models", str(models)]), models
+
+
+REPLAY = """
+import json, sys
+from soccer.tools.parallel import parallel_map
+from soccer.tools.passing_experiment import _training_chunk
+indices = [int(i) for i in sys.argv[1:]]
+chunks = [indices[k::4] for k in range(4)]
+out = {i: o for c, r in zip(chunks, parallel_map(_training_chunk, [(0, c) for c in chunks], 2)) for i, o in zip(c, r)}
+print(json.dumps({i: [list(map(float, o.features)), o.label] for i, o in out.items()}))
+"""
+
+
+@pytest.fixture(scope="module")
+def replayed():
+    """Every tenth of seed 0's training episodes played again, in the portable mode: {index: (features, label)}."""
+    done = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", REPLAY, *map(str, REPLAYED)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=1800,
     )
-    return result, episodes, models
+    return {int(i): (np.array(f), label) for i, (f, label) in json.loads(done.stdout).items()}
 
 
 @pytest.mark.slow
 def test_e3_table_5(e3):
-    r, _, _ = e3
+    r, _ = e3
     assert r["n_train"] == N_TRAIN and r["n_test"] == N_TEST
     for s in ("fnb", "gnb", "fnb_learned", "random"):
         lo, hi = r[s]["ci"]
@@ -87,17 +95,20 @@ def test_e3_table_5(e3):
     assert r["differences"]["fnb_learned-fnb"]["ci"][1] >= 0
 
 
-@pytest.mark.slow
-def test_saved_episodes_and_models(e3):
-    r, episodes, models = e3
-    table = pq.read_table(episodes)
+def test_the_shipped_training_episodes():
+    table = pq.read_table(EPISODES)
     assert table.column_names == [*FEATURES, "label"] and table.num_rows == N_TRAIN
     assert set(table.column("label").to_pylist()) == set(CLASSES)
-    share = np.mean(np.array(table.column("label").to_pylist()) == "SUCCESS")
-    assert share == pytest.approx(r["train_success_share"])
     d_ab, alpha = table.column("d_AB").to_numpy(), table.column("alpha").to_numpy()
     assert d_ab.min() > 0.3 and d_ab.max() < 2.3  # placed in [kick reach, 2] m, seen with noise
     assert alpha.max() < math.pi / 6 + 0.2
+
+
+@pytest.mark.slow
+def test_models_trained_on_saved_episodes(e3):
+    r, models = e3
+    y = pq.read_table(EPISODES).column("label").to_pylist()
+    assert np.mean(np.array(y) == "SUCCESS") == pytest.approx(r["train_success_share"])
     assert sorted(p.name for p in models.iterdir()) == ["fnb.json", "fnb_learned.json", "gnb.json"]
     fnb = NaiveBayes.load((models / "fnb.json").read_text())
     assert isinstance(fnb, FuzzyNaiveBayes) and fnb.n_examples_ == N_TRAIN
@@ -106,27 +117,15 @@ def test_saved_episodes_and_models(e3):
 
 
 @pytest.mark.slow
-def test_training_on_saved_episodes_gives_the_same_models(e3, tmp_path):
-    _, episodes, models = e3
-    # in the fixture's mode: a model's last digits depend on the code numpy runs (the portable mode's point)
-    again = soccer_json(
-        [
-            "experiment",
-            "passing",
-            "--episodes",
-            str(episodes),
-            "--test",
-            "2",
-            "--workers",
-            "1",
-            "--json",
-            "--models",
-            str(tmp_path),
-        ]
-    )
-    assert again["n_train"] == N_TRAIN and again["n_test"] == 2
+def test_saved_episodes_train_the_models_of_the_run_that_saved_them(tmp_path):
+    first, again = tmp_path / "first", tmp_path / "again"
+    episodes = tmp_path / "episodes.parquet"
+    argv = ["experiment", "passing", "--test", "2", "--workers", "1", "--json"]
+    run_json([*argv, "--train", "20", "--save-episodes", str(episodes), "--models", str(first)])
+    assert pq.read_table(episodes).num_rows == 20
+    run_json([*argv, "--episodes", str(episodes), "--models", str(again)])
     for name in ("fnb", "gnb", "fnb_learned"):
-        assert (tmp_path / f"{name}.json").read_text() == (models / f"{name}.json").read_text()
+        assert (again / f"{name}.json").read_text() == (first / f"{name}.json").read_text()
 
 
 def test_bad_episode_files_are_one_line_errors(tmp_path, capsys):
@@ -171,31 +170,37 @@ def test_paired_difference():
     assert paired_difference(a, a) == {"difference": 0.0, "ci": [0.0, 0.0]}
 
 
-SHIPPED = Path(soccer.agent.__file__).parent / "data"
-
-
 @pytest.mark.slow
 @pytest.mark.locked
-def test_the_shipped_classifiers_are_what_make_models_trains(e3):
-    """soccer/agent/data holds the models the agents play with, not the episodes: playing E3's 1,000
-    training episodes of seed 0 again (what `make models` runs) gives those models, to the byte, on the
-    locked versions (in the portable mode, which `soccer` computes in: on any x86-64 CPU)."""
-    _, _, models = e3
+def test_the_shipped_classifiers_are_what_make_models_trains(e3, replayed):
+    """soccer/agent/data holds the models the agents play with and the 1,000 training episodes of seed 0
+    they were trained on (both written by `make models`): the episodes train those models, to the byte,
+    and every tenth episode played again is its shipped row, to the bit, on the locked versions (in the
+    portable mode, which `soccer` computes in: on any x86-64 CPU). `make models` plays all 1,000."""
+    _, models = e3
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (models / f"{name}.json").read_text() == (SHIPPED / f"{name}.json").read_text(), name
+    table = pq.read_table(EPISODES)
+    X = np.column_stack([table.column(f).to_numpy() for f in FEATURES])
+    y = table.column("label").to_pylist()
+    for i, (features, label) in replayed.items():
+        assert label == y[i] and np.array_equal(features, X[i]), i
 
 
 @pytest.mark.slow
-def test_the_shipped_classifiers_hold_the_statistics_of_this_world(e3):
-    """On any versions and CPU: a Gaussian Naive Bayes trained again on seed 0's 1,000 episodes has the
-    shipped one's class counts and class means within 4 standard errors of their difference (taken as
-    of two independent samples; the episodes share their placements, which only makes it smaller)."""
-    _, _, models = e3
-    new, old = (NaiveBayes.load((d / "gnb.json").read_text()) for d in (models, SHIPPED))
+def test_the_shipped_classifiers_hold_the_statistics_of_this_world(replayed):
+    """On any versions and CPU: a Gaussian Naive Bayes trained on 100 of seed 0's training episodes
+    played again has the shipped one's success share and class means within 4 standard errors of their
+    difference (taken as of two independent samples; the episodes are a subset of the shipped ones,
+    which only makes it smaller)."""
+    X = np.array([f for f, _ in replayed.values()])
+    y = np.array([label for _, label in replayed.values()])
+    new = GaussianNaiveBayes(len(FEATURES)).fit(X, y)
+    old = NaiveBayes.load((SHIPPED / "gnb.json").read_text())
     assert list(new.classes_) == list(old.classes_) == list(CLASSES)
-    n = old.class_count_.sum()
-    assert new.class_count_.sum() == n == N_TRAIN
+    n, m = old.class_count_.sum(), new.class_count_.sum()
+    assert n == N_TRAIN and m == len(REPLAYED)
     p = old.class_count_[1] / n
-    assert abs(new.class_count_[1] - old.class_count_[1]) <= 4 * math.sqrt(2 * n * p * (1 - p))
+    assert abs(new.class_count_[1] / m - p) <= 4 * math.sqrt(p * (1 - p) * (1 / n + 1 / m))
     se = np.sqrt(old.var_ / old.class_count_[:, None] + new.var_ / new.class_count_[:, None])
     assert np.all(np.abs(new.theta_ - old.theta_) <= 4 * se), (new.theta_, old.theta_, se)
