@@ -37,7 +37,7 @@ match: $(BIN)/.test
 	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
 test: $(BIN)/.test lint-check
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 # ruff, configured in pyproject.toml: the lint and the format are part of the suite; `make lint` fixes them
 lint-check: $(BIN)/.test
@@ -50,14 +50,14 @@ lint: $(BIN)/.test
 
 # the inner loop: everything but the tests marked slow
 test-fast: $(BIN)/.test lint-check
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow"
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup -m "not slow"
 
 # the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked
 # `locked` (answers bound to the locked physics) skip there and say why
 test-latest: $(BIN)/.test
 	test -x .venv-latest/bin/pip || $(UV) venv --quiet --seed --allow-existing --python $(BIN)/python .venv-latest
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
-	.venv-latest/bin/python -m pytest -q -n 2 --dist loadfile
+	.venv-latest/bin/python -m pytest -q -n 2 --dist loadgroup
 
 bench: $(BIN)/.bench
 	$(BIN)/soccer bench world --json

@@ -97,16 +97,29 @@ def locked_differences() -> list[str]:
     return out
 
 
+def _shares_a_fixture(item) -> bool:
+    """Whether `item` uses a fixture of wider than function scope defined in its own module (an expensive
+    result its module's tests share)."""
+    module = item.nodeid.split("::")[0]
+    return any(
+        d.scope != "function" and d.baseid == module
+        for defs in item._fixtureinfo.name2fixturedefs.values()
+        for d in defs
+    )
+
+
 def pytest_collection_modifyitems(config, items):
-    """Modules with the most tests marked `slow` first, each module's tests together and in their order
-    (so that `pytest -n 2` starts the longest modules at once instead of last); and tests marked `locked`
-    (answers bound to the locked physics) skip, with the reason, where this process
-    differs from the lock."""
-    slow: dict[str, int] = {}
+    """The schedule of `pytest -n 2 --dist loadgroup`: the tests of a module whose tests share a fixture of
+    their own go to one worker together (an `xdist_group`), any other test to whichever worker is free;
+    those modules first, then the tests marked `slow`, so that the longest work starts at once instead
+    of last. And tests marked `locked` (answers bound to the locked physics) skip, with the reason,
+    where this process differs from the lock."""
+    grouped = {item.module.__name__ for item in items if _shares_a_fixture(item)}
     for item in items:
-        slow[item.module.__name__] = slow.get(item.module.__name__, 0) + ("slow" in item.keywords)
-    rank = {name: k for k, name in enumerate(sorted(slow, key=lambda name: -slow[name]))}
-    items.sort(key=lambda item: rank[item.module.__name__])
+        if item.module.__name__ in grouped:
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    order = {id(item): k for k, item in enumerate(items)}
+    items.sort(key=lambda item: (item.module.__name__ not in grouped, "slow" not in item.keywords, order[id(item)]))
     why = locked_differences()
     if not why:
         return
