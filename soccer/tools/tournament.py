@@ -5,11 +5,12 @@ The schedule is every ordered pair of distinct policies on every seed (each poli
 every pairing on the same seeds: common random numbers between pairings), seed by seed, so that a
 stopped tournament covers the pairings evenly. A backend (`soccer.tools.parallel`) plays the matches;
 this process alone writes their rows, one per finished match, to `DIR/results.parquet` (replaced whole
-and atomically after each, so that Ctrl-C, SIGTERM or a lost worker keeps every finished row). A run on
-the same `DIR` plays only the matches it lacks; a match whose worker died is played again; a match that
-failed (its policy raised, the physics failed) is reported and not written, so a later run tries it
-again. `DIR/tournament.json` holds the settings that every row was played with: another run on the
-same `DIR` must give the same ones.
+and atomically at most once a second while matches finish, and when the run ends however it ends, so
+that Ctrl-C, SIGTERM or a lost worker keeps every finished row; a killed driver loses at most the last
+second's, which a run again plays again). A run on the same `DIR` plays only the matches it lacks; a
+match whose worker died is played again; a match that failed (its policy raised, the physics failed) is
+reported and not written, so a later run tries it again. `DIR/tournament.json` holds the settings
+that every row was played with: another run on the same `DIR` must give the same ones.
 
 The report (`report`, `report_html`): Bradley-Terry ratings fitted by maximum a posteriori on
 win/draw/loss with a draw as half a win, in Elo points about the mean policy, with 95 % intervals by a
@@ -44,6 +45,9 @@ SETTINGS = "tournament.json"
 REPORT = "report.html"
 PRIOR_SD = 3.0  # of a strength, in logits (521 Elo points): keeps a policy that wins every match finite
 BOOTSTRAP = 2000
+# the results file is written again at most this often (s) while matches finish, and at the end: at 10,000 rows
+# a write takes 0.2 s, so that a driver of a hundred workers would otherwise spend its time writing
+WRITE_EVERY = 1.0
 ELO = 400 / math.log(10)  # Elo points per logit
 Z95 = 1.959963984540054
 
@@ -282,6 +286,7 @@ def run_tournament(
     ]
     on = on or Local()
     failures, retries, stopped, added = [], [], None, 0
+    written, saved = -math.inf, len(rows)  # when the file was last written, and with how many rows
     start = time.perf_counter()
     bar = _bar(len(jobs), on, progress)
 
@@ -306,12 +311,16 @@ def run_tournament(
                 elif _key(row) not in have:  # never counted twice
                     have.add(_key(row))
                     rows.append(row)
-                    _write_results(path, rows)
                     added += 1
+                    if time.perf_counter() - written >= WRITE_EVERY:
+                        _write_results(path, rows)
+                        written, saved = time.perf_counter(), len(rows)
                 tick()
     except KeyboardInterrupt as e:
         stopped = str(e) or "interrupted"
     finally:
+        if len(rows) > saved:  # what finished since the last write, also on Ctrl-C or an error
+            _write_results(path, rows)
         if bar is not None:
             bar.close()
     wanted = set(schedule(policies, seeds))
