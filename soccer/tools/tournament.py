@@ -494,6 +494,14 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
 
 
 # ---------------------------------------------------------------------- the report
+def _pm(value: float, digits: int = 0, width: int = 0) -> str:
+    """`value` with its sign, `digits` decimals, right-aligned in `width`; what rounds to zero is +0."""
+    text = f"{value:+.{digits}f}"
+    if float(text) == 0:
+        text = "+" + text[1:]
+    return f"{text:>{width}s}"
+
+
 def headline(result: dict) -> str:
     """One line: how many matches of what, played how."""
     s = result["settings"]
@@ -521,15 +529,18 @@ def report(result: dict) -> str:
             else "    - (no pass tried)"
         )
         lines.append(
-            f"{p:16s} {r['elo']:+6.0f} [{r['ci'][0]:+6.0f}, {r['ci'][1]:+6.0f}] {r['won']:4d} {r['drawn']:4d} "
+            f"{p:16s} {_pm(r['elo'], 0, 6)} [{_pm(r['ci'][0], 0, 6)}, {_pm(r['ci'][1], 0, 6)}] "
+            f"{r['won']:4d} {r['drawn']:4d} "
             f"{r['lost']:4d}   {passes}"
         )
     if result["pairings"]:
         lines.append(f"\n{'pairing':34s} {'goal difference':>15s} {'95 % interval':>17s}   A won / drawn / B won")
         for q in result["pairings"]:
-            ci = f"[{q['ci'][0]:+6.2f}, {q['ci'][1]:+6.2f}]" if q["ci"] else f"{'-':>17s}"
+            ci = f"[{_pm(q['ci'][0], 2, 6)}, {_pm(q['ci'][1], 2, 6)}]" if q["ci"] else f"{'-':>17s}"
             pair = f"{q['a']} - {q['b']}"
-            lines.append(f"{pair:34s} {q['goal_difference']:+15.2f} {ci}   {q['a_won']} / {q['drawn']} / {q['b_won']}")
+            lines.append(
+                f"{pair:34s} {_pm(q['goal_difference'], 2, 15)} {ci}   {q['a_won']} / {q['drawn']} / {q['b_won']}"
+            )
     for f in result["failures"]:
         lines.append(f"failed: {f['left_policy']} - {f['right_policy']}, seed {f['seed']}: {f['failed']}")
     lines.append(f"\nresults: {result['results']}\nreport: {result['report']}")
@@ -592,7 +603,7 @@ def report_html(result: dict, rows: list[dict]) -> str:
         comp = "-" if q["completion"] is None else f"{100 * q['completion']:.1f} %"
         ci = "-" if q["ci"] is None else f"{100 * q['ci'][0]:.1f} - {100 * q['ci'][1]:.1f} %"
         out.append(
-            f"<tr><td>{e(p)}</td><td>{r['elo']:+.0f}</td><td>{r['ci'][0]:+.0f} .. {r['ci'][1]:+.0f}</td>"
+            f"<tr><td>{e(p)}</td><td>{_pm(r['elo'])}</td><td>{_pm(r['ci'][0])} .. {_pm(r['ci'][1])}</td>"
             f"<td>{r['won']}</td><td>{r['drawn']}</td><td>{r['lost']}</td><td>{comp}</td><td>{ci}</td><td>{q['tried']}</td></tr>"
         )
     out.append(
@@ -610,8 +621,8 @@ def report_html(result: dict, rows: list[dict]) -> str:
             ci = ""
             if q["ci"] is not None:
                 lo, hi = q["ci"] if sign > 0 else (-q["ci"][1], -q["ci"][0])
-                ci = f"<br><small>{lo:+.2f} .. {hi:+.2f}</small>"
-            out.append(f"<td>{sign * q['goal_difference']:+.2f}{ci}</td>")
+                ci = f"<br><small>{_pm(lo, 2)} .. {_pm(hi, 2)}</small>"
+            out.append(f"<td>{_pm(sign * q['goal_difference'], 2)}{ci}</td>")
         out.append("</tr>")
     out.append(
         "</table><h2>Matches</h2><table><tr><th>left</th><th>right</th><th>seed</th><th>score</th>"
