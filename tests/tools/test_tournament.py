@@ -5,7 +5,6 @@ import json
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -227,21 +226,19 @@ def test_a_row_replays_as_the_same_match(tmp_path):
     assert match["localization_error_median"][0] == row["left_localization_error"]
 
 
-def test_a_failing_policy_is_reported_not_written_and_tried_again_later(tmp_path):
-    team = tmp_path / "team.py"
-    team.write_text(
-        textwrap.dedent(
-            """
-            from soccer.agent.chaser import Chasers
-
-            class Team(Chasers):
-                def act(self, percepts):
-                    if percepts.time > 1.0:
-                        raise RuntimeError("lost")
-                    return super().act(percepts)
-            """
-        )
+def chasers_that(path: Path, fail: str) -> Path:
+    """A policy file: the chasers, which one second into the game run the statement `fail`."""
+    head = (
+        "import os\nfrom soccer.agent.chaser import Chasers\n\n\nclass Team(Chasers):\n    def act(self, percepts):\n"
     )
+    path.write_text(
+        head + f"        if percepts.time > 1.0:\n            {fail}\n        return super().act(percepts)\n"
+    )
+    return path
+
+
+def test_a_failing_policy_is_reported_not_written_and_tried_again_later(tmp_path):
+    team = chasers_that(tmp_path / "team.py", 'raise RuntimeError("lost")')
     policies = ["chaser", f"{team}:Team"]
     out = run_tournament(policies, [0], SMALL, tmp_path / "t", Local(2), progress=False)
     assert out["rows"] == 0 and len(out["failures"]) == 2
@@ -275,21 +272,7 @@ def test_a_stopped_tournament_keeps_every_finished_row(tmp_path, sig, code):
 
 
 def test_a_match_that_kills_every_worker_it_gets_is_a_failure_and_the_rest_play(tmp_path):
-    team = tmp_path / "crash.py"
-    team.write_text(
-        textwrap.dedent(
-            """
-            import os
-            from soccer.agent.chaser import Chasers
-
-            class Team(Chasers):
-                def act(self, percepts):
-                    if percepts.time > 1.0:
-                        os._exit(9)  # as a segfault in a policy's C extension would
-                    return super().act(percepts)
-            """
-        )
-    )
+    team = chasers_that(tmp_path / "crash.py", "os._exit(9)")  # as a segfault in a policy's C extension would
     out = run_tournament(["chaser", "random", f"{team}:Team"], [0], SMALL, tmp_path / "t", Local(2), progress=False)
     assert out["rows"] == 2 and len(out["failures"]) == 4
     assert all("exit code 9) on each of 3 attempts" in f["failed"] for f in out["failures"])
