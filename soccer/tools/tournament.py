@@ -38,7 +38,7 @@ from ..protocol.field import Field
 from ..provenance import provenance
 from ..seeding import check_seed, stream
 from ..sim.config import PHYSICS, GameConfig
-from .files import output_dir, write_file, write_text
+from .files import Terminated, output_dir, write_file, write_text
 
 RESULTS = "results.parquet"
 SETTINGS = "tournament.json"
@@ -168,6 +168,8 @@ def play_match(job: tuple) -> dict:
         raise
     except BaseException as e:  # noqa: BLE001 - one match's failure is reported, the tournament goes on
         return {"left_policy": left, "right_policy": right, "seed": seed, "failed": f"{type(e).__name__}: {e}"}
+    if not result["complete"] and result["failed"] is None:  # Ctrl-C or SIGTERM stopped it: they stop the tournament
+        raise (Terminated if result["stopped"] == "terminated" else KeyboardInterrupt)(result["stopped"])
     if not result["complete"]:
         return {"left_policy": left, "right_policy": right, "seed": seed, "failed": result["stopped"]}
     return {

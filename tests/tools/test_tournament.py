@@ -250,9 +250,13 @@ def test_a_failing_policy_is_reported_not_written_and_tried_again_later(tmp_path
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_stopped_tournament_keeps_every_finished_row(tmp_path, sig, code):
+@pytest.mark.parametrize(
+    "sig, code, workers", [(signal.SIGINT, 130, "2"), (signal.SIGTERM, 143, "2"), (signal.SIGINT, 130, "1")]
+)
+def test_a_stopped_tournament_keeps_every_finished_row(tmp_path, sig, code, workers):
+    """On forked workers, or in the command's own process (one worker), where the signal lands in a match."""
     args = ["tournament", "--policies", "chaser,random", "--seeds", "4", "--half", "3", "--players", "2", "--quiet"]
+    args += ["--workers", workers]
     proc = soccer_process([*args, "--out", tmp_path / "t"], tmp_path)
     deadline = time.monotonic() + 60
     while not (tmp_path / "t" / "results.parquet").exists() and time.monotonic() < deadline:
