@@ -41,6 +41,7 @@ class Belief:
         # the agents may be of one team or of both (a stack stepping both teams: see PaperTeam.join)
         self.side = np.array([int(g.side) for g in info])
         self.players = np.flatnonzero(first.object_sides >= 0)
+        self.names = np.array(objects)[self.players]  # (P,) the players' vision names, `left_3`
         player_side = first.object_sides[self.players]
         self.mate = self.side[:, None] == player_side[None, :]  # (A, P): which players are each agent's team-mates
         self.unum = np.array([g.unum for g in info])

@@ -19,7 +19,9 @@ Decisions (`PaperTeam.act`, per agent):
 Skills (`soccer.agent.skills`): goto, intercept, kick_to, dribble kicks, look_at_ball.
 
 Kicks of a decision are reported in `intents` (agent -> "pass", "shot", "dribble" or "clear") for the
-cycle they are commanded, so that a match can count passes and shots.
+cycle they are commanded, so that a match can count passes and shots; a pass's decision in `passes`
+(agent -> `PassChoice`: the attributes it weighed for every team-mate x opponent pair it saw, and the
+team-mate it chose), so that a match can harvest pass episodes (`soccer.tools.harvest`).
 """
 
 from __future__ import annotations
@@ -82,6 +84,19 @@ PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, al
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
 
 
+@dataclasses.dataclass(frozen=True)
+class PassChoice:
+    """What a pass was decided on: the usable team-mates (`mates`) and the opponents (`opponents`) the
+    passer saw, as vision object names (`left_3`), the attributes (T, O, 5) of eq. (56) for every pair
+    from its percept (T x 1 with NaN d_AO and alpha when it saw no opponent), and the chosen
+    team-mate's index in `mates`."""
+
+    mates: tuple[str, ...]
+    opponents: tuple[str, ...]
+    features: np.ndarray
+    chosen: int
+
+
 class PaperTeam:
     """The layered agent for a team. `classifier`: a fitted `decision` model with classes MISS and
     SUCCESS that scores the pass attributes (None: pass to a random team-mate); `strategy`: the
@@ -105,6 +120,8 @@ class PaperTeam:
         self.passing = ((classifier, pass_threshold),) * 2  # (classifier, threshold) of the left and right agents
         self.wm: Belief | None = None
         self.intents: dict[int, str] = {}
+        self.passes: dict[int, PassChoice] = {}
+        self._choice: PassChoice | None = None
         self.cycle = 0
 
     def join(self, right) -> PaperTeam | None:
@@ -137,7 +154,7 @@ class PaperTeam:
         else:
             self.wm.update(percepts)
         self.cycle += 1
-        self.intents = {}
+        self.intents, self.passes = {}, {}
         acts = self._decide(percepts)
         self.wm.localizer.commanded(acts)
         return acts
@@ -198,6 +215,8 @@ class PaperTeam:
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
             if mask[0]:
                 self.intents[int(i)] = intent
+                if intent == "pass":
+                    self.passes[int(i)] = self._choice
         # the keeper catches a ball it is not kicking, and not its own kick of the cycle before: a catch
         # puts the ball at rest before it (after this cycle's kick), and the next cycle clears it
         catch = (
@@ -265,13 +284,21 @@ class PaperTeam:
             return None
         wm = self.wm
         classifier, threshold = self.passing[wm.side[i]]
-        if classifier is None:
-            return int(self.rng.choice(np.flatnonzero(mates)))
         # the usable team-mates against the opponents it sees (the others do not count)
         cand, opps = np.flatnonzero(mates), np.flatnonzero(wm.opps_seen[i])
+        # (T, O, 5); with no opponent in sight, one column with NaN for the opponent's attributes
+        opp_rel = wm.opps_rel[i, opps] if len(opps) else np.full((1, 2), np.nan)
+        f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i, cand][None], opp_rel[None])[0]
+        names = self.wm.names
+
+        def chosen(k: int) -> int:  # team-mate k of `cand`, noted as the choice
+            self._choice = PassChoice(tuple(names[cand]), tuple(names[opps]), f, k)
+            return int(cand[k])
+
+        if classifier is None:
+            return chosen(int(self.rng.choice(len(cand))))  # the draw of choice(cand): the same stream
         if not len(opps):
-            return int(cand[0])  # no opponent in sight: every pass is safe
-        f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i, cand][None], wm.opps_rel[i, opps][None])[0]  # (T, O, 5)
+            return chosen(0)  # no opponent in sight: every pass is safe
         ok = np.isfinite(f).all(axis=-1)
         prob = np.full(ok.shape, np.inf)  # (a degenerate attribute: that opponent does not count)
         k = list(classifier.classes_).index("SUCCESS")
@@ -279,7 +306,7 @@ class PaperTeam:
             prob[ok] = classifier.predict_proba(f[ok])[:, k]
         best = int(choose_receiver(prob[None])[0])
         worst = prob[best].min()
-        return int(cand[best]) if (1.0 if np.isinf(worst) else worst) >= threshold else None
+        return chosen(best) if (1.0 if np.isinf(worst) else worst) >= threshold else None
 
 
 def _open(ball: np.ndarray, goal: np.ndarray, opponents: np.ndarray) -> bool:

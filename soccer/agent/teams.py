@@ -124,18 +124,28 @@ class TwoTeams:
     def intents(self) -> dict[int, str]:
         """The kicks commanded in the last cycle, as their policies named them: agent index -> intent
         (one of INTENTS, for an agent of the policy's own)."""
+        return self._declared("intents", lambda v: v in INTENTS, f"one of {', '.join(INTENTS)}")
+
+    @property
+    def passes(self) -> dict[int, object]:
+        """What the passes commanded in the last cycle were decided on, by the policies that say so
+        (`PaperTeam.passes`): agent index -> its record."""
+        return self._declared("passes", lambda v: v is not None, "its record of the pass")
+
+    def _declared(self, attr: str, valid, what: str) -> dict:
+        """A per-agent dict the policies declare (`attr`), by agent index of the game."""
         out = {}
         for idx, policy, name in self._acting():
-            intents = getattr(policy, "intents", {})
-            if not isinstance(intents, dict):
+            declared = getattr(policy, attr, {})
+            if not isinstance(declared, dict):
                 raise PolicyError(
-                    f"policy {name} failed in cycle {self.cycle}: intents must be a dict, got {type(intents).__name__}"
+                    f"policy {name} failed in cycle {self.cycle}: {attr} must be a dict, got {type(declared).__name__}"
                 )
-            for i, what in intents.items():
-                if not (isinstance(i, (int, np.integer)) and 0 <= i < len(idx)) or what not in INTENTS:
+            for i, v in declared.items():
+                if not (isinstance(i, (int, np.integer)) and 0 <= i < len(idx)) or not valid(v):
                     raise PolicyError(
-                        f"policy {name} failed in cycle {self.cycle}: intents maps its agent index "
-                        f"(0-{len(idx) - 1}) to one of {', '.join(INTENTS)}, got {i!r}: {what!r}"
+                        f"policy {name} failed in cycle {self.cycle}: {attr} maps its agent index "
+                        f"(0-{len(idx) - 1}) to {what}, got {i!r}: {v!r}"
                     )
-                out[int(idx[i])] = what
+                out[int(idx[i])] = v
         return out

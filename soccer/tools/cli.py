@@ -229,6 +229,38 @@ def cmd_tournament(args) -> int:
     return 1 if result["failures"] else 0
 
 
+def cmd_harvest(args) -> int:
+    from .harvest import harvest
+    from .tournament import Settings, parse_policies
+
+    policies = parse_policies(args.policies, least=1)
+    settings = Settings(
+        half=args.half,
+        players=args.players,
+        physics=args.physics,
+        field_size=args.field,
+        ball_mass=args.ball_mass,
+        goal_height=args.goal_height,
+    )
+    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+        on = _backend(args)
+        try:
+            result = harvest(policies, args.seeds, settings, args.out, on)
+        finally:
+            on.close()
+    if args.json:
+        _json(result)
+    else:
+        for policy, r in result["policies"].items():
+            share = "-" if r["success"] is None else f"{100 * r['success']:.1f} %"
+            ended = ", ".join(f"{k} {v}" for k, v in sorted(r["ended"].items()))
+            print(f"{policy}: {r['passes']} passes in {r['matches']} matches, SUCCESS {share} ({ended})")
+        for f in result["failures"]:
+            print(f"failed: {f['policy']}, seed {f['seed']}: {f['failed']}")
+        print(f"{result['rows']} rows: {result['out']}")
+    return 1 if result["failures"] else 0
+
+
 def cmd_scenario(args) -> int:
     from . import scenarios
 
@@ -529,6 +561,33 @@ def parser() -> argparse.ArgumentParser:
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.add_argument("--json", action="store_true", help="print the result as JSON")
     t.set_defaults(func=cmd_tournament)
+
+    h = sub.add_parser(
+        "harvest",
+        help="pass episodes from self-play matches: what each passer weighed, whom it chose, how it ended",
+    )
+    h.add_argument(
+        "--policies",
+        required=True,
+        metavar="P,P,...",
+        help="comma-separated policies that play themselves: random (an exploring, random receiver), fnb, gnb or "
+        "FILE.py:Class; only passes a policy records (`PaperTeam.passes`) are harvested",
+    )
+    h.add_argument(
+        "--seeds", type=_type(_seeds), required=True, metavar="N|A:B", help="N for 0 .. N-1, A:B for A .. B-1"
+    )
+    h.add_argument(
+        "--half",
+        type=_ranged("--half", 0.01, 3600.0, "s"),
+        default=300.0,
+        help="game time of each of the two halves, 0.01-3600 s (default 300)",
+    )
+    h.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
+    _game_args(h, seed=False)
+    _backend_args(h, "matches")
+    h.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="the episodes (Parquet)")
+    h.add_argument("--json", action="store_true", help="print the summary as JSON")
+    h.set_defaults(func=cmd_harvest)
 
     s = sub.add_parser("scenario", help="run a noise-free motion scenario and log it")
     s.add_argument(

@@ -118,14 +118,14 @@ def parse_seeds(text: str) -> list[int]:
     return list(range(a, b))
 
 
-def parse_policies(text: str) -> list[str]:
-    """Comma-separated POLICY names (see `soccer.tools.match`), at least two, each once; each is built
-    once here, so that one that cannot be loaded or built fails before any match."""
+def parse_policies(text: str, least: int = 2) -> list[str]:
+    """Comma-separated POLICY names (see `soccer.tools.match`), at least `least` (a tournament's two), each
+    once; each is built once here, so that one that cannot be loaded or built fails before any match."""
     from .match import make_policy
 
     names = [p.strip() for p in text.split(",") if p.strip()]
-    if len(names) < 2:
-        raise ValueError(f"a tournament needs at least two policies, got {text!r}")
+    if len(names) < least:
+        raise ValueError(f"--policies needs at least {least} policies, got {text!r}")
     if len(set(names)) != len(names):
         raise ValueError(f"--policies names a policy twice: {text!r}")
     for name in names:

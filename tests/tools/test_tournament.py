@@ -63,7 +63,12 @@ def test_seed_ranges():
 
 @pytest.mark.parametrize(
     "text, message",
-    [("fnb", "at least two"), ("fnb,fnb", "twice"), ("fnb,nope", "FILE.py:Class"), ("fnb,x.py:C", "no such file")],
+    [
+        ("fnb", "at least 2 policies"),
+        ("fnb,fnb", "twice"),
+        ("fnb,nope", "FILE.py:Class"),
+        ("fnb,x.py:C", "no such file"),
+    ],
 )
 def test_bad_policies_are_refused_before_any_match(text, message):
     with pytest.raises(ValueError, match=message):
