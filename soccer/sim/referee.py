@@ -59,6 +59,7 @@ class Referee:
         self.world = world
         self.rules = config.referee
         self.reseed(config.seed)
+        self._clear()
 
     def reseed(self, seed: int) -> None:
         """The referee's random stream (coin toss, clearance distances) of `seed`."""
@@ -67,6 +68,15 @@ class Referee:
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Start the game again, in BeforeKickOff (PlayOn without rules); the world must be at its start."""
+        self._clear()
+        first = self.rules.first_kickoff
+        self.first_kicker = int(self.rng.integers(2)) if first == "coin" else ("left", "right").index(first)
+        self._event("playmode", self.playmode)
+        if self.config.refereed:
+            self._hold_before_kickoff()
+
+    def _clear(self) -> None:
+        """The state of a game not begun: also what a game stopped before its first reset finished reports."""
         world = self.world
         self.playmode = "BeforeKickOff" if self.config.refereed else "PlayOn"
         self.half = 1
@@ -80,11 +90,6 @@ class Referee:
         self._offside_marks: np.ndarray = np.zeros(world.n_players, dtype=bool)
         self._offside_passer: int | None = None
         self._held = True
-        first = self.rules.first_kickoff
-        self.first_kicker = int(self.rng.integers(2)) if first == "coin" else ("left", "right").index(first)
-        self._event("playmode", self.playmode)
-        if self.config.refereed:
-            self._hold_before_kickoff()
 
     @property
     def game_time(self) -> float:

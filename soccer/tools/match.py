@@ -307,7 +307,8 @@ def play(
     wall = time.perf_counter() - start
     w = game.world
     errors = np.array(errors) if errors else np.full((0, game.n_agents), np.nan)
-    per_team = [errors[:, idx] for idx in teams.members]
+    members = teams.members if teams.members is not None else (np.arange(0),) * 2  # stopped before its first cycle
+    per_team = [errors[:, idx] for idx in members]
     return {
         "complete": complete,
         "stopped": stopped,

@@ -48,6 +48,21 @@ def test_a_physics_failure_stops_the_match_with_a_valid_incomplete_log(tmp_path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.parquet"]  # and no MUJOCO_LOG.TXT
 
 
+def test_a_match_stopped_before_its_first_cycle_reports_so(tmp_path, monkeypatch):
+    """Ctrl-C while the game resets: a stopped match with nothing played (it raised TypeError before)."""
+    game = Game(match_config(30, GameConfig.draw(2)), Roster.full(2, 2))
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(game, "reset", interrupted)
+    teams = TwoTeams(Chasers(np.random.default_rng(0)), Chasers(np.random.default_rng(1)))
+    result = play(game, teams, tmp_path / "log.parquet", progress=False)
+    assert result["complete"] is False and result["stopped"] == "interrupted"
+    assert result["localization_error_median"] == [None, None]
+    assert read_log(tmp_path / "log.parquet")[1]["complete"] is False
+
+
 @pytest.mark.parametrize(
     "mode, spot",
     [
