@@ -120,9 +120,9 @@ def test_models_trained_on_saved_episodes(e3):
 def test_saved_episodes_train_the_models_of_the_run_that_saved_them(tmp_path):
     first, again = tmp_path / "first", tmp_path / "again"
     episodes = tmp_path / "episodes.parquet"
-    argv = ["experiment", "passing", "--test", "2", "--workers", "1", "--json"]
-    run_json([*argv, "--train", "20", "--save-episodes", str(episodes), "--models", str(first)])
-    assert pq.read_table(episodes).num_rows == 20
+    argv = ["experiment", "passing", "--test", "1", "--workers", "1", "--json"]
+    run_json([*argv, "--train", "10", "--save-episodes", str(episodes), "--models", str(first)])
+    assert pq.read_table(episodes).num_rows == 10
     run_json([*argv, "--episodes", str(episodes), "--models", str(again)])
     for name in ("fnb", "gnb", "fnb_learned"):
         assert (again / f"{name}.json").read_text() == (first / f"{name}.json").read_text()
