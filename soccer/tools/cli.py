@@ -90,6 +90,27 @@ def _backend_args(p: argparse.ArgumentParser, what: str) -> None:
     )
 
 
+def _matches_args(p: argparse.ArgumentParser, policies: str) -> None:
+    """The options of many matches (tournament, harvest): the policies, the seeds, the game and the backend."""
+    p.add_argument("--policies", required=True, metavar="P,P,...", help=policies)
+    p.add_argument(
+        "--seeds",
+        type=_type(_seeds),
+        required=True,
+        metavar="N|A:B",
+        help="the seeds: N for 0 .. N-1, A:B for A .. B-1",
+    )
+    p.add_argument(
+        "--half",
+        type=_ranged("--half", 0.01, 3600.0, "s"),
+        default=300.0,
+        help="game time of each of the two halves, 0.01-3600 s (default 300)",
+    )
+    p.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
+    _game_args(p, seed=False)
+    _backend_args(p, "matches")
+
+
 def _file(what: str):
     return _type(lambda text: output_path(text, what))
 
@@ -201,11 +222,11 @@ def _backend(args):
     return backend(args.backend, args.workers, args.address)
 
 
-def cmd_tournament(args) -> int:
-    from .tournament import Settings, parse_policies, report, run_tournament
+def _settings(args):
+    """The `Settings` of a tournament's or a harvest's matches, from their options."""
+    from .tournament import Settings
 
-    policies = parse_policies(args.policies)
-    settings = Settings(
+    return Settings(
         half=args.half,
         players=args.players,
         physics=args.physics,
@@ -213,6 +234,13 @@ def cmd_tournament(args) -> int:
         ball_mass=args.ball_mass,
         goal_height=args.goal_height,
     )
+
+
+def cmd_tournament(args) -> int:
+    from .tournament import parse_policies, report, run_tournament
+
+    policies = parse_policies(args.policies)
+    settings = _settings(args)
     # what else prints while the matches play (Ray's notes of a lost worker) goes to stderr: stdout is the result's
     with contextlib.redirect_stdout(sys.stderr):
         on = _backend(args)
@@ -231,17 +259,10 @@ def cmd_tournament(args) -> int:
 
 def cmd_harvest(args) -> int:
     from .harvest import harvest
-    from .tournament import Settings, parse_policies
+    from .tournament import parse_policies
 
     policies = parse_policies(args.policies, least=1)
-    settings = Settings(
-        half=args.half,
-        players=args.players,
-        physics=args.physics,
-        field_size=args.field,
-        ball_mass=args.ball_mass,
-        goal_height=args.goal_height,
-    )
+    settings = _settings(args)
     with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
         on = _backend(args)
         try:
@@ -535,28 +556,7 @@ def parser() -> argparse.ArgumentParser:
         "goal differences and pass completion with 95 %% intervals, on the terminal and in OUT/report.html. "
         "Run again with the same --out to play only the missing matches.",
     )
-    t.add_argument(
-        "--policies",
-        required=True,
-        metavar="P,P,...",
-        help="comma-separated policies: fnb, gnb, random, chaser or FILE.py:Class (at least two)",
-    )
-    t.add_argument(
-        "--seeds",
-        type=_type(_seeds),
-        required=True,
-        metavar="N|A:B",
-        help="the seeds: N for 0 .. N-1, A:B for A .. B-1",
-    )
-    t.add_argument(
-        "--half",
-        type=_ranged("--half", 0.01, 3600.0, "s"),
-        default=300.0,
-        help="game time of each of the two halves, 0.01-3600 s (default 300)",
-    )
-    t.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
-    _game_args(t, seed=False)
-    _backend_args(t, "matches")
+    _matches_args(t, "comma-separated policies: fnb, gnb, random, chaser or FILE.py:Class (at least two)")
     t.add_argument("--out", type=_type(_folder), required=True, metavar="DIR", help="results and report folder")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -566,25 +566,11 @@ def parser() -> argparse.ArgumentParser:
         "harvest",
         help="pass episodes from self-play matches: what each passer weighed, whom it chose, how it ended",
     )
-    h.add_argument(
-        "--policies",
-        required=True,
-        metavar="P,P,...",
-        help="comma-separated policies that play themselves: random (an exploring, random receiver), fnb, gnb or "
+    _matches_args(
+        h,
+        "comma-separated policies that play themselves: random (an exploring, random receiver), fnb, gnb or "
         "FILE.py:Class; only passes a policy records (`PaperTeam.passes`) are harvested",
     )
-    h.add_argument(
-        "--seeds", type=_type(_seeds), required=True, metavar="N|A:B", help="N for 0 .. N-1, A:B for A .. B-1"
-    )
-    h.add_argument(
-        "--half",
-        type=_ranged("--half", 0.01, 3600.0, "s"),
-        default=300.0,
-        help="game time of each of the two halves, 0.01-3600 s (default 300)",
-    )
-    h.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
-    _game_args(h, seed=False)
-    _backend_args(h, "matches")
     h.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="the episodes (Parquet)")
     h.add_argument("--json", action="store_true", help="print the summary as JSON")
     h.set_defaults(func=cmd_harvest)
