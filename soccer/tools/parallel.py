@@ -18,8 +18,10 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import sys
 import time
 import traceback
+import warnings
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from multiprocessing.connection import wait
@@ -66,6 +68,12 @@ def _child(fn: Callable, item, send) -> None:
     os._exit(0)  # none of the parent's exit handlers
 
 
+def _ray_running() -> bool:
+    """Whether this process is a Ray driver (or worker)."""
+    ray = sys.modules.get("ray")
+    return ray is not None and ray.is_initialized()
+
+
 def _lost(on_lost: Callable[[int, str], None] | None, i: int, why: str) -> None:
     if on_lost is None:
         raise WorkerLost(f"item {i}: {why}")
@@ -91,8 +99,14 @@ class Local:
     ) -> Iterator[tuple[int, object]]:
         """(index, fn(item)) of every item, in the order they finish. `on_retry(index, why)` is told of an
         item started again because its worker died; `on_lost(index, why)` of one whose worker died on
-        each of its attempts (the others go on), or without it WorkerLost is raised."""
-        if self.workers <= 1:
+        each of its attempts (the others go on), or without it WorkerLost is raised. In a process that
+        runs a Ray driver the items run here, one after another: a fork copies Ray's threads mid-call,
+        and the copy can crash (it did, with SIGSEGV)."""
+        if self.workers > 1 and _ray_running():
+            warnings.warn(
+                "Ray runs in this process: the local backend plays its items here, one at a time", stacklevel=2
+            )
+        if self.workers <= 1 or _ray_running():
             for i, x in enumerate(items):
                 yield i, fn(x)
             return

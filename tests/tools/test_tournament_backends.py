@@ -16,7 +16,7 @@ from test_tournament import table
 
 from soccer.tools.bench import bench_tournament
 from soccer.tools.localization_experiment import localization_experiment
-from soccer.tools.parallel import Local, Ray
+from soccer.tools.parallel import Local, Ray, parallel_map
 from soccer.tools.passing_experiment import training_set
 from soccer.tools.tournament import Settings, run_tournament
 
@@ -36,29 +36,11 @@ def ray():
 
 @pytest.fixture(scope="module")
 def calm(tmp_path_factory):
-    """The table of the matches played undisturbed on local processes."""
+    """The table of the matches played undisturbed on local processes (before Ray starts here: the tests
+    ask for it first)."""
     out = tmp_path_factory.mktemp("calm")
     result = run_tournament(POLICIES, SEEDS, LONGER, out, Local(2), progress=False)
     return table(out / "results.parquet"), result
-
-
-def test_ray_and_local_give_identical_tables(tmp_path, ray, calm):
-    on_ray = run_tournament(POLICIES, SEEDS, LONGER, tmp_path / "ray", ray, progress=False)
-    assert on_ray["backend"] == "ray" and on_ray["rows"] == 4
-    assert table(tmp_path / "ray" / "results.parquet") == calm[0]
-    assert on_ray["ratings"] == calm[1]["ratings"] and on_ray["pairings"] == calm[1]["pairings"]
-    local = Local(2)
-    for a, b in zip(training_set(8, seed=5, on=ray), training_set(8, seed=5, on=local)):
-        np.testing.assert_array_equal(a, b)
-    assert localization_experiment(1, on=ray) == localization_experiment(1, on=local)
-
-
-def test_the_tournament_benchmark_measures_both_backends(ray):
-    """`soccer bench tournament` on short matches: every figure measured, the backends' rows the same (it
-    uses the Ray instance running here rather than starting one)."""
-    r = bench_tournament(game_seconds=2.0, seeds=1)
-    assert r["same_rows"] and r["local"]["matches"] == r["ray"]["matches"] == 2
-    assert r["matches_per_hour_per_core"] > 0 and r["ray"]["per_task_seconds"] > 0 and r["ray_over_local"] > 0
 
 
 def _processes(match) -> list[int]:
@@ -104,7 +86,27 @@ def test_a_killed_local_worker_is_played_again_and_counted_once(tmp_path, calm):
     assert table(tmp_path / "results.parquet") == calm[0]
 
 
-def test_a_killed_ray_worker_is_played_again_and_counted_once(tmp_path, ray, calm):
+def test_ray_and_local_give_identical_tables(tmp_path, calm, ray):
+    on_ray = run_tournament(POLICIES, SEEDS, LONGER, tmp_path / "ray", ray, progress=False)
+    assert on_ray["backend"] == "ray" and on_ray["rows"] == 4
+    assert table(tmp_path / "ray" / "results.parquet") == calm[0]
+    assert on_ray["ratings"] == calm[1]["ratings"] and on_ray["pairings"] == calm[1]["pairings"]
+    local = Local(1)  # in this process: a fork of a Ray driver can crash (see Local.imap)
+    for a, b in zip(training_set(8, seed=5, on=ray), training_set(8, seed=5, on=local)):
+        np.testing.assert_array_equal(a, b)
+    assert localization_experiment(1, on=ray) == localization_experiment(1, on=local)
+
+
+@pytest.mark.filterwarnings("ignore:Ray runs in this process")  # its local runs play here, one at a time
+def test_the_tournament_benchmark_measures_both_backends(ray):
+    """`soccer bench tournament` on short matches: every figure measured, the backends' rows the same (it
+    uses the Ray instance running here rather than starting one)."""
+    r = bench_tournament(game_seconds=2.0, seeds=1)
+    assert r["same_rows"] and r["local"]["matches"] == r["ray"]["matches"] == 2
+    assert r["matches_per_hour_per_core"] > 0 and r["ray"]["per_task_seconds"] > 0 and r["ray_over_local"] > 0
+
+
+def test_a_killed_ray_worker_is_played_again_and_counted_once(tmp_path, calm, ray):
     """The command line on the running Ray instance (`--address`; native, as the instance's workers and the
     `calm` table are): Ray plays the killed worker's match again, its note of the loss goes to stderr, the
     JSON to stdout."""
@@ -119,3 +121,14 @@ def test_a_killed_ray_worker_is_played_again_and_counted_once(tmp_path, ray, cal
     result = json.loads(stdout)
     assert result["backend"] == "ray" and result["rows"] == 4 and not result["failures"]
     assert table(tmp_path / "results.parquet") == calm[0]
+
+
+def test_the_local_backend_does_not_fork_a_ray_driver(ray):
+    """A fork of a process running Ray's threads can crash (SIGSEGV, seen here): with Ray running, the
+    local backend plays its items in this process, and says so."""
+    with pytest.warns(UserWarning, match="Ray runs in this process"):
+        assert parallel_map(_own_pid, [0, 1, 2], 2) == [os.getpid()] * 3
+
+
+def _own_pid(_):
+    return os.getpid()
