@@ -361,12 +361,6 @@ def _bar(total: int, on, progress: bool):
 
 
 # ---------------------------------------------------------------------- the analysis
-def _scores(rows: list[dict]) -> np.ndarray:
-    """The left side's score of every row: 1 a win, 0.5 a draw, 0 a loss."""
-    d = np.array([r["left_goals"] - r["right_goals"] for r in rows], float)
-    return 0.5 * (np.sign(d) + 1)
-
-
 def bradley_terry(
     left: np.ndarray, right: np.ndarray, score: np.ndarray, weight: np.ndarray, n: int, prior_sd: float = PRIOR_SD
 ) -> np.ndarray:
@@ -402,7 +396,8 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
     index = {p: k for k, p in enumerate(names)}
     left = np.array([index[r["left_policy"]] for r in rows])
     right = np.array([index[r["right_policy"]] for r in rows])
-    score = _scores(rows)
+    goals = np.array([r["left_goals"] - r["right_goals"] for r in rows], float)  # the left side's goal difference
+    score = 0.5 * (np.sign(goals) + 1)  # the left side's score: 1 a win, 0.5 a draw, 0 a loss
     seeds = sorted({int(r["seed"]) for r in rows})
     seed_of = np.searchsorted(seeds, [int(r["seed"]) for r in rows])
     n = len(names)
@@ -461,35 +456,28 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
     pairings = []
     for a in range(n):
         for b in range(a + 1, n):
-            per_seed = []
-            for s in range(len(seeds)):
-                d = [
-                    (r["left_goals"] - r["right_goals"]) * (1 if left[k] == a else -1)
-                    for k, r in enumerate(rows)
-                    if seed_of[k] == s and {left[k], right[k]} == {a, b}
-                ]
-                if d:
-                    per_seed.append(float(np.mean(d)))
-            if not per_seed:
+            pair = ((left == a) & (right == b)) | ((left == b) & (right == a))
+            if not pair.any():
                 continue
-            m = float(np.mean(per_seed))
-            half = (
-                _t95(len(per_seed) - 1) * np.std(per_seed, ddof=1) / math.sqrt(len(per_seed))
-                if len(per_seed) > 1
-                else None
-            )
-            games = [k for k in range(len(rows)) if {left[k], right[k]} == {a, b}]
-            a_score = [score[k] if left[k] == a else 1 - score[k] for k in games]
+            a_left = left[pair] == a
+            signed = np.where(a_left, goals[pair], -goals[pair])  # A's goals minus B's
+            counts = np.bincount(seed_of[pair], minlength=len(seeds))
+            sums = np.bincount(seed_of[pair], signed, minlength=len(seeds))
+            per_seed = sums[counts > 0] / counts[counts > 0]  # each seed's mean over its sides
+            m = float(per_seed.mean())
+            k = len(per_seed)
+            half = _t95(k - 1) * per_seed.std(ddof=1) / math.sqrt(k) if k > 1 else None
+            a_score = np.where(a_left, score[pair], 1 - score[pair])
             pairings.append(
                 {
                     "a": names[a],
                     "b": names[b],
                     "goal_difference": m,
                     "ci": None if half is None else [m - half, m + half],
-                    "seeds": len(per_seed),
-                    "a_won": int(sum(x == 1 for x in a_score)),
-                    "drawn": int(sum(x == 0.5 for x in a_score)),
-                    "b_won": int(sum(x == 0 for x in a_score)),
+                    "seeds": k,
+                    "a_won": int((a_score == 1).sum()),
+                    "drawn": int((a_score == 0.5).sum()),
+                    "b_won": int((a_score == 0).sum()),
                 }
             )
     return {"ratings": ratings, "pairings": pairings, "passing": passing}
