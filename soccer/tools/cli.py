@@ -216,10 +216,24 @@ def cmd_match(args) -> int:
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
 
 
+def _results_only():
+    """Inside the block, what else prints to stdout goes to stderr: Ray's driver thread prints its notes
+    (a worker lost, ...) there while matches play, and stdout carries the command's result alone."""
+    return contextlib.redirect_stdout(sys.stderr)
+
+
+@contextlib.contextmanager
 def _backend(args):
+    """The backend the options name (`--backend`, `--workers`, `--address`), closed after the block."""
     from .parallel import backend
 
-    return backend(args.backend, args.workers, args.address)
+    with _results_only():
+        on = backend(args.backend, args.workers, args.address)
+    try:
+        yield on
+    finally:
+        with _results_only():
+            on.close()
 
 
 def _settings(args):
@@ -241,13 +255,8 @@ def cmd_tournament(args) -> int:
 
     policies = parse_policies(args.policies)
     settings = _settings(args)
-    # what else prints while the matches play (Ray's notes of a lost worker) goes to stderr: stdout is the result's
-    with contextlib.redirect_stdout(sys.stderr):
-        on = _backend(args)
-        try:
-            result = run_tournament(policies, args.seeds, settings, args.out, on, progress=not args.quiet)
-        finally:
-            on.close()
+    with _backend(args) as on, _results_only():
+        result = run_tournament(policies, args.seeds, settings, args.out, on, progress=not args.quiet)
     if args.json:
         _json(result)
     else:
@@ -263,12 +272,8 @@ def cmd_harvest(args) -> int:
 
     policies = parse_policies(args.policies, least=1)
     settings = _settings(args)
-    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
-        on = _backend(args)
-        try:
-            result = harvest(policies, args.seeds, settings, args.out, on)
-        finally:
-            on.close()
+    with _backend(args) as on, _results_only():
+        result = harvest(policies, args.seeds, settings, args.out, on)
     if args.json:
         _json(result)
     else:
@@ -352,13 +357,8 @@ def cmd_experiment(args) -> int:
         if args.backend != "local" or args.address is not None or args.workers is not None:
             raise ValueError("--backend, --address and --workers apply to experiment passing and localization")
         return _motion(args)
-    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
-        on = _backend(args)
-    try:
+    with _backend(args) as on:
         return {"localization": _localization, "passing": _passing}[args.name](args, on)
-    finally:
-        with contextlib.redirect_stdout(sys.stderr):
-            on.close()
 
 
 def _passing(args, on) -> int:
@@ -368,7 +368,7 @@ def _passing(args, on) -> int:
     models_dir = output_dir(args.models, "--models") if args.models is not None else None
     training = load_episodes(args.episodes) if args.episodes is not None else None
     progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
-    with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+    with _results_only():
         result = passing_experiment(args.train, args.test, seed=args.seed, training=training, progress=progress, on=on)
     X, y = result.pop("training")
     if args.save_episodes is not None:
@@ -397,7 +397,7 @@ def _localization(args, on) -> int:
         recording = Recording(args.rrd, field, *field.landmarks())
     progress = None if args.json else (lambda k, n: print(f"  seed {k} of {n}", file=sys.stderr))
     try:
-        with contextlib.redirect_stdout(sys.stderr):  # Ray's notes go to stderr, as in cmd_tournament
+        with _results_only():
             result = localization_experiment(args.seeds, recording, progress, on)
     finally:
         if recording is not None:

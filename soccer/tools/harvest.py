@@ -92,7 +92,6 @@ class PassLog:
             {
                 "time": p.time,
                 "passer": self.names[p.passer],
-                "side": int(self.sides[p.passer]),
                 "choice": p.choice,
                 "label": label,
                 "ended": ended,
@@ -136,7 +135,7 @@ def harvest_match(job: tuple) -> dict:
     from .tournament import Settings
 
     policy, seed, raw = job
-    settings = Settings(**{**raw, "field_size": raw["field_size"] and tuple(raw["field_size"])})
+    settings = Settings(**raw)  # it makes a field size given as a list a tuple
     cfg = settings.config(seed)
     teams = build_teams(cfg, policy, policy)
     slots = Roster.full(settings.players, settings.players).slots()

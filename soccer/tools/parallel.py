@@ -102,11 +102,13 @@ class Local:
         each of its attempts (the others go on), or without it WorkerLost is raised. In a process that
         runs a Ray driver the items run here, one after another: a fork copies Ray's threads mid-call,
         and the copy can crash (it did, with SIGSEGV)."""
-        if self.workers > 1 and _ray_running():
+        here = self.workers <= 1
+        if not here and _ray_running():
             warnings.warn(
                 "Ray runs in this process: the local backend plays its items here, one at a time", stacklevel=2
             )
-        if self.workers <= 1 or _ray_running():
+            here = True
+        if here:
             for i, x in enumerate(items):
                 yield i, fn(x)
             return

@@ -159,7 +159,7 @@ def play_match(job: tuple) -> dict:
     from .match import run_match
 
     (left, left_spec), (right, right_spec), seed, raw = job
-    settings = Settings(**{**raw, "field_size": raw["field_size"] and tuple(raw["field_size"])})
+    settings = Settings(**raw)  # it makes a field size given as a list a tuple
     start = time.perf_counter()
     try:
         cfg = settings.config(seed)
