@@ -128,7 +128,8 @@ def stop_once() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    stopping = []
+    stopping = _STOPPING
+    stopping.clear()
 
     def handler(signum, frame):
         if stopping:
@@ -142,3 +143,16 @@ def stop_once() -> Iterator[None]:
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)
+        stopping.clear()
+
+
+_STOPPING: list[int] = []  # the signal that `stop_once` turned into an exception, while its block runs
+
+
+def stop_requested() -> str | None:
+    """ "interrupted" or "terminated" once `stop_once` has raised for a signal: also where the code the
+    exception landed in turned it into another error (pybind11's argument conversion, as in MuJoCo's
+    bindings, reports any exception raised meanwhile as TypeError), or None."""
+    if not _STOPPING:
+        return None
+    return "terminated" if _STOPPING[0] == signal.SIGTERM else "interrupted"

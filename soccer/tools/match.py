@@ -37,7 +37,7 @@ from ..sim.config import GameConfig
 from ..sim.game import Cycle, Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
-from .files import finish_all
+from .files import finish_all, stop_requested
 from .trajectory import TrajectoryWriter
 
 POLICIES = ("fnb", "gnb", "random", "chaser")
@@ -281,15 +281,18 @@ def play(
         complete = True
     except KeyboardInterrupt as e:
         stopped = str(e) or "interrupted"
-    except PhysicsError as e:
-        stopped, failed = str(e), "physics"
-    except PolicyError as e:
-        stopped, failed = str(e), "policy"
-        if os.environ.get("SOCCER3D_DEBUG") == "1":
-            traceback.print_exception(e, file=sys.stderr)
-    except BaseException as e:  # any other error: the files keep what was played, then it goes on
-        stopped = repr(e)
-        raise
+    except BaseException as e:
+        if stop_requested() is not None:  # Ctrl-C or SIGTERM, which the code it landed in turned into e
+            stopped = stop_requested()
+        elif isinstance(e, PhysicsError):
+            stopped, failed = str(e), "physics"
+        elif isinstance(e, PolicyError):
+            stopped, failed = str(e), "policy"
+            if os.environ.get("SOCCER3D_DEBUG") == "1":
+                traceback.print_exception(e, file=sys.stderr)
+        else:  # any other error: the files keep what was played, then it goes on
+            stopped = repr(e)
+            raise
     finally:
         game.recorder = None
         closers = (

@@ -4,6 +4,9 @@ failure stops them cleanly; the teams take their restarts."""
 import contextlib
 import io
 import json
+import os
+import signal
+import time
 
 import numpy as np
 import pytest
@@ -16,6 +19,7 @@ from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
 from soccer.tools.cli import main
+from soccer.tools.files import stop_once
 from soccer.tools.fit import fit_logs
 from soccer.tools.match import make_policy, match_config, play
 from soccer.tools.trajectory import read_events, read_log
@@ -61,6 +65,28 @@ def test_a_match_stopped_before_its_first_cycle_reports_so(tmp_path, monkeypatch
     assert result["complete"] is False and result["stopped"] == "interrupted"
     assert result["localization_error_median"] == [None, None]
     assert read_log(tmp_path / "log.parquet")[1]["complete"] is False
+
+
+class SwallowsTheStop(Chasers):
+    """Chasers in whose act Ctrl-C arrives and comes out as a TypeError, as it does when it lands in
+    pybind11's argument conversion (MuJoCo's bindings)."""
+
+    def act(self, percepts):
+        if percepts.time > 1.0:
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(1.0)
+            except KeyboardInterrupt:
+                raise TypeError("(): incompatible function arguments") from None
+        return super().act(percepts)
+
+
+def test_a_stop_that_lands_where_it_becomes_another_error_still_stops_the_match():
+    game = Game(match_config(30, GameConfig.draw(2)), Roster.full(2, 2))
+    teams = TwoTeams(SwallowsTheStop(np.random.default_rng(0)), Chasers(np.random.default_rng(1)))
+    with stop_once():
+        result = play(game, teams, progress=False)
+    assert result["complete"] is False and result["stopped"] == "interrupted" and result["failed"] is None
 
 
 @pytest.mark.parametrize(
