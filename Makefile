@@ -21,7 +21,12 @@ $(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements/uv.txt
 	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes requirements.txt
 	$(UV) pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
-	rm -f $(BIN)/.bench $(BIN)/.notebooks
+	rm -f $(BIN)/.bench $(BIN)/.notebooks $(BIN)/.kernel
+	touch $@
+
+# the compiled localization kernel into numba's on-disk cache (about 30 s once; every later process loads it in 1 s)
+$(BIN)/.kernel: localization/kernel.py $(BIN)/.test
+	$(BIN)/python -c "from localization import kernel; kernel.warm()"
 	touch $@
 
 # the extras beside it, from locks constrained to the same versions (added, nothing else changes)
@@ -33,10 +38,10 @@ $(BIN)/.notebooks: requirements/notebooks.txt $(BIN)/.test
 	$(UV) pip install --quiet --python $(BIN)/python --require-hashes -r requirements/notebooks.txt
 	touch $@
 
-match: $(BIN)/.test
+match: $(BIN)/.kernel
 	$(BIN)/soccer match --seed 1 --log match.parquet --rrd match.rrd
 
-test: $(BIN)/.test lint-check
+test: $(BIN)/.kernel lint-check
 	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 # ruff, configured in pyproject.toml: the lint and the format are part of the suite; `make lint` fixes them
@@ -49,7 +54,7 @@ lint: $(BIN)/.test
 	$(BIN)/ruff format .
 
 # the inner loop: everything but the tests marked slow
-test-fast: $(BIN)/.test lint-check
+test-fast: $(BIN)/.kernel lint-check
 	$(BIN)/python -m pytest -q -n 2 --dist loadgroup -m "not slow"
 
 # the suite on the newest versions the ranges of pyproject.toml allow, in .venv-latest; the tests marked
@@ -59,7 +64,7 @@ test-latest: $(BIN)/.test
 	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
 	.venv-latest/bin/python -m pytest -q -n 2 --dist loadgroup
 
-bench: $(BIN)/.bench
+bench: $(BIN)/.bench $(BIN)/.kernel
 	$(BIN)/soccer bench world --json
 	$(BIN)/soccer bench localization --json
 	$(BIN)/soccer bench decision --json
@@ -78,7 +83,7 @@ notebooks: $(BIN)/.notebooks
 
 # the lock files again, from the newest versions the ranges allow (with the uv of the lock)
 lock: $(BIN)/.test
-	$(UV) pip compile pyproject.toml --extra test --extra dev --extra dist -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra dist --extra fast -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
 	$(UV) pip compile requirements/uv.in -c requirements.txt $(LOCK_FLAGS) -o requirements/uv.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements.txt $(LOCK_FLAGS) -o requirements/bench.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements.txt $(LOCK_FLAGS) -o requirements/notebooks.txt

@@ -28,7 +28,9 @@ docs/localization.md compares the two on E2).
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +43,7 @@ X, Y, VX, VY, PAN, TILT = range(6)
 TWO_PI = 2 * math.pi
 STATE = 6
 STRATEGIES = ("random", "closest", "average", "kfsf")
+BACKENDS = ("auto", "numba", "numpy")
 _LOG_2PI = math.log(2 * math.pi)
 _EYE = np.eye(2)
 
@@ -64,6 +67,9 @@ class FilterParams:
     rounding: float = math.radians(0.5)  # AgentState's pan/tilt are within this of the truth (0: exact)
     impulse_noise: float = 0.04  # m/s of unmodelled change of velocity (contacts) at the start of each cycle
     height: float = 0.22  # of the agent's centre (its camera) above the landmarks' plane, m
+    # "numba": `update` by the compiled kernel (localization.kernel); "numpy": by this module, the
+    # reference; "auto": the kernel where numba is installed and the resampler is systematic (its only one)
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
         if isinstance(self.particles, bool) or not isinstance(self.particles, (int, np.integer)) or self.particles < 1:
@@ -77,6 +83,10 @@ class FilterParams:
             )
         if self.ess_threshold is not None and not 0 < self.ess_threshold <= 1:
             raise ValueError(f"ess_threshold must be in (0, 1] or None, got {self.ess_threshold}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"unknown backend {self.backend!r}; the backends are {', '.join(BACKENDS)}")
+        if self.backend == "numba" and self.resampler != "systematic":
+            raise ValueError(f"the numba backend resamples systematically only, not {self.resampler!r}")
         if self.w_avg not in ("raw", "per_landmark"):
             raise ValueError(f"w_avg must be 'raw' or 'per_landmark', got {self.w_avg!r}")
         for name in ("alpha_slow", "alpha_fast"):
@@ -136,9 +146,8 @@ def sample_motion_model(state, force, pantilt, pantilt_mask, motion, params: Fil
     _, a, n = state.shape
     on = np.flatnonzero(pantilt_mask)
     z = gaussian(rng, (6 if len(on) else 4, a, n))  # drive, impulse (and pantilt) noise
-    t, f32 = motion.cycle, np.float32
-    by_v, by_f = (f32(motion.agent_position(t, 0.0, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
-    keep_v, add_f = (f32(motion.agent_velocity(t, v, f)) for v, f in ((1.0, 0.0), (0.0, 1.0)))
+    f32 = np.float32
+    by_v, by_f, keep_v, add_f = (f32(c) for c in _coefficients(motion))
     # in place in the draws: f = F (1 + drive_noise z), vel = v + impulse_noise z'
     f = z[0:2]
     f *= f32(params.drive_noise)
@@ -269,21 +278,39 @@ class ParticleFilter:
     frame; `motion` the agent's motion model; `rng` the filter's own random stream."""
 
     def __init__(self, landmarks, params: FilterParams, motion, rng: np.random.Generator) -> None:
-        self.landmarks = np.asarray(landmarks, float)
+        self.landmarks = np.ascontiguousarray(landmarks, float)
         if self.landmarks.ndim != 3 or self.landmarks.shape[-1] != 3:
             raise ValueError(f"landmarks must have shape (A, K, 3), got {self.landmarks.shape}")
         self.params, self.motion, self.rng = params, motion, rng
         a = self.landmarks.shape[0]
         self.state = np.zeros((STATE, a, params.particles), np.float32)  # state-major: see the models
         self.log_w = np.zeros((a, params.particles))
-        self.log_w_slow = np.full(a, np.nan)  # Algorithm 3's long- and short-term likelihood averages
-        self.log_w_fast = np.full(a, np.nan)
+        self._averages = np.full((2, a), np.nan)  # Algorithm 3's long- and short-term likelihood averages
+        self.log_w_slow, self.log_w_fast = self._averages  # (views, updated in place)
         lo = self.landmarks[..., :2].min(axis=1)
         hi = self.landmarks[..., :2].max(axis=1)
         self._box = (lo, hi)  # where an agent may be when nothing else is known: the landmarks' rectangle
         self.injected = np.zeros(a, dtype=np.int64)  # particles injected by the last update, per agent
         self._estimate: Estimate | None = None  # of the current particles and weights
         self._weights: np.ndarray | None = None  # the normalised weights of log_w, once computed
+        self.backend = resolve_backend(params)
+        if self.backend == "numba":
+            self._kernel = _compiled()
+            self._numbers = np.array(
+                [
+                    *params.vision_sigma,
+                    params.drive_noise,
+                    params.impulse_noise,
+                    params.pantilt_noise,
+                    *params.pantilt_step,
+                    *params.pantilt_limit,
+                    params.rounding,
+                    params.height,
+                    params.alpha_slow,
+                    params.alpha_fast,
+                ]
+            )
+            self._coefficients = np.array(_coefficients(motion), np.float32)
 
     @property
     def particles(self) -> np.ndarray:
@@ -413,8 +440,12 @@ class ParticleFilter:
 
     def update(self, force, polar, seen, pantilt=None, pantilt_mask=None, pan_tilt=None, teleported=None) -> None:
         """One step of Algorithm 3 (2): predict with the cycle's commands, then correct with its percept.
-        A batch of more than _BATCH particles is updated in slices of agents of at most that many, whose
-        arrays stay in the cache (the same filter, another order of random draws)."""
+        With the numba backend, by the compiled kernel; with numpy's, a batch of more than _BATCH particles
+        is updated in slices of agents of at most that many, whose arrays stay in the cache (the same
+        filter, another order of random draws)."""
+        if self.backend == "numba":
+            self._update_compiled(force, polar, seen, pantilt, pantilt_mask, pan_tilt, teleported)
+            return
         a, n = self.n_agents, self.params.particles
         step = max(1, _BATCH // n)
         if a <= step:
@@ -436,10 +467,72 @@ class ParticleFilter:
             self.log_w_slow[rows], self.log_w_fast[rows] = part.log_w_slow, part.log_w_fast
         self._estimate = self._weights = None
 
+    def _update_compiled(self, force, polar, seen, pantilt, pantilt_mask, pan_tilt, teleported) -> None:
+        """`update` by localization.kernel: the same checks of the inputs, one call for every agent, and
+        the teleported agents re-initialised here."""
+        a, k = self.landmarks.shape[:2]
+        n = self.params.particles
+        force = _checked("force", force, (a, 2))
+        pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
+        mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
+        seen = _checked_mask("seen", seen, (a, k))
+        polar = np.asarray(polar, float)
+        if polar.shape != (a, k, 3):
+            raise ValueError(f"polar must have shape ({a}, {k}, 3), got {polar.shape}")
+        if not np.isfinite(polar[seen]).all():
+            raise ValueError("the vision of every seen landmark must be finite")
+        pan_tilt = np.full((a, 2), np.nan) if pan_tilt is None else _checked("pan_tilt", pan_tilt, (a, 2), nan=True)
+        teleported = np.zeros(a, bool) if teleported is None else _checked_mask("teleported", teleported, a)
+        p = self.params
+        c = np.ascontiguousarray  # one compiled signature: C-ordered float64 and bool arrays
+        force, pantilt, mask, polar, seen, pan_tilt, teleported = (
+            c(force),
+            c(pantilt),
+            c(mask),
+            c(polar),
+            c(seen),
+            c(pan_tilt),
+            c(teleported),
+        )
+        weights, cameras = np.empty((a, n)), np.empty((a, 4))
+        e = Estimate(np.empty((a, STATE)), np.empty((a, 2, 2)), np.empty(a), np.empty(a))
+        self._kernel.update(
+            self.state,
+            self.log_w,
+            self._averages,
+            force,
+            pantilt,
+            mask,
+            polar,
+            seen,
+            pan_tilt,
+            teleported,
+            self.landmarks,
+            self._coefficients,
+            self._numbers,
+            -1 if p.strategy is None else self._kernel.STRATEGY[p.strategy],
+            p.w_avg == "per_landmark",
+            0.0 if p.ess_threshold is None else float(p.ess_threshold),
+            np.uint64(self.rng.integers(1 << 63)),
+            self._kernel.QUANTILE,
+            weights,
+            self.injected,
+            cameras,
+            e.mean,
+            e.cov,
+            e.pan_std,
+            e.tilt_std,
+        )
+        self._weights, self._estimate = weights, e
+        kidnapped = np.flatnonzero(teleported)
+        if len(kidnapped):
+            self._kidnapped(kidnapped, polar, seen, cameras[kidnapped, :2], cameras[kidnapped, 2:])
+
     def _rows(self, rows: slice) -> ParticleFilter:
         """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""
         part = ParticleFilter.__new__(ParticleFilter)
         part.landmarks, part.params, part.motion, part.rng = self.landmarks[rows], self.params, self.motion, self.rng
+        part.backend = "numpy"
         part.state, part.log_w = self.state[:, rows].copy(), self.log_w[rows].copy()
         part.log_w_slow, part.log_w_fast = self.log_w_slow[rows].copy(), self.log_w_fast[rows].copy()
         part._box = (self._box[0][rows], self._box[1][rows])
@@ -503,11 +596,53 @@ class ParticleFilter:
     def estimate(self) -> Estimate:
         """The estimate of the current particles (computed once per update). Do not modify it."""
         if self._estimate is None:
-            self._estimate = _estimate(self.state, self.weights)
+            if self.backend == "numba":
+                a = self.n_agents
+                e = Estimate(np.empty((a, STATE)), np.empty((a, 2, 2)), np.empty(a), np.empty(a))
+                self._kernel.estimate(self.state, self.weights, e.mean, e.cov, e.pan_std, e.tilt_std)
+                self._estimate = e
+            else:
+                self._estimate = _estimate(self.state, self.weights)
         return self._estimate
 
 
 UNDERFLOW = -100.0  # log-weights (relative to the heaviest) below this count as zero weight
+
+
+def resolve_backend(params: FilterParams) -> str:
+    """The backend the filter of `params` updates with. "auto" is the environment's
+    SOCCER3D_LOCALIZATION ("numpy" or "numba") if set, else "numba" where numba is installed and the
+    resampler is the systematic one (the kernel's only), else "numpy"."""
+    if params.backend != "auto":
+        return params.backend
+    chosen = os.environ.get("SOCCER3D_LOCALIZATION", "")
+    if chosen:
+        if chosen not in ("numpy", "numba"):
+            raise ValueError(f"SOCCER3D_LOCALIZATION must be 'numpy' or 'numba', got {chosen!r}")
+        return resolve_backend(dataclasses.replace(params, backend=chosen))
+    if params.resampler != "systematic":
+        return "numpy"
+    try:
+        _compiled()
+    except ImportError:
+        return "numpy"
+    return "numba"
+
+
+def _compiled():
+    """localization.kernel (imported on first use: numba takes 0.4 s to load)."""
+    from . import kernel
+
+    return kernel
+
+
+def _coefficients(motion) -> tuple[float, float, float, float]:
+    """Eqs. (10)-(11) over one cycle, linear in the start velocity and the force: the position per
+    start velocity and per force, the velocity kept and that per force."""
+    t = motion.cycle
+    by_v, by_f = (motion.agent_position(t, 0.0, v, f) for v, f in ((1.0, 0.0), (0.0, 1.0)))
+    keep_v, add_f = (motion.agent_velocity(t, v, f) for v, f in ((1.0, 0.0), (0.0, 1.0)))
+    return tuple(float(np.ravel(c)[0]) for c in (by_v, by_f, keep_v, add_f))
 
 
 def weight_exp(x: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ import platform
 from importlib import metadata
 
 # the distributions a game's bits or a file's format depend on
-LIBRARIES = ("mujoco", "numpy", "scipy", "pyarrow", "rerun-sdk")
+LIBRARIES = ("mujoco", "numpy", "scipy", "numba", "pyarrow", "rerun-sdk")
 
 
 def _version(dist: str) -> str:

@@ -1,8 +1,10 @@
 """`soccer bench world|localization|decision`: the environment against raw MuJoCo and dm_control's soccer,
-the filters batched against a loop, the classifiers against scikit-learn; measured in the same run on this machine."""
+the compiled filter against its numpy reference, the classifiers against scikit-learn; measured in the same run on this
+machine."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import platform
@@ -189,9 +191,11 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
 
 
 def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0, rounds: int = 3) -> dict:
-    """Microseconds per filter update (predict and correct) for the 22 agents of a scripted match,
-    batched, and the same filter run one agent at a time, on the same recorded percepts: the best of
-    `rounds` alternating rounds of each, from fresh filters (the same work every round)."""
+    """Microseconds per filter update (predict and correct, with the Localizer's bookkeeping) of the 22
+    agents of a scripted match, by the compiled kernel and by the numpy reference on the same recorded
+    percepts: the best of `rounds` alternating rounds of each, from fresh filters (the same work every
+    round). Also what numba costs a process: its import, the kernel's first compilation (in an empty
+    cache) and its first call from the on-disk cache, each in a fresh interpreter."""
     from ..agent.chaser import Chasers
     from ..agent.localizer import Localizer, filter_params
     from ..agent.teams import TwoTeams
@@ -209,42 +213,60 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
             sequence.append((percepts, actions))
     sequence = sequence[-cycles:]
 
-    def time_one(make, groups):
-        """Microseconds per cycle of localizers for `groups` of agents, on the recorded sequence."""
-        loc = [make(idx) for idx in groups]
-        inputs = [[(a.take(idx), p.take(idx)) for idx in groups] for p, a in sequence]  # split before timing
+    def time_one(params):
+        """Microseconds per cycle of a localizer of all agents, on the recorded sequence."""
+        loc = Localizer(first, stream(seed, "bench"), params)
         start = time.perf_counter()
-        for cycle in inputs:
-            for lo, (actions, percepts) in zip(loc, cycle):
-                lo.commanded(actions)
-                lo.observe(percepts)
+        for percepts, actions in sequence:
+            loc.commanded(actions)
+            loc.observe(percepts)
         return (time.perf_counter() - start) / len(sequence) * 1e6
 
+    backends = ("numba", "numpy")
     out: dict = {
         "agents": game.n_agents,
         "cycles": cycles,
         "rounds": rounds,
-        "per_update_us": {},
-        "one_agent_loop_us": {},
-        "batched_over_loop": {},
+        "per_update_us": {b: {} for b in backends},
     }
-    everyone = [np.arange(game.n_agents)]
-    singles = [np.array([i]) for i in range(game.n_agents)]
+    out["numba_over_numpy"] = {}
     for n in particles:
         print(f"  localization, {n} particles per agent ...", file=sys.stderr)
-        params = filter_params(first, particles=n)
-
-        def make(idx, params=params):
-            return Localizer(first.take(idx), stream(seed, "bench"), params)
-
-        timings = [(time_one(make, everyone), time_one(make, singles)) for _ in range(rounds)]
-        batched, loop = (min(t) for t in zip(*timings))
-        out["per_update_us"][n] = batched
-        out["one_agent_loop_us"][n] = loop
-        out["batched_over_loop"][n] = loop / batched
-    out["target"] = "22 x 100 at most 1000 us per update; batched at least 10 x faster than the loop"
+        params = {b: filter_params(first, particles=n, backend=b) for b in backends}
+        time_one(params["numba"])  # compiled (or loaded) before timing
+        timings = [[time_one(params[b]) for b in backends] for _ in range(rounds)]
+        best = dict(zip(backends, (min(t) for t in zip(*timings))))
+        for b in backends:
+            out["per_update_us"][b][n] = best[b]
+        out["numba_over_numpy"][n] = best["numpy"] / best["numba"]
+    out["numba_start"] = _numba_start()
+    out["target"] = "22 x 100 at most 250 us per update by the kernel, the numpy reference beside it"
     out["machine"] = machine()
     return out
+
+
+def _numba_start() -> dict:
+    """Seconds a fresh interpreter spends importing numba, compiling the kernel into an empty cache, and
+    loading it from that cache in the next interpreter."""
+    import subprocess
+    import tempfile
+
+    probe = (
+        "import time, json; t = time.perf_counter(); import numba; i = time.perf_counter() - t; "
+        "from localization import kernel; t = time.perf_counter(); kernel.warm(); "
+        "print(json.dumps([i, time.perf_counter() - t]))"
+    )
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        runs = [
+            json.loads(
+                subprocess.run(
+                    [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+                ).stdout
+            )
+            for _ in range(2)
+        ]
+    return {"import_s": runs[1][0], "compile_s": runs[0][1], "cached_first_call_s": runs[1][1]}
 
 
 def _best_us(fn, repeat: int) -> float:

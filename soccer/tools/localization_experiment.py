@@ -129,6 +129,8 @@ def localization_experiment(seeds: int = 5, recorder=None, progress=None, on=Non
     for v in VARIANTS:
         e = np.concatenate(errors[v])
         out[v] = {"x": _stats(np.abs(e[:, 0])), "y": _stats(np.abs(e[:, 1])), "abs": _stats(np.linalg.norm(e, axis=1))}
+        # each seed's mean absolute error: the unit of independent replication (percepts of a run are not)
+        out[v]["seed_means"] = [float(np.linalg.norm(x, axis=1).mean()) for x in errors[v]]
         r = recovery[v]
         finite = [x for x in r if x is not None]
         out[v]["kidnap_recovery_percepts"] = {

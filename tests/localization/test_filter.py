@@ -30,6 +30,16 @@ LANDMARKS = np.array(
 PARAMS = FilterParams()
 
 
+@pytest.fixture(autouse=True, params=["numpy", "numba"])
+def backend(request, monkeypatch):
+    """Every test of the filter runs on the numpy reference and on the compiled kernel (the backend of
+    FilterParams(backend="auto"))."""
+    if request.param == "numba":
+        pytest.importorskip("numba")
+    monkeypatch.setenv("SOCCER3D_LOCALIZATION", request.param)
+    return request.param
+
+
 def counts(idx, n):
     return np.stack([np.bincount(r, minlength=n) for r in idx])
 
@@ -171,11 +181,13 @@ def test_the_measurement_model_is_the_table_1_gaussian_densities():
             assert lik[a, n] == pytest.approx(want, rel=1e-6, abs=1e-3)
 
 
-def test_a_large_batch_is_updated_in_slices_each_as_its_own_filter(monkeypatch):
+def test_a_large_batch_is_updated_in_slices_each_as_its_own_filter(monkeypatch, backend):
     """Beyond _BATCH particles the update runs over slices of agents (to stay in the cache): each slice
     ends exactly as a filter of only its agents would, drawing from the same stream in turn."""
     import localization.mcl as mcl
 
+    if backend == "numba":
+        pytest.skip("the numpy reference's slicing (the kernel runs agent by agent anyway)")
     a, n, cycles = 7, PARAMS.particles, 6
     monkeypatch.setattr(mcl, "_BATCH", 2 * n)  # two agents at a time: slices 0-1, 2-3, 4-5, 6
     rng = np.random.default_rng(8)

@@ -34,9 +34,18 @@ def test_e2_reproduces_table_4_and_its_ordering(e2):
     for v in VARIANTS:
         for axis in ("x", "y", "abs"):
             assert set(r[v][axis]) == {"min", "max", "mean", "std"}
+        assert len(r[v]["seed_means"]) == 5  # each seed's mean absolute error, for intervals over seeds
+        assert min(r[v]["seed_means"]) <= r[v]["abs"]["mean"] <= max(r[v]["seed_means"])
     mean = {v: r[v]["abs"]["mean"] for v in VARIANTS}
     assert mean["kfsf"] <= 0.05  # the paper: 0.033
-    assert mean["kfsf"] <= mean["average"] <= mean["closest"] <= mean["random"], mean
+    # the paper's ordering, judged over the seeds, paired (the same percepts): KFSF < Average < Closest by
+    # more than 2 standard errors of the paired difference; Closest and Random are close (the paper's
+    # 0.079 and 0.142; here 0.0027 m apart, sd 0.0027 m over 40 seeds: 2.2 standard errors at 5 seeds), so
+    # Closest must be no worse than Random by 2 standard errors
+    seeds = {v: np.array(r[v]["seed_means"]) for v in VARIANTS}
+    for better, worse, margin in (("kfsf", "average", 2), ("average", "closest", 2), ("closest", "random", -2)):
+        d = seeds[worse] - seeds[better]
+        assert d.mean() > margin * d.std(ddof=1) / np.sqrt(len(d)), (better, worse, d)
     assert r["paper"]["table_4"]["kfsf"]["mean"] == 0.033
 
 

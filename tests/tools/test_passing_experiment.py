@@ -17,6 +17,7 @@ from scipy.stats import binom
 import soccer.agent
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from soccer.agent.passing import FEATURES
+from soccer.sim.config import GameConfig
 from soccer.tools.cli import main
 from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
 
@@ -100,7 +101,11 @@ def test_the_shipped_training_episodes():
     assert table.column_names == [*FEATURES, "label"] and table.num_rows == N_TRAIN
     assert set(table.column("label").to_pylist()) == set(CLASSES)
     d_ab, alpha = table.column("d_AB").to_numpy(), table.column("alpha").to_numpy()
-    assert d_ab.min() > 0.3 and d_ab.max() < 2.3  # placed in [kick reach, 2] m, seen with noise
+    # placed in [kick reach, 2] m; the passer sees it through its own and the ball's estimates, whose
+    # errors (E2's KFSF: mean 0.03 m, sd 0.03 m) stay within 0.1 m, 3 sd, bar a few
+    bodies = GameConfig().bodies
+    contact = bodies.agent_radius + bodies.ball_radius
+    assert d_ab.min() > contact - 0.1 and np.quantile(d_ab, 0.01) > bodies.kick_reach - 0.1 and d_ab.max() < 2.1
     assert alpha.max() < math.pi / 6 + 0.2
 
 
