@@ -138,6 +138,11 @@ class PaperTeam:
     def localizer(self) -> Localizer | None:
         return None if self.wm is None else self.wm.localizer
 
+    @property
+    def ball_belief(self) -> np.ndarray | None:
+        """Where each agent believes the ball is (A, 2), team frame; NaN for those that have not seen it."""
+        return None if self.wm is None else self.wm.ball.position
+
     def act(self, percepts: Percepts) -> Actions:
         if percepts.info is not None:
             self.wm = Belief(percepts, Localizer(percepts, self.rng, variant(filter_params(percepts), self.strategy)))

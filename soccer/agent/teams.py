@@ -120,6 +120,22 @@ class TwoTeams:
             out.append((idx, loc))
         return out
 
+    def ball_beliefs(self) -> list:
+        """(agent indices, where each believes the ball is (A, 2), team frame, NaN if unknown) of the
+        policies that say so (`ball_belief`)."""
+        out = []
+        for idx, policy, name in self._acting():
+            if not len(idx) or getattr(policy, "ball_belief", None) is None:
+                continue
+            ball = _guard(name, self.cycle, "ball_belief", lambda: np.asarray(policy.ball_belief, float))
+            if ball.shape != (len(idx), 2):
+                raise PolicyError(
+                    f"policy {name} failed in cycle {self.cycle}: its ball_belief must have shape ({len(idx)}, 2), "
+                    f"got {ball.shape}"
+                )
+            out.append((idx, ball))
+        return out
+
     @property
     def intents(self) -> dict[int, str]:
         """The kicks commanded in the last cycle, as their policies named them: agent index -> intent

@@ -147,6 +147,25 @@ def stop_once() -> Iterator[None]:
 
 
 _STOPPING: list[int] = []  # the signal that `stop_once` turned into an exception, while its block runs
+STOPS = (signal.SIGINT, signal.SIGTERM)  # the signals that stop a command, keeping what it did
+
+
+@contextlib.contextmanager
+def stops_deferred() -> Iterator[None]:
+    """Ctrl-C and SIGTERM wait until the block is done (then their handler runs as usual): for work
+    that must not be cut in two, such as sending a batch of buffered frames once and only once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum)) for sig in STOPS}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+        if caught:
+            signal.raise_signal(caught[0])
 
 
 def stop_requested() -> str | None:

@@ -88,7 +88,9 @@ def localize(run: Run, strategy: str | None, seed: int, recorder=None, name: str
         out[k] = belief.pos[0]
         if recorder is not None:
             f = belief.localizer.filter
-            recorder.localization(p.time, name, f.particles, f.weights, belief.pos, belief.cov, run.truth[k][None])
+            recorder.localization(
+                p.time, name, ["agent"], f.particles, f.weights, belief.pos, belief.cov, run.truth[k][None]
+            )
     return out
 
 

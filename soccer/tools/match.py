@@ -138,20 +138,33 @@ def run_match(
     return result
 
 
-def _record(recording, game: Game, teams) -> None:
-    """One frame of the recording: the truth, and the clouds of the policies that localize."""
+def _record(recording, game: Game, teams, clouds: bool = True) -> None:
+    """One frame of the recording: the truth, and (with `clouds`) those of the policies that localize."""
     w = game.world
     t = w.time
-    recording.game(t, w.player_pos, game.sides, w.ball_pos, game.playmode, game.score)
-    clouds = []
+    if recording.frames == 0:
+        recording.name_players(game.names, game.sides)
+    recording.game(t, w.player_pos, game.sides, w.ball_pos, game.playmode, game.score, game_time=game.game_time)
+    if not clouds:
+        return
+    balls = dict((int(i[0]), b) for i, b in teams.ball_beliefs() if len(i))
     for idx, loc in teams.localizers():
-        e = loc.estimate()
-        clouds.append((loc.filter.particles, loc.filter.weights, e.mean[:, :2], e.cov, idx))
-    if clouds:
-        idx = np.concatenate([c[4] for c in clouds])
+        e, f = loc.estimate(), loc.filter
         sign = w.team_sign[idx]
-        truth = w.player_pos[idx, :2] * sign[:, None]
-        recording.localization(t, "agents", *(np.concatenate([c[k] for c in clouds]) for k in range(4)), truth, sign)
+        recording.localization(
+            t,
+            "agents",
+            [game.names[i] for i in idx],
+            f.particles,
+            f.weights,
+            e.mean[:, :2],
+            e.cov,
+            w.player_pos[idx, :2] * sign[:, None],
+            sign,
+            ids=idx,
+            ball=balls.get(int(idx[0])),
+            game_time=game.game_time,
+        )
 
 
 def localization_errors(game: Game, teams) -> np.ndarray:
@@ -278,6 +291,8 @@ def play(
             if progress and game.game_time >= next_report * game.referee.duration:
                 print(_progress(game), file=sys.stderr)
                 next_report += 0.1
+        if recording is not None:  # how the game ended (no agent has seen it)
+            _record(recording, game, teams, clouds=False)
         complete = True
     except KeyboardInterrupt as e:
         stopped = str(e) or "interrupted"

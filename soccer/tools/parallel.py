@@ -28,6 +28,8 @@ from multiprocessing.connection import wait
 
 import numpy as np
 
+from .files import STOPS
+
 POLICIES = ("random_commands", "chaser")  # what plays: random commands, or the scripted chasers
 BACKENDS = ("local", "ray")
 ATTEMPTS = 3  # times an item is started before its worker's deaths fail the run
@@ -35,9 +37,6 @@ ATTEMPTS = 3  # times an item is started before its worker's deaths fail the run
 
 class WorkerLost(RuntimeError):
     """An item's worker died (killed, out of memory, its node lost) on each of its attempts."""
-
-
-STOPS = {signal.SIGINT, signal.SIGTERM}
 
 
 @contextlib.contextmanager

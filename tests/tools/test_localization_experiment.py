@@ -58,35 +58,67 @@ def test_e2_kidnap_recovery(e2):
     assert rec["mcl"]["median"] is None  # plain MCL cannot recover from an unflagged kidnap
 
 
-def particle_frames(path, entity):
-    """Per frame of an entity's Points3D: the number of points of each class id (agent)."""
-    frames = []
+def recorded(path):
+    """entity -> its temporal rows of the recording: [(sim_time, game_time or None, {component: value})]."""
+    out = collections.defaultdict(list)
     for chunk in RrdReader(str(path)).stream().to_chunks():
-        if chunk.entity_path != entity:
-            continue
         batch = chunk.to_record_batch()
-        for ids in batch.column("Points3D:class_ids").to_pylist():
-            frames.append(collections.Counter(ids))
-    return frames
+        if "sim_time" not in batch.schema.names:
+            continue  # static
+        rows = batch.to_pylist()
+        for row in rows:
+            t = row.pop("sim_time").total_seconds()
+            g = row.pop("game_time", None)
+            g = None if g is None else g.total_seconds()
+            row.pop("rerun.controls.RowId", None)
+            out[str(chunk.entity_path)].append((t, g, row))
+    for rows in out.values():
+        rows.sort(key=lambda r: r[0])
+    return out
+
+
+def cloud_sizes(rows):
+    return [len(r["Points3D:positions"]) for _, _, r in rows]
 
 
 @pytest.mark.slow
 def test_e2_recording_holds_one_cloud_per_variant_and_percept(e2):
     r, rrd = e2
-    frames = particle_frames(rrd, "/kfsf/particles")
-    assert len(frames) > 250 and all(f == {0: 100} for f in frames)
+    rows = recorded(rrd)
+    sizes = cloud_sizes(rows["/kfsf/agent/particles"])
+    assert len(sizes) > 250 and set(sizes) == {100}
+    assert len(rows["/errors/kfsf/agent"]) == len(sizes)
 
 
 @pytest.mark.slow
 def test_a_scripted_match_localizes_every_agent_and_records_their_clouds(tmp_path, capsys):
+    """Every agent's own entities, one row per cycle, at the same sim_time as the truth; the game clock
+    on its own timeline; the ball belief of every agent that has seen the ball; the layout saved."""
     rrd = tmp_path / "m.rrd"
     assert main(["match", "--half", "30", "--seed", "1", "--quiet", "--json", "--rrd", str(rrd)]) == 0
     r = json.loads(capsys.readouterr().out)
     assert max(r["localization_error_median"]) <= 0.1  # per team, over its agents and percepts, all noise on
-    frames = particle_frames(rrd, "/agents/particles")
+    rows = recorded(rrd)
     cycles = round(r["sim_time"] / 0.2)
-    assert len(frames) == cycles
-    assert all(f == {a: 100 for a in range(22)} for f in frames)
+    truth = [t for t, _, _ in rows["/game/players"]]
+    assert len(truth) == cycles + 1  # every cycle the agents saw, and how the game ended
+    truth = truth[:-1]
+    agents = [f"{side}_{unum}" for side in ("left", "right") for unum in range(1, 12)]
+    for agent in agents:
+        base = f"/agents/{agent}"
+        assert cloud_sizes(rows[f"{base}/particles"]) == [100] * cycles, agent
+        for part in ("particles", "estimate", "covariance"):
+            assert [t for t, _, _ in rows[f"{base}/{part}"]] == truth, (agent, part)
+        assert [t for t, _, _ in rows[f"/errors/agents/{agent}"]] == truth
+        balls = cloud_sizes(rows[f"{base}/ball_belief"])
+        assert len(balls) == cycles and set(balls) <= {0, 1} and balls[-1] == 1
+    game_clock = [g for _, g, _ in rows["/game/players"]]
+    # sim_time ran on while the clock stood still before kick-off
+    assert game_clock[0] == 0 and game_clock[-1] == pytest.approx(60.0) and truth[-1] > 60.0
+    states = [row["TextLog:text"][0] for _, _, row in rows["/game/state"]]
+    assert states[0].startswith("BeforeKickOff") and states[-1].startswith("GameOver")
+    reader = RrdReader(str(rrd))
+    assert len(reader.blueprints()) == 1  # the default layout is in the file
 
 
 @pytest.mark.slow
@@ -100,8 +132,11 @@ def test_an_interrupted_match_leaves_a_valid_recording(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    frames = particle_frames(rrd, "/agents/particles")
-    assert len(frames) > 0 and all(f == {a: 100 for a in range(22)} for f in frames)
+    rows = recorded(rrd)
+    sizes = {a: cloud_sizes(rows[f"/agents/{a}/particles"]) for a in ("left_1", "right_11")}
+    assert len(sizes["left_1"]) > 0 and sizes["left_1"] == sizes["right_11"] == [100] * len(sizes["left_1"])
+    # the buffered frames were sent at the stop, once (the truth of the last frame may be without its clouds)
+    assert len(rows["/game/players"]) - len(sizes["left_1"]) in (0, 1)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.parquet", "cut.rrd"]
     table, constants = read_log(log)
     assert not constants["complete"] and constants["error"] == "interrupted"

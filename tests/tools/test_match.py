@@ -19,7 +19,7 @@ from soccer.sim.config import GameConfig
 from soccer.sim.game import Game
 from soccer.sim.roster import Roster
 from soccer.tools.cli import main
-from soccer.tools.files import stop_once
+from soccer.tools.files import stop_once, stops_deferred
 from soccer.tools.fit import fit_logs
 from soccer.tools.match import make_policy, match_config, play
 from soccer.tools.trajectory import read_events, read_log
@@ -87,6 +87,24 @@ def test_a_stop_that_lands_where_it_becomes_another_error_still_stops_the_match(
     with stop_once():
         result = play(game, teams, progress=False)
     assert result["complete"] is False and result["stopped"] == "interrupted" and result["failed"] is None
+
+
+def test_a_stop_during_work_that_must_not_be_cut_waits_for_it():
+    """A recording's flush sends each entity's buffered frames once: a Ctrl-C or SIGTERM in the middle
+    is raised when the flush is done, not in it (where it would send the first entities twice)."""
+    import os
+    import signal
+
+    for sig, error in ((signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, KeyboardInterrupt)):
+        done = []
+        with pytest.raises(error):
+            with stop_once():
+                with stops_deferred():
+                    os.kill(os.getpid(), sig)
+                    for _ in range(1000):  # the handler would run at the first of these bytecodes
+                        pass
+                    done.append(True)
+        assert done == [True]
 
 
 @pytest.mark.parametrize(
