@@ -33,6 +33,13 @@ def unit(v) -> np.ndarray:
     return np.where(n > 1e-12, v / np.maximum(n, 1e-300), 0.0)
 
 
+def nan_to_zero(x) -> np.ndarray:
+    """x with NaN (unknown) entries as 0: np.nan_to_num for arrays without infinities, ten times faster
+    on the small arrays of a cycle."""
+    x = np.asarray(x, float)
+    return np.where(np.isnan(x), 0.0, x)
+
+
 def wrap(a):
     """Angles to (-pi, pi] (those already there unchanged, bit for bit)."""
     a = np.asarray(a, float)

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from localization.geometry import nan_to_zero
 from localization.kalman import inv2
 from localization.landmarks import sighting
 
@@ -87,7 +88,7 @@ class BallTracker:
         innov = z - self.x[:, :2]
         S = self.P[:, :2, :2] + R
         Sinv = inv2(np.where(seen[:, None, None], S, np.eye(2)))
-        v = np.nan_to_num(innov)
+        v = nan_to_zero(innov)
         chi2 = np.einsum("ai,ai->a", v, np.einsum("aij,aj->ai", Sinv, v))  # (einsum of three is far slower)
         restart = fresh | (seen & (chi2 > MANOEUVRE_CHI2))
         update = seen & ~restart

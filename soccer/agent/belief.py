@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from localization.geometry import polar_to_team
+from localization.geometry import nan_to_zero, polar_to_team
 
 from ..protocol.actions import Actions
 from ..protocol.percepts import OWN, Percepts
@@ -99,7 +99,7 @@ class Belief:
         """What each agent says (A,): the ball's position when it sees it, every SAY_EVERY cycles."""
         out = np.full(len(self.ball_seen), "", dtype=object)
         if cycle % SAY_EVERY == 0:
-            b = np.nan_to_num(self.ball.position)
+            b = nan_to_zero(self.ball.position)
             for i in np.flatnonzero(self.ball_seen):
                 out[i] = f"b{b[i, 0]:.1f},{b[i, 1]:.1f}"
         return out

@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from localization.geometry import polar_to_team
+from localization.geometry import nan_to_zero, polar_to_team
 from localization.mcl import PAN, TILT, VX, VY, X, Y
 
 from ..protocol.actions import Actions
@@ -88,10 +88,10 @@ class Chasers:
         goal = np.where(both[:, None], posts.mean(axis=1), self.goal - est[:, X : Y + 1])
         here = np.zeros((n, 2))
         acts = kick_to(
-            self.model, here, est[:, VX : VY + 1], np.nan_to_num(ball), np.nan_to_num(goal), 100.0, KICK_ALIGNMENT
+            self.model, here, est[:, VX : VY + 1], nan_to_zero(ball), nan_to_zero(goal), 100.0, KICK_ALIGNMENT
         )
         rush = np.zeros((n, 3))
-        rush[:, :2] = 100.0 * np.nan_to_num(ball) / np.maximum(my_dist, 1e-9)[:, None]
+        rush[:, :2] = 100.0 * nan_to_zero(ball) / np.maximum(my_dist, 1e-9)[:, None]
         drive = np.where(nearest[:, None], acts.drive, np.where(chase[:, None], rush, 0.0))
         acts = dataclasses.replace(
             acts,

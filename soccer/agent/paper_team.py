@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from decision.naive_bayes import NaiveBayes
-from localization.geometry import norm, unit
+from localization.geometry import nan_to_zero, norm, unit
 
 from ..protocol.actions import Actions
 from ..protocol.percepts import Percepts
@@ -175,7 +175,7 @@ class PaperTeam:
         pos, vel = wm.pos, wm.vel
         known = wm.ball.known
         ball = np.where(known[:, None], pos + wm.ball_rel, 0.0)  # team frame
-        bvel = np.nan_to_num(wm.ball.velocity)
+        bvel = nan_to_zero(wm.ball.velocity)
         keeper = wm.unum == 1
         hl, _ = wm.half
         own_goal = np.array([-hl, 0.0])
@@ -199,13 +199,13 @@ class PaperTeam:
         target = np.where(known[:, None], target, self.places)
         defender &= known & (ball[:, 0] < 0)
         opp = pos[:, None] + wm.opps_rel
-        near = np.where(wm.opps_seen, norm(np.nan_to_num(opp) - self.places[:, None]), np.inf)
+        near = np.where(wm.opps_seen, norm(nan_to_zero(opp) - self.places[:, None]), np.inf)
         k = near.argmin(axis=1)
         marked = opp[np.arange(n), k]
         mark = defender & np.isfinite(near.min(axis=1)) & (near.min(axis=1) < 15.0)
         goal_side = marked + MARK_GAP * unit(own_goal - marked)
         target = np.where(mark[:, None], goal_side, target)
-        guard = own_goal + 1.0 * unit(np.nan_to_num(ball) - own_goal)
+        guard = own_goal + 1.0 * unit(nan_to_zero(ball) - own_goal)
         guard[:, 1] = np.clip(guard[:, 1], -wm.field.goal_width / 2, wm.field.goal_width / 2)
         target = np.where(keeper[:, None], guard, target)
         target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
@@ -268,17 +268,17 @@ class PaperTeam:
             return kick(goal, 100.0), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
-            ball_vel = np.nan_to_num(wm.ball.velocity[i])
+            ball_vel = nan_to_zero(wm.ball.velocity[i])
             power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))
             return kick(goal, power), "dribble"
-        mates = wm.mates_seen[i] & (norm(np.nan_to_num(wm.mates_rel[i]) - b) >= PASS_MIN)
+        mates = wm.mates_seen[i] & (norm(nan_to_zero(wm.mates_rel[i]) - b) >= PASS_MIN)
         receiver = self._receiver(i, mates)
         if receiver is not None:
             t = wm.mates_rel[i, receiver]
             return kick(t, kick_power_for(m, np.linalg.norm(t - b), PASS_ARRIVAL)), "pass"
         if keeper or (pressed and wm.pos[i, 0] < 0):  # clear it upfield, away from the middle
             return kick(goal + np.array([0.0, 15.0 * (np.sign(b[1]) or 1.0)]), 100.0), "clear"
-        ball_vel = np.nan_to_num(wm.ball.velocity[i])
+        ball_vel = nan_to_zero(wm.ball.velocity[i])
         power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, 1.0))
         return kick(goal, power), "dribble"
 

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from localization.geometry import dot, norm, unit
+from localization.geometry import dot, nan_to_zero, norm, unit
 
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
@@ -141,6 +141,6 @@ def look_at_ball(seen, bearing, pan, believed=None, sweep=None):
     turn = sweep * PAN_STEP_MAX
     if believed is not None:
         believed = np.asarray(believed, float)
-        turn = np.where(np.isfinite(believed), np.nan_to_num(believed) - pan, turn)  # both in [-pi, pi]
-    turn = np.where(seen, np.nan_to_num(bearing), turn)
+        turn = np.where(np.isfinite(believed), nan_to_zero(believed) - pan, turn)  # both in [-pi, pi]
+    turn = np.where(seen, nan_to_zero(bearing), turn)
     return np.clip(turn, -PAN_STEP_MAX, PAN_STEP_MAX), sweep

@@ -190,12 +190,14 @@ def bench_world(seconds: float = 20.0, seed: int = 0, workers: int = 1, rounds: 
     return out
 
 
-def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0, rounds: int = 3) -> dict:
+def bench_localization(
+    particles=(100, 1000, 10000), cycles: int = 40, seed: int = 0, rounds: int = 3, start: bool = True
+) -> dict:
     """Microseconds per filter update (predict and correct, with the Localizer's bookkeeping) of the 22
     agents of a scripted match, by the compiled kernel and by the numpy reference on the same recorded
     percepts: the best of `rounds` alternating rounds of each, from fresh filters (the same work every
-    round). Also what numba costs a process: its import, the kernel's first compilation (in an empty
-    cache) and its first call from the on-disk cache, each in a fresh interpreter."""
+    round). With `start`, also what numba costs a process: its import, the kernel's first compilation
+    (in an empty cache) and its first call from the on-disk cache, each in a fresh interpreter."""
     from ..agent.chaser import Chasers
     from ..agent.localizer import Localizer, filter_params
     from ..agent.teams import TwoTeams
@@ -239,7 +241,8 @@ def bench_localization(particles=(100, 1000, 10000), cycles: int = 40, seed: int
         for b in backends:
             out["per_update_us"][b][n] = best[b]
         out["numba_over_numpy"][n] = best["numpy"] / best["numba"]
-    out["numba_start"] = _numba_start()
+    if start:
+        out["numba_start"] = _numba_start()
     out["target"] = "22 x 100 at most 250 us per update by the kernel, the numpy reference beside it"
     out["machine"] = machine()
     return out
@@ -408,6 +411,12 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
             "look_at_ball",
         )
     ]
+    from localization.mcl import FilterParams, resolve_backend
+
+    if resolve_backend(FilterParams()) == "numba":  # numba's import and the kernel's load, before any timing
+        from localization import kernel
+
+        kernel.warm()
     plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):
@@ -436,6 +445,8 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "with_recording_sim_seconds_per_wall_second": recorded["sim_seconds_per_wall_second"],
         "world_alone_sim_seconds_per_wall_second": float(np.median(world)),
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
+        "cycle_share": {layer: t / sum(timers.total.values()) for layer, t in timers.total.items()},
+        "localization_backend": resolve_backend(FilterParams()),
         "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
         "match": {
             "left": left,
@@ -444,7 +455,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
             "score": plain["score"],
             "sim_seconds": plain["sim_time"],
         },
-        "targets": "at least 50 simulated s per wall s without recording, 20 with",
+        "targets": "twice the speed before the compiled localization and the columnar recording (docs/performance.md)",
         "machine": machine(),
     }
 

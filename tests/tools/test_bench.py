@@ -3,7 +3,7 @@ report, times every layer, and checks that the same match played twice is the sa
 
 import pytest
 
-from soccer.tools.bench import bench_match
+from soccer.tools.bench import bench_localization, bench_match
 
 
 @pytest.mark.slow
@@ -12,4 +12,13 @@ def test_the_match_benchmark_times_every_layer_of_a_short_match():
     assert r["match"]["sim_seconds"] == pytest.approx(2 * 2.0 + 2 * 1.0)  # two halves, each after a 1 s BeforeKickOff
     assert set(r["cycle_us"]) >= {"world", "perception", "localization", "world model", "decisions", "skills"}
     assert all(v > 0 for v in r["cycle_us"].values())
+    assert sum(r["cycle_share"].values()) == pytest.approx(1.0)
     assert r["sim_seconds_per_wall_second"] > 0 and r["world_alone_sim_seconds_per_wall_second"] > 0
+
+
+def test_the_localization_benchmark_times_the_kernel_beside_its_reference():
+    pytest.importorskip("numba")
+    r = bench_localization(particles=(50,), cycles=5, rounds=1, start=False)
+    assert set(r["per_update_us"]) == {"numba", "numpy"} and r["agents"] == 22
+    assert r["per_update_us"]["numba"][50] > 0 and r["per_update_us"]["numpy"][50] > 0
+    assert r["numba_over_numpy"][50] == pytest.approx(r["per_update_us"]["numpy"][50] / r["per_update_us"]["numba"][50])
