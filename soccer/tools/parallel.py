@@ -177,13 +177,16 @@ class Ray:
         if self.owned:
             keys = ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_NUM_THREADS", "OPENBLAS_CORETYPE", "GLIBC_TUNABLES")
             env = {k: v for k, v in portable.environment().items() if k in keys or k == "SOCCER3D_PORTABLE"}
+            env = env if portable.active() else {}
+            if os.environ.get("SOCCER3D_LOCALIZATION"):  # the localization backend the driver was told to use
+                env["SOCCER3D_LOCALIZATION"] = os.environ["SOCCER3D_LOCALIZATION"]
             options = {"address": address} if address else {"num_cpus": int(workers or os.cpu_count() or 1)}
             ray.init(
                 **options,
                 include_dashboard=False,
                 log_to_driver=False,
                 configure_logging=False,
-                runtime_env={"env_vars": env} if portable.active() else None,
+                runtime_env={"env_vars": env} if env else None,
             )
         self.workers = int(workers or ray.cluster_resources().get("CPU", 1))
 
