@@ -12,12 +12,13 @@ import numpy as np
 
 
 def dot(u, v) -> np.ndarray:
-    """Dot products over the last axis of vectors (..., 2 or 3), written out: the same numbers as
-    np.sum(u * v, axis=-1), whose reduction over so short an axis is several times slower."""
-    u, v = np.asarray(u, float), np.asarray(v, float)
-    out = u[..., 0] * v[..., 0]
-    for k in range(1, max(u.shape[-1], v.shape[-1])):
-        out = out + u[..., k] * v[..., k]
+    """Dot products over the last axis of vectors (..., 2 or 3), the products' components added in
+    order: the same numbers as np.sum(u * v, axis=-1), whose reduction over so short an axis is several
+    times slower."""
+    p = np.multiply(u, v, dtype=float)
+    out = p[..., 0]
+    for k in range(1, p.shape[-1]):
+        out = out + p[..., k]
     return out
 
 

@@ -129,9 +129,11 @@ class MotionModel:
         v = np.minimum(dot(v0, u), self.v_AT)  # faster than top speed: as at top speed
         a, tau = self.v_AT, self.tau_A
         t = (dist + tau * (a - v)) / a
+        slow = v - a  # the loop's invariants, as the formulas group them
+        lag = tau * slow
         for _ in range(8):
             e = np.exp(-t / tau)
-            t = t - (a * t + tau * (v - a) * (1 - e) - dist) / np.maximum(a + (v - a) * e, 1e-12)
+            t = t - (a * t + lag * (1 - e) - dist) / np.maximum(a + slow * e, 1e-12)
         return np.maximum(t, 0.0)
 
     # ------------------------------------------------------------------ ball (eqs. 17-34)
