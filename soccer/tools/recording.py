@@ -267,6 +267,7 @@ class Recording:
             "game/players",
             rr.Points3D,
             class_ids=np.arange(len(players)),
+            show_labels=True,
             colors=TEAM_COLORS[np.asarray(sides)],
             radii=0.22,
         )
