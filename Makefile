@@ -61,7 +61,7 @@ test-fast: $(BIN)/.kernel lint-check
 # `locked` (answers bound to the locked physics) skip there and say why
 test-latest: $(BIN)/.test
 	test -x .venv-latest/bin/pip || $(UV) venv --quiet --seed --allow-existing --python $(BIN)/python .venv-latest
-	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test]' setuptools
+	$(UV) pip install --quiet --python .venv-latest/bin/python --upgrade -e '.[test,fast]' setuptools
 	.venv-latest/bin/python -m pytest -q -n 2 --dist loadgroup
 
 bench: $(BIN)/.bench $(BIN)/.kernel
