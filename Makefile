@@ -71,11 +71,15 @@ bench: $(BIN)/.bench $(BIN)/.kernel
 	$(BIN)/soccer bench match --json
 	$(BIN)/soccer bench tournament --json
 
-# the pass classifiers the agents play with, and the episodes they learnt from: E3's 1,000 training episodes of
-# seed 0 (soccer computes in the portable mode, so that the same bits come out on every x86-64 CPU)
-models: $(BIN)/.test
+# the pass classifiers the agents play with, and the episodes they learnt from (soccer computes in the portable
+# mode, so that the same bits come out on every x86-64 CPU): E3's (fnb, gnb, fnb_learned), from its 1,000 training
+# episodes of seed 0; then the match classifiers (fnb_match, gnb_match, fnb_match_learned), from the passes of 30
+# self-play matches of random, fnb and gnb on seeds 100-109, which no evaluation uses (about 4 minutes on 2 cores)
+models: $(BIN)/.kernel
 	$(BIN)/soccer experiment passing --seed 0 --train 1000 --test 1 --models soccer/agent/data \
 		--save-episodes soccer/agent/data/e3_training.parquet
+	$(BIN)/soccer harvest --policies random,fnb,gnb --seeds 100:110 --out soccer/agent/data/match_passes.parquet
+	$(BIN)/soccer train --episodes soccer/agent/data/match_passes.parquet --models soccer/agent/data
 
 # JupyterLab on the notebooks; open the address it prints (--allow-root: containers run as root)
 notebooks: $(BIN)/.notebooks

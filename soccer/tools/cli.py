@@ -266,6 +266,20 @@ def cmd_tournament(args) -> int:
     return 1 if result["failures"] else 0
 
 
+def cmd_train(args) -> int:
+    from .harvest import train
+
+    result = train(args.episodes, args.models, args.seed)
+    if args.json:
+        _json(result)
+        return 0
+    outcomes = ", ".join(f"{k} {v}" for k, v in result["outcomes"].items())
+    print(f"{result['examples']} examples ({outcomes})")
+    for f in result["models"]:
+        print("model:", f)
+    return 0
+
+
 def cmd_harvest(args) -> int:
     from .harvest import harvest
     from .tournament import parse_policies
@@ -520,8 +534,10 @@ def parser() -> argparse.ArgumentParser:
             default=default,
             metavar="POLICY",
             help=f"the {side} team: fnb, gnb (the paper's agent passing by the Fuzzy or Gaussian Naive "
-            f"Bayes of E3), random (passing to a random team-mate), chaser (everyone runs at the ball), "
-            f"or FILE.py:Class, a class of yours built as Class(rng) (default {default})",
+            f"Bayes of E3; fnb_learned with E3's learnt fuzzy sets), fnb_match, gnb_match, fnb_match_learned "
+            f"(the same classifiers trained on passes from matches), random (passing to a random team-mate), "
+            f"chaser (everyone runs at the ball), or FILE.py:Class, a class of yours built as Class(rng) "
+            f"(default {default})",
         )
     m.add_argument("--players", type=_type(_players), default=11, help="players a side, 1-11 (default 11)")
     m.add_argument(
@@ -556,7 +572,9 @@ def parser() -> argparse.ArgumentParser:
         "goal differences and pass completion with 95 %% intervals, on the terminal and in OUT/report.html. "
         "Run again with the same --out to play only the missing matches.",
     )
-    _matches_args(t, "comma-separated policies: fnb, gnb, random, chaser or FILE.py:Class (at least two)")
+    _matches_args(
+        t, "comma-separated policies (those of soccer match: fnb, gnb, fnb_match, random, chaser, ...) or FILE.py:Class"
+    )
     t.add_argument("--out", type=_type(_folder), required=True, metavar="DIR", help="results and report folder")
     t.add_argument("--quiet", action="store_true", help="no progress bar")
     t.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -574,6 +592,16 @@ def parser() -> argparse.ArgumentParser:
     h.add_argument("--out", type=_file("--out"), required=True, metavar="FILE", help="the episodes (Parquet)")
     h.add_argument("--json", action="store_true", help="print the summary as JSON")
     h.set_defaults(func=cmd_harvest)
+
+    tr = sub.add_parser(
+        "train",
+        help="train the pass classifiers on harvested match episodes: fnb_match, gnb_match and fnb_match_learned",
+    )
+    tr.add_argument("--episodes", required=True, metavar="FILE", help="a harvest's pass episodes (Parquet)")
+    tr.add_argument("--models", required=True, metavar="DIR", help="where to write NAME.json (created if missing)")
+    tr.add_argument("--seed", type=int, default=0, help="the folds of the learned fuzzy sets (default 0)")
+    tr.add_argument("--json", action="store_true", help="print the summary as JSON")
+    tr.set_defaults(func=cmd_train)
 
     s = sub.add_parser("scenario", help="run a noise-free motion scenario and log it")
     s.add_argument(

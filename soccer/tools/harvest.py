@@ -18,6 +18,7 @@ as Parquet, with the game's seed and time of every pass so that it can be replay
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -203,3 +204,104 @@ def _schema():
     kinds = {"seed": pa.int64(), "pass": pa.int64(), "time": pa.float64(), "chosen": pa.bool_()}
     kinds.update({f: pa.float64() for f in FEATURES})
     return pa.schema([(c, kinds.get(c, pa.string())) for c in COLUMNS])
+
+
+# ---------------------------------------------------------------------- classifiers trained on matches
+MATCH_MODELS = ("fnb_match", "gnb_match", "fnb_match_learned")
+
+
+def training_examples(table) -> tuple[np.ndarray, np.ndarray]:
+    """The examples a classifier of eq. (56) learns from harvested rows (a table with COLUMNS): one per
+    pass, chosen team-mate and opponent its passer saw, the five attributes (X (n, 5)) and the pass's
+    outcome (y (n,)). Passes whose passer saw no opponent are left out: eq. (56) weighs opponents.
+    Labelling every opponent's pair with the pass's outcome is E3's labelling (one opponent per
+    episode) carried over to several."""
+    keep, X = _examples(table)
+    return X[keep], np.asarray(table.column("label").to_pylist(), dtype=object)[keep].astype(str)
+
+
+def _examples(table) -> tuple[np.ndarray, np.ndarray]:
+    """Which rows are training examples (the chosen team-mate, an opponent seen), and every row's attributes."""
+    chosen = np.asarray(table.column("chosen").to_numpy(zero_copy_only=False), bool)
+    X = np.column_stack([table.column(f).to_numpy(zero_copy_only=False) for f in FEATURES]).astype(float)
+    return chosen & np.isfinite(X).all(axis=1), X
+
+
+def train_match_models(X: np.ndarray, y: np.ndarray, seed: int = 0) -> dict:
+    """FNB (the hand-set fuzzy sets), GNB and FNB with fuzzy sets learnt from these examples (as E3's
+    `fnb_learned`, folds from the seed's stream), trained on match episodes."""
+    from decision.learning import learn_partitions
+    from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes
+
+    from ..agent.passing import HAND_PARTITIONS
+    from ..seeding import stream
+
+    if len(X) < 10 or len(set(y)) < 2:
+        raise ValueError(f"training needs at least 10 examples of both outcomes, got {len(X)} of {sorted(set(y))}")
+    learned, _, _ = learn_partitions(X, y, HAND_PARTITIONS, stream(seed, "match-folds"))
+    return {
+        "fnb_match": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y),
+        "gnb_match": GaussianNaiveBayes(len(FEATURES)).fit(X, y),
+        "fnb_match_learned": FuzzyNaiveBayes(learned).fit(X, y),
+    }
+
+
+def train(episodes, models_dir, seed: int = 0) -> dict:
+    """`soccer train`: the match classifiers from a harvest's Parquet file, written to models_dir as
+    NAME.json (each all or nothing). A summary: the examples, their outcomes and the files."""
+    import pyarrow.parquet as pq
+
+    from .files import output_dir, write_text
+
+    try:
+        table = pq.read_table(episodes)
+    except (OSError, ValueError) as e:  # pyarrow: ArrowInvalid is a ValueError
+        raise ValueError(f"cannot read the episodes {episodes}: {e}") from None
+    missing = [c for c in ("chosen", "label", *FEATURES) if c not in table.column_names]
+    if missing:
+        raise ValueError(f"{episodes} is not a harvest of pass episodes: it has no column {', '.join(missing)}")
+    X, y = training_examples(table)
+    models = train_match_models(X, y, seed)
+    folder = output_dir(models_dir, "--models")
+    files = [str(write_text(folder / f"{name}.json", m.to_json(), "model")) for name, m in models.items()]
+    labels, counts = np.unique(y, return_counts=True)
+    return {"examples": len(X), "outcomes": dict(zip(labels.tolist(), counts.tolist())), "models": files}
+
+
+def pass_scores(model, table) -> tuple[np.ndarray, np.ndarray]:
+    """How well `model` foresees the harvested passes: per pass whose passer saw an opponent, eq. (56)'s
+    score of the chosen team-mate (the least P(SUCCESS) over the opponents) and whether it succeeded."""
+    X, y = training_examples(table)
+    keep, _ = _examples(table)
+    key = np.array(
+        [
+            f"{s}/{p}/{q}"
+            for s, p, q in zip(
+                table.column("seed").to_pylist(), table.column("policy").to_pylist(), table.column("pass").to_pylist()
+            )
+        ],
+        dtype=object,
+    )[keep]
+    p = model.predict_proba(X)[:, list(model.classes_).index(SUCCESS)]
+    passes, inverse = np.unique(key, return_inverse=True)
+    score = np.full(len(passes), np.inf)
+    np.minimum.at(score, inverse, p)
+    success = np.zeros(len(passes), bool)
+    success[inverse] = y == SUCCESS
+    return score, success
+
+
+def auc(score: np.ndarray, positive: np.ndarray) -> tuple[float, float]:
+    """The area under the ROC curve of `score` for the `positive` cases (the Mann-Whitney statistic, ties
+    counted half) and its standard error (Hanley and McNeil, 1982)."""
+    from scipy.stats import rankdata
+
+    positive = np.asarray(positive, bool)
+    n1, n2 = int(positive.sum()), int((~positive).sum())
+    if n1 == 0 or n2 == 0:
+        raise ValueError(f"an AUC needs both outcomes, got {n1} positive and {n2} negative")
+    ranks = rankdata(score)
+    a = (ranks[positive].sum() - n1 * (n1 + 1) / 2) / (n1 * n2)
+    q1, q2 = a / (2 - a), 2 * a * a / (1 + a)
+    se = math.sqrt((a * (1 - a) + (n1 - 1) * (q1 - a * a) + (n2 - 1) * (q2 - a * a)) / (n1 * n2))
+    return float(a), se

@@ -4,10 +4,11 @@ match can log its trajectories and the referee's events (Parquet) and record the
 agent's particle cloud and its localization error (rerun).
 
 A policy is named by POLICY: `fnb` / `gnb` (the layered agent, `soccer.agent.paper_team.PaperTeam`, passing
-with the shipped Fuzzy or Gaussian Naive Bayes of E3), `random` (the same agent passing to a random
-team-mate), `chaser` (every player runs at the ball and kicks it towards the goal), or `FILE.py:Class`:
-a class in a file of yours, built as `Class(rng)` with its own random stream, whose
-`act(percepts) -> Actions` plays one team (see `soccer.agent.teams`).
+with the shipped Fuzzy or Gaussian Naive Bayes of E3; `fnb_learned` with E3's learnt fuzzy sets),
+`fnb_match` / `gnb_match` / `fnb_match_learned` (the same, trained on passes harvested from matches),
+`random` (the same agent passing to a random team-mate), `chaser` (every player runs at the ball and
+kicks it towards the goal), or `FILE.py:Class`: a class in a file of yours, built as `Class(rng)` with
+its own random stream, whose `act(percepts) -> Actions` plays one team (see `soccer.agent.teams`).
 """
 
 from __future__ import annotations
@@ -40,15 +41,21 @@ from ..sim.world import PhysicsError
 from .files import finish_all, stop_requested
 from .trajectory import TrajectoryWriter
 
-POLICIES = ("fnb", "gnb", "random", "chaser")
+# the shipped pass classifiers (soccer/agent/data/NAME.json): E3's, trained on its placed episodes, and
+# those trained on passes harvested from matches (`make models` writes both kinds)
+CLASSIFIERS = ("fnb", "gnb", "fnb_learned", "fnb_match", "gnb_match", "fnb_match_learned")
+POLICIES = (*CLASSIFIERS, "random", "chaser")
+# the least P(SUCCESS) of a pass the agents play: E3's classifiers learnt from passes 90 % of which arrive and
+# pass at the paper's 0.8; those learnt from matches (41 % arrive) are calibrated to them and pass when a pass
+# is more likely to arrive than not
+MATCH_PASS_THRESHOLD = 0.5
 
 
 def classifier(name: str) -> NaiveBayes:
-    """A shipped pass classifier of E3 (`fnb`, `gnb`, `fnb_learned`): soccer/agent/data/NAME.json."""
-    try:
-        text = resources.files("soccer.agent").joinpath("data", f"{name}.json").read_text()
-    except FileNotFoundError:
-        raise ValueError(f"no shipped classifier {name!r}; there are fnb, gnb and fnb_learned") from None
+    """A shipped pass classifier (one of CLASSIFIERS): soccer/agent/data/NAME.json."""
+    if name not in CLASSIFIERS:
+        raise ValueError(f"no shipped classifier {name!r}; there are {', '.join(CLASSIFIERS)}")
+    text = resources.files("soccer.agent").joinpath("data", f"{name}.json").read_text()
     return NaiveBayes.load(text)
 
 
@@ -66,7 +73,9 @@ def make_policy(spec: str, rng: np.random.Generator) -> Policy:
     """The policy POLICY names (see the module's docstring), with its random stream. A file that
     cannot be loaded, or a class that cannot be built, raises ValueError naming FILE:LINE and the error
     (the original exception is the cause)."""
-    if spec in ("fnb", "gnb"):
+    if spec in CLASSIFIERS:
+        if "_match" in spec:
+            return PaperTeam(rng, classifier(spec), pass_threshold=MATCH_PASS_THRESHOLD)
         return PaperTeam(rng, classifier(spec))
     if spec == "random":
         return PaperTeam(rng, None)

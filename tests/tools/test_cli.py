@@ -99,7 +99,11 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
         (["match", "--seed", "1.5"], "seed must be a non-negative integer, got '1.5'"),
         (["match", "--half", "0"], "--half must be in \\[0.01, 3600\\] s, got 0"),
         (["match", "--players", "12"], "--players must be in \\[1, 11\\], got 12"),
-        (["match", "--left", "nobody"], "a policy is one of fnb, gnb, random, chaser or FILE.py:Class, got 'nobody'"),
+        (
+            ["match", "--left", "nobody"],
+            "a policy is one of fnb, gnb, fnb_learned, fnb_match, gnb_match, fnb_match_learned, random, chaser "
+            "or FILE.py:Class, got 'nobody'",
+        ),
         (["match", "--right", "missing.py:Team"], "no such file missing.py"),
         (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
         (["bench", "world", "--seconds", "-1"], "--seconds must be in \\[0.2, 3600\\] s, got -1"),

@@ -66,4 +66,5 @@ def test_pass_evaluation_notebook_runs(tmp_path, monkeypatch):
     text, images = run_notebook("pass_evaluation.ipynb", tmp_path)
     assert "20 training episodes" in text and "Table 5" in text and "of 6 test episodes" in text
     assert "Fuzzy Naive Bayes {10: " in text and "Gaussian Naive Bayes {10: " in text
-    assert len(images) == 2
+    assert "match examples" in text and "fnb on matches {30: " in text and "gnb on E3 {20: " in text
+    assert len(images) == 3

@@ -2,14 +2,18 @@
 self-play match's harvest: every declared pass, with what its passer weighed, in a Parquet file."""
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+import soccer.agent
 from soccer.agent.paper_team import PassChoice
-from soccer.tools.harvest import COLUMNS, PassLog, harvest, harvest_match
+from soccer.tools.harvest import COLUMNS, PassLog, harvest, harvest_match, training_examples
 from soccer.tools.parallel import Local
 from soccer.tools.passing_experiment import PASS_TIMEOUT
 from soccer.tools.tournament import Settings
@@ -84,3 +88,187 @@ def test_the_harvest_file(tmp_path):
     assert meta["settings"]["half"] == 20.0 and meta["seeds"] == [2] and "numpy" in meta["versions"]
     r = out["policies"]["random"]
     assert r["matches"] == 1 and sum(r["ended"].values()) == r["passes"]
+
+
+def harvest_table(rows):
+    import pyarrow as pa
+
+    from soccer.tools.harvest import _schema
+
+    full = [{c: None for c in COLUMNS} | r for r in rows]
+    return pa.Table.from_pylist(full, schema=_schema())
+
+
+def example(pass_, chosen, label, opponent=1.0):
+    return {
+        "pass": pass_,
+        "chosen": chosen,
+        "label": label,
+        "d_AB": 0.5,
+        "d_AT": 8.0,
+        "d_AO": opponent,
+        "theta": 0.2,
+        "alpha": opponent,
+    }
+
+
+def test_the_training_examples_are_the_chosen_team_mate_against_each_opponent_seen():
+    table = harvest_table(
+        [
+            example(0, True, "SUCCESS", 3.0),
+            example(0, True, "SUCCESS", 4.0),  # the same pass, a second opponent
+            example(0, False, "SUCCESS", 5.0),  # a team-mate not chosen
+            example(1, True, "MISS", float("nan")),  # no opponent in sight: left out
+            example(2, True, "MISS", 6.0),
+        ]
+    )
+    X, y = training_examples(table)
+    assert X.shape == (3, 5) and X[:, 2].tolist() == [3.0, 4.0, 6.0] and y.tolist() == ["SUCCESS", "SUCCESS", "MISS"]
+
+
+def test_soccer_train_writes_the_match_models_and_refuses_what_is_no_harvest(tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    from decision.naive_bayes import NaiveBayes
+    from soccer.tools.cli import main
+
+    rng = np.random.default_rng(0)
+    rows = [example(k, True, "SUCCESS" if d > 6 else "MISS", d) for k, d in enumerate(rng.uniform(1.0, 12.0, 120))]
+    pq.write_table(harvest_table(rows), tmp_path / "h.parquet")
+    assert main(["train", "--episodes", str(tmp_path / "h.parquet"), "--models", str(tmp_path / "m"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["examples"] == 120 and sum(out["outcomes"].values()) == 120
+    for name in ("fnb_match", "gnb_match", "fnb_match_learned"):
+        model = NaiveBayes.load((tmp_path / "m" / f"{name}.json").read_text())
+        near, far = model.predict_proba(np.array([[0.5, 8.0, 2.0, 0.2, 2.0], [0.5, 8.0, 11.0, 0.2, 11.0]]))
+        assert list(model.classes_) == ["MISS", "SUCCESS"] and far[1] > 0.5 > near[1], name  # far is safe
+    (tmp_path / "other.parquet").write_bytes(b"not parquet")
+    assert main(["train", "--episodes", str(tmp_path / "other.parquet"), "--models", str(tmp_path / "n")]) == 2
+    assert "cannot read the episodes" in capsys.readouterr().err
+    assert not (tmp_path / "n").exists()
+
+
+SHIPPED = Path(soccer.agent.__file__).parent / "data"
+
+TRAIN = """
+import json, sys
+import pyarrow.parquet as pq
+from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
+from soccer.agent.passing import FEATURES, HAND_PARTITIONS
+from soccer.tools.harvest import training_examples
+X, y = training_examples(pq.read_table(sys.argv[1]))
+learned = NaiveBayes.load(open(sys.argv[2]).read()).partitions
+print(json.dumps({"examples": len(X), "outcomes": sorted(set(y)),
+    "fnb_match": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y).to_json(),
+    "gnb_match": GaussianNaiveBayes(len(FEATURES)).fit(X, y).to_json(),
+    "fnb_match_learned": FuzzyNaiveBayes(learned).fit(X, y).to_json()}))
+"""
+
+REPLAY = """
+import json, sys
+import pyarrow.parquet as pq
+from soccer.tools.harvest import harvest_match
+meta = json.loads(pq.read_schema(sys.argv[1]).metadata[b"soccer3d_harvest"])
+print(json.dumps(harvest_match(("random", 100, meta["settings"]))["rows"]))
+"""
+
+
+def portable(script, *args):
+    """What `script` prints as JSON, run in the portable mode (as `soccer` and `make models` compute)."""
+    done = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", script, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_the_shipped_match_classifiers_are_the_training_on_the_shipped_harvest():
+    """`make models` harvests 30 self-play matches (seeds 100-109) and trains on them: the shipped
+    fnb_match and gnb_match are that training, to the byte, and fnb_match_learned is FNB on the shipped
+    harvest with its own fuzzy sets (their search, 48 s, is `make models`' alone)."""
+    harvest_file = SHIPPED / "match_passes.parquet"
+    meta = json.loads(pq.read_schema(harvest_file).metadata[b"soccer3d_harvest"])
+    assert meta["seeds"] == list(range(100, 110)) and meta["policies"] == ["random", "fnb", "gnb"]
+    out = portable(TRAIN, harvest_file, SHIPPED / "fnb_match_learned.json")
+    assert out["examples"] > 5000 and out["outcomes"] == ["MISS", "SUCCESS"]
+    for name in ("fnb_match", "gnb_match", "fnb_match_learned"):
+        assert out[name] == (SHIPPED / f"{name}.json").read_text(), name
+
+
+@pytest.mark.slow
+def test_a_shipped_harvest_match_plays_again_to_the_bit():
+    """One of the 30 matches of the shipped harvest (random, seed 100), played again in the portable mode:
+    the same rows."""
+    harvest_file = SHIPPED / "match_passes.parquet"
+    again = portable(REPLAY, harvest_file)
+    mine = [r for r in pq.read_table(harvest_file).to_pylist() if r["policy"] == "random" and r["seed"] == 100]
+    first = min(r["pass"] for r in mine)
+    assert len(again) == len(mine) > 0
+    for a, b in zip(again, mine):
+        a["pass"] += first  # numbered across the harvest's matches
+        assert all(a[k] == b[k] or (a[k] != a[k] and b[k] != b[k]) for k in COLUMNS), (a, b)  # NaN as NaN
+
+
+def test_the_auc_is_the_mann_whitney_statistic_with_its_standard_error():
+    from scipy.stats import mannwhitneyu
+    from sklearn.metrics import roc_auc_score
+
+    from soccer.tools.harvest import auc
+
+    rng = np.random.default_rng(3)
+    positive = rng.random(400) < 0.4
+    score = rng.normal(0.0, 1.0, 400) + 0.8 * positive
+    score[:40] = np.round(score[:40])  # ties, counted half
+    a, se = auc(score, positive)
+    assert a == pytest.approx(roc_auc_score(positive, score), abs=1e-12)
+    assert a == pytest.approx(mannwhitneyu(score[positive], score[~positive]).statistic / (160 * 240), rel=0.05)
+    # Hanley and McNeil's error: near the spread of the AUC over 300 independent samples of the same kind
+    draws = []
+    for _ in range(300):
+        p = rng.random(400) < 0.4
+        draws.append(auc(rng.normal(0.0, 1.0, 400) + 0.8 * p, p)[0])
+    assert se == pytest.approx(np.std(draws), rel=0.2)
+    with pytest.raises(ValueError, match="needs both outcomes"):
+        auc(score, np.ones(400, bool))
+
+
+def test_a_pass_is_scored_by_its_worst_opponent():
+    from types import SimpleNamespace
+
+    from soccer.tools.harvest import pass_scores
+
+    table = harvest_table(
+        [
+            {**example(0, True, "SUCCESS", 3.0), "seed": 1, "policy": "fnb"},
+            {**example(0, True, "SUCCESS", 9.0), "seed": 1, "policy": "fnb"},
+            {**example(1, True, "MISS", 4.0), "seed": 1, "policy": "fnb"},
+        ]
+    )
+    # a "model" whose P(SUCCESS) is d_AO / 10
+    model = SimpleNamespace(
+        classes_=np.array(["MISS", "SUCCESS"]),
+        predict_proba=lambda X: np.column_stack([1 - X[:, 2] / 10, X[:, 2] / 10]),
+    )
+    score, success = pass_scores(model, table)
+    assert score.tolist() == pytest.approx([0.3, 0.4]) and success.tolist() == [True, False]
+
+
+def test_the_match_classifiers_play_at_their_own_threshold():
+    """E3's classifiers (90 % of their training passes arrive) pass at the paper's 0.8; those trained on
+    match passes (41 % arrive) are calibrated to them and pass when a pass is more likely to arrive."""
+    from soccer.agent.paper_team import PASS_THRESHOLD
+    from soccer.tools.match import MATCH_PASS_THRESHOLD, make_policy
+
+    rng = np.random.default_rng(0)
+    assert {n: make_policy(n, rng).pass_threshold for n in ("fnb", "gnb", "fnb_match", "gnb_match")} == {
+        "fnb": PASS_THRESHOLD,
+        "gnb": PASS_THRESHOLD,
+        "fnb_match": MATCH_PASS_THRESHOLD,
+        "gnb_match": MATCH_PASS_THRESHOLD,
+    }
+    shipped = pq.read_table(SHIPPED / "match_passes.parquet")
+    _, y = training_examples(shipped)
+    assert abs(np.mean(y == "SUCCESS") - 0.41) < 0.02  # the base rate the comment names
