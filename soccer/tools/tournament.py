@@ -389,7 +389,8 @@ def _t95(k: int) -> float:
 
 
 def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
-    """Ratings, goal differences per pairing and pass completion per policy, with their intervals."""
+    """Ratings, goal differences and pass completion differences per pairing and pass completion per
+    policy, with their intervals."""
     names = list(policies)
     if not rows:
         return {"ratings": {}, "pairings": [], "passing": {}}
@@ -468,6 +469,15 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
             k = len(per_seed)
             half = _t95(k - 1) * per_seed.std(ddof=1) / math.sqrt(k) if k > 1 else None
             a_score = np.where(a_left, score[pair], 1 - score[pair])
+            # A's pass completion minus B's, over all their matches, paired: each resample of the seeds for both
+            passes = None
+            if not (math.isnan(completion[a]) or math.isnan(completion[b])):
+                diff = boot_pass[:, a] - boot_pass[:, b]
+                diff = diff[np.isfinite(diff)]
+                passes = {
+                    "difference": float(completion[a] - completion[b]),
+                    "ci": [float(v) for v in np.percentile(diff, [2.5, 97.5])],
+                }
             pairings.append(
                 {
                     "a": names[a],
@@ -478,6 +488,7 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
                     "a_won": int((a_score == 1).sum()),
                     "drawn": int((a_score == 0.5).sum()),
                     "b_won": int((a_score == 0).sum()),
+                    "pass_completion_difference": passes,
                 }
             )
     return {"ratings": ratings, "pairings": pairings, "passing": passing}
@@ -531,6 +542,15 @@ def report(result: dict) -> str:
             lines.append(
                 f"{pair:34s} {_pm(q['goal_difference'], 2, 15)} {ci}   {q['a_won']} / {q['drawn']} / {q['b_won']}"
             )
+        lines.append(f"\n{'pairing':34s} {'passes completed, A - B':>24s} {'95 % interval':>17s}")
+        for q in result["pairings"]:
+            d = q["pass_completion_difference"]
+            pair = f"{q['a']} - {q['b']}"
+            if d is None:
+                lines.append(f"{pair:34s} {'- (one never passed)':>24s}")
+            else:
+                lo, hi = (_pm(100 * v, 1, 6) for v in d["ci"])
+                lines.append(f"{pair:34s} {_pm(100 * d['difference'], 1, 17)} points [{lo}, {hi}]")
     for f in result["failures"]:
         lines.append(f"failed: {f['left_policy']} - {f['right_policy']}, seed {f['seed']}: {f['failed']}")
     lines.append(f"\nresults: {result['results']}\nreport: {result['report']}")

@@ -286,3 +286,40 @@ def test_a_match_that_kills_every_worker_it_gets_is_a_failure_and_the_rest_play(
     assert out["rows"] == 2 and len(out["failures"]) == 4
     assert all("exit code 9) on each of 3 attempts" in f["failed"] for f in out["failures"])
     assert len(out["retried"]) == 8  # each of the four started twice more
+
+
+def test_pass_completion_differences_are_paired_over_the_seeds():
+    """A completes 8 of 10 passes against B's 4 of 10 in every match, with a seed-to-seed wobble that both
+    share: the difference is +40 points and its paired interval excludes 0; a policy that never passes has
+    no difference."""
+    rng = np.random.default_rng(2)
+    rows = []
+    for s in range(12):
+        shared = int(rng.integers(0, 2))
+        for a_left in (True, False):
+            a = {"tried": 10, "completed": 8 - shared}
+            b = {"tried": 10, "completed": 4 - shared}
+            left, right = (("a", a), ("b", b)) if a_left else (("b", b), ("a", a))
+            rows.append(
+                {
+                    "left_policy": left[0],
+                    "right_policy": right[0],
+                    "seed": s,
+                    "left_goals": 0,
+                    "right_goals": 0,
+                    "left_passes_tried": left[1]["tried"],
+                    "left_passes_completed": left[1]["completed"],
+                    "right_passes_tried": right[1]["tried"],
+                    "right_passes_completed": right[1]["completed"],
+                }
+            )
+    for s in range(12):
+        rows += _rows([("a", "c", s, 0, 0, 0, 0)])
+    out = analyse(rows, ["a", "b", "c"])
+    ab = next(q for q in out["pairings"] if (q["a"], q["b"]) == ("a", "b"))
+    d = ab["pass_completion_difference"]
+    want = out["passing"]["a"]["completion"] - out["passing"]["b"]["completion"]
+    assert d["difference"] == pytest.approx(want) and abs(want - 0.4) < 0.05
+    assert 0 < d["ci"][0] <= d["difference"] <= d["ci"][1]
+    ac = next(q for q in out["pairings"] if {q["a"], q["b"]} == {"a", "c"})
+    assert ac["pass_completion_difference"] is None  # c never passed
