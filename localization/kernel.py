@@ -589,8 +589,6 @@ def update(
 
 def warm() -> None:
     """Compile (or load from the cache) the kernel on a small input."""
-    from .mcl import FilterParams  # noqa: F401  (the numbers' layout is ParticleFilter's)
-
     a, n, k = 1, 2, 1
     update(
         np.zeros((6, a, n), F),

@@ -352,10 +352,7 @@ class ParticleFilter:
     def predict(self, force, pantilt=None, pantilt_mask=None) -> None:
         """Algorithm 3, line 5: move every particle by the commands of the cycle (force (A, 2) N,
         pantilt (A, 2) rad for the agents of pantilt_mask (A,))."""
-        a = self.n_agents
-        force = _checked("force", force, (a, 2))
-        pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
-        mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
+        force, pantilt, mask = self._commands(force, pantilt, pantilt_mask)
         self.state = sample_motion_model(self.state, force, pantilt, mask, self.motion, self.params, self.rng)
         self._estimate = None
 
@@ -364,15 +361,8 @@ class ParticleFilter:
         the landmarks (polar (A, K, 3), seen (A, K)) and AgentState's angles (pan_tilt (A, 2), NaN when
         not reported), update w_slow and w_fast, and resample with injection. Teleported agents (A,)
         are re-initialised around their landmark estimate."""
-        a, k = self.landmarks.shape[:2]
-        seen = _checked_mask("seen", seen, (a, k))
-        polar = np.asarray(polar, float)
-        if polar.shape != (a, k, 3):
-            raise ValueError(f"polar must have shape ({a}, {k}, 3), got {polar.shape}")
-        if not np.isfinite(polar[seen]).all():
-            raise ValueError("the vision of every seen landmark must be finite")
-        pan_tilt = np.full((a, 2), np.nan) if pan_tilt is None else _checked("pan_tilt", pan_tilt, (a, 2), nan=True)
-        teleported = np.zeros(a, bool) if teleported is None else _checked_mask("teleported", teleported, a)
+        a = self.n_agents
+        polar, seen, pan_tilt, teleported = self._percept(polar, seen, pan_tilt, teleported)
         p = self.params
 
         # lines 6-9: the importance weights (in log space), and w_avg
@@ -470,19 +460,9 @@ class ParticleFilter:
     def _update_compiled(self, force, polar, seen, pantilt, pantilt_mask, pan_tilt, teleported) -> None:
         """`update` by localization.kernel: the same checks of the inputs, one call for every agent, and
         the teleported agents re-initialised here."""
-        a, k = self.landmarks.shape[:2]
-        n = self.params.particles
-        force = _checked("force", force, (a, 2))
-        pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
-        mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
-        seen = _checked_mask("seen", seen, (a, k))
-        polar = np.asarray(polar, float)
-        if polar.shape != (a, k, 3):
-            raise ValueError(f"polar must have shape ({a}, {k}, 3), got {polar.shape}")
-        if not np.isfinite(polar[seen]).all():
-            raise ValueError("the vision of every seen landmark must be finite")
-        pan_tilt = np.full((a, 2), np.nan) if pan_tilt is None else _checked("pan_tilt", pan_tilt, (a, 2), nan=True)
-        teleported = np.zeros(a, bool) if teleported is None else _checked_mask("teleported", teleported, a)
+        a, n = self.n_agents, self.params.particles
+        force, pantilt, mask = self._commands(force, pantilt, pantilt_mask)
+        polar, seen, pan_tilt, teleported = self._percept(polar, seen, pan_tilt, teleported)
         p = self.params
         c = np.ascontiguousarray  # one compiled signature: C-ordered float64 and bool arrays
         force, pantilt, mask, polar, seen, pan_tilt, teleported = (
@@ -527,6 +507,28 @@ class ParticleFilter:
         kidnapped = np.flatnonzero(teleported)
         if len(kidnapped):
             self._kidnapped(kidnapped, polar, seen, cameras[kidnapped, :2], cameras[kidnapped, 2:])
+
+    def _commands(self, force, pantilt, pantilt_mask):
+        """A cycle's commands checked (force (A, 2), pantilt (A, 2), its mask (A,)), the missing ones none."""
+        a = self.n_agents
+        force = _checked("force", force, (a, 2))
+        pantilt = np.zeros((a, 2)) if pantilt is None else _checked("pantilt", pantilt, (a, 2))
+        mask = np.zeros(a, bool) if pantilt_mask is None else _checked_mask("pantilt_mask", pantilt_mask, a)
+        return force, pantilt, mask
+
+    def _percept(self, polar, seen, pan_tilt, teleported):
+        """A percept's inputs checked (polar (A, K, 3), seen (A, K), pan_tilt (A, 2) NaN where not
+        reported, teleported (A,)), the missing ones none reported."""
+        a, k = self.landmarks.shape[:2]
+        seen = _checked_mask("seen", seen, (a, k))
+        polar = np.asarray(polar, float)
+        if polar.shape != (a, k, 3):
+            raise ValueError(f"polar must have shape ({a}, {k}, 3), got {polar.shape}")
+        if not np.isfinite(polar[seen]).all():
+            raise ValueError("the vision of every seen landmark must be finite")
+        pan_tilt = np.full((a, 2), np.nan) if pan_tilt is None else _checked("pan_tilt", pan_tilt, (a, 2), nan=True)
+        teleported = np.zeros(a, bool) if teleported is None else _checked_mask("teleported", teleported, a)
+        return polar, seen, pan_tilt, teleported
 
     def _rows(self, rows: slice) -> ParticleFilter:
         """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""

@@ -271,22 +271,16 @@ def train(episodes, models_dir, seed: int = 0) -> dict:
 def pass_scores(model, table) -> tuple[np.ndarray, np.ndarray]:
     """How well `model` foresees the harvested passes: per pass whose passer saw an opponent, eq. (56)'s
     score of the chosen team-mate (the least P(SUCCESS) over the opponents) and whether it succeeded."""
-    X, y = training_examples(table)
-    keep, _ = _examples(table)
-    key = np.array(
-        [
-            f"{s}/{p}/{q}"
-            for s, p, q in zip(
-                table.column("seed").to_pylist(), table.column("policy").to_pylist(), table.column("pass").to_pylist()
-            )
-        ],
-        dtype=object,
-    )[keep]
-    p = model.predict_proba(X)[:, list(model.classes_).index(SUCCESS)]
-    passes, inverse = np.unique(key, return_inverse=True)
-    score = np.full(len(passes), np.inf)
+    keep, X = _examples(table)
+    y = np.asarray(table.column("label").to_pylist(), dtype=object)[keep]
+    policy = np.unique(np.asarray(table.column("policy").to_pylist(), dtype=object), return_inverse=True)[1]
+    passes = np.column_stack([policy, table.column("seed").to_numpy(), table.column("pass").to_numpy()])[keep]
+    p = model.predict_proba(X[keep])[:, list(model.classes_).index(SUCCESS)]
+    _, inverse = np.unique(passes, axis=0, return_inverse=True)
+    inverse = inverse.ravel()
+    score = np.full(inverse.max() + 1 if len(inverse) else 0, np.inf)
     np.minimum.at(score, inverse, p)
-    success = np.zeros(len(passes), bool)
+    success = np.zeros(len(score), bool)
     success[inverse] = y == SUCCESS
     return score, success
 

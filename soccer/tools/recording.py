@@ -92,6 +92,15 @@ def blueprint():
     )
 
 
+def _timelines(sim: list, game: list) -> list:
+    """The time columns of buffered frames: sim_time, and game_time where every frame has one."""
+    out = [rr.TimeColumn("sim_time", duration=np.array(sim))]
+    clock = np.array(game)
+    if np.isfinite(clock).all():
+        out.append(rr.TimeColumn("game_time", duration=clock))
+    return out
+
+
 class _Columns:
     """One entity's buffered frames: their times and each component's rows, sent as columns."""
 
@@ -110,16 +119,8 @@ class _Columns:
     def send(self, rec, entity: str) -> None:
         if not self.sim:
             return
-        indexes = [rr.TimeColumn("sim_time", duration=np.array(self.sim))]
-        game = np.array(self.game)
-        if np.isfinite(game).all():
-            indexes.append(rr.TimeColumn("game_time", duration=game))
-        parts = {
-            k: (v if k == "strips" else np.concatenate([np.atleast_1d(np.asarray(x)) for x in v]))
-            for k, v in self.fields.items()
-        }
-        if "strips" in parts:
-            parts["strips"] = [s for frame in parts["strips"] for s in frame]
+        indexes = _timelines(self.sim, self.game)
+        parts = {k: np.concatenate([np.atleast_1d(np.asarray(x)) for x in v]) for k, v in self.fields.items()}
         columns = self.archetype.columns(**parts).partition(self.lengths)
         rr.send_columns(entity, indexes=indexes, columns=columns, recording=rec)
         self.sim, self.game, self.lengths, self.fields = [], [], [], {}
@@ -164,10 +165,7 @@ class _Clouds:
     def send(self) -> None:
         if not self.sim:
             return
-        indexes = [rr.TimeColumn("sim_time", duration=np.array(self.sim))]
-        game = np.array(self.game)
-        if np.isfinite(game).all():
-            indexes.append(rr.TimeColumn("game_time", duration=game))
+        indexes = _timelines(self.sim, self.game)
         xy, light, est, cov, error, believed = (np.stack(x) if x[0] is not None else None for x in zip(*self.rows))
         f, a, n = light.shape
         # colours: the agent's tint, brighter for heavier particles, as packed RGBA

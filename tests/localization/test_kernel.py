@@ -249,9 +249,9 @@ def test_with_the_noise_off_the_prediction_is_the_references_bit_for_bit():
 
 
 def test_the_two_backends_localize_alike():
-    """One agent walking past the landmarks, 40 percepts: both backends end within their own spread
-    of the truth and report the same number of landmarks' worth of confidence (a smoke test of the
-    whole update: the statistics are E2's, docs/localization.md)."""
+    """One agent standing among the landmarks, 40 noise-free percepts: both backends keep it within 5 cm
+    (E2's KFSF mean error is 3 cm with every noise on). A smoke test of the whole update on each backend;
+    their statistics are compared on E2 (docs/localization.md)."""
     motion = MotionModel(ball_mass=0.43)
     errors = {}
     for backend in ("numpy", "numba"):

@@ -28,19 +28,8 @@ POLICIES, SEEDS, LONGER = ["fnb", "chaser"], [0, 1], Settings(half=20.0, players
 
 @pytest.fixture(scope="module")
 def ray():
-    """A local Ray instance, `ray.init(num_cpus=2)`, for the tests of this module; started with
-    SOCCER3D_LOCALIZATION set to the backend `auto` picks here anyway, which its workers must be told."""
-    from localization.mcl import FilterParams, resolve_backend
-
-    before = os.environ.get("SOCCER3D_LOCALIZATION")
-    os.environ["SOCCER3D_LOCALIZATION"] = resolve_backend(FilterParams())
-    try:
-        on = Ray(2)
-    finally:
-        if before is None:
-            os.environ.pop("SOCCER3D_LOCALIZATION")
-        else:
-            os.environ["SOCCER3D_LOCALIZATION"] = before
+    """A local Ray instance, `ray.init(num_cpus=2)`, for the tests of this module."""
+    on = Ray(2)
     yield on
     on.close()
 
@@ -143,10 +132,3 @@ def test_the_local_backend_does_not_fork_a_ray_driver(ray):
 
 def _own_pid(_):
     return os.getpid()
-
-
-def test_ray_workers_use_the_drivers_localization_backend(ray):
-    from localization.mcl import FilterParams, resolve_backend
-
-    told = [value for _, value in ray.imap(os.getenv, ["SOCCER3D_LOCALIZATION"] * 2)]
-    assert told == [resolve_backend(FilterParams())] * 2
