@@ -588,8 +588,11 @@ def update(
 
 
 def warm() -> None:
-    """Compile (or load from the cache) the kernel on a small input."""
+    """Compile (or load from the cache) every function the filter calls, on a small input."""
     a, n, k = 1, 2, 1
+    estimate(
+        np.zeros((6, a, n), F), np.full((a, n), 0.5), np.zeros((a, 6)), np.zeros((a, 2, 2)), np.zeros(a), np.zeros(a)
+    )
     update(
         np.zeros((6, a, n), F),
         np.zeros((a, n)),

@@ -29,6 +29,7 @@ docs/localization.md compares the two on E2).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 from dataclasses import dataclass
@@ -631,10 +632,20 @@ def resolve_backend(params: FilterParams) -> str:
     return "numba"
 
 
+def load_kernel() -> str:
+    """The backend of the default parameters; where it is numba, with the kernel loaded now (numba's
+    import and its cached machine code take 2-3 s) rather than in a filter's first update. A driver calls
+    it where a Ctrl-C can wait: numba loads the code through ctypes callbacks, which print and drop an
+    exception raised in them."""
+    return resolve_backend(FilterParams())
+
+
+@functools.cache
 def _compiled():
-    """localization.kernel (imported on first use: numba takes 0.4 s to load)."""
+    """localization.kernel, imported and warmed (`kernel.warm`) on first use, once per process."""
     from . import kernel
 
+    kernel.warm()
     return kernel
 
 

@@ -411,12 +411,9 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
             "look_at_ball",
         )
     ]
-    from localization.mcl import FilterParams, resolve_backend
+    from localization.mcl import load_kernel
 
-    if resolve_backend(FilterParams()) == "numba":  # numba's import and the kernel's load, before any timing
-        from localization import kernel
-
-        kernel.warm()
+    load_kernel()  # numba's import and the kernel's load, before any timing
     plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):

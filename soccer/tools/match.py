@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from decision.naive_bayes import NaiveBayes
+from localization.mcl import load_kernel
 
 from ..agent.chaser import Chasers
 from ..agent.motion import MotionModel
@@ -38,7 +39,7 @@ from ..sim.config import GameConfig
 from ..sim.game import Cycle, Game
 from ..sim.roster import Roster
 from ..sim.world import PhysicsError
-from .files import finish_all, stop_requested
+from .files import finish_all, stop_requested, stops_deferred
 from .trajectory import TrajectoryWriter
 
 # the shipped pass classifiers (soccer/agent/data/NAME.json): E3's, trained on its placed episodes, and
@@ -283,6 +284,8 @@ def play(
         config.field.goal_width,
     )
     try:
+        with stops_deferred():
+            load_kernel()
         percepts = game.reset()
         next_report = 0.1
         while not game.game_over:
@@ -297,6 +300,8 @@ def play(
             tally.cycle(cycle, teams.intents, truth["ball_pos"], truth["ball_vel"])
             if on_cycle is not None:
                 on_cycle(cycle)
+            if stop_requested() is not None:  # a stop whose exception the code it landed in dropped
+                raise KeyboardInterrupt(stop_requested())
             if progress and game.game_time >= next_report * game.referee.duration:
                 print(_progress(game), file=sys.stderr)
                 next_report += 0.1

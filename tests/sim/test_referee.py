@@ -1,6 +1,7 @@
 """The referee on the real world: every situation of docs/protocol.md sections 6-7 (kick-ins, goal kicks,
 corners and goals on both physics modes)."""
 
+import contextlib
 import dataclasses
 import math
 import re
@@ -277,13 +278,17 @@ def test_coin_toss_is_seeded():
     assert game(seed=3, rules=Rules()).referee.first_kicker == game(seed=3, rules=Rules()).referee.first_kicker
 
 
+SHOT_EVERY = 60.0  # s of game time between the trainer's balls in random play
+
+
 @pytest.mark.slow
 def test_random_play_ends_in_game_over_with_a_consistent_log():
-    """20 seeded minutes of play (four games of two 150 s halves, 4 v 2 with partly random commands):
-    no error, GameOver, the score equals the goals in the log, and the referee never leaves the
-    ball outside the field box or a player inside another. (4 v 2 scores some 1.7 goals in ten
-    minutes, 3.4 expected here; 4 v 4 chasers, about one goal in eight games: too few for the goals'
-    part of the log.)"""
+    """20 seeded minutes of play (four games of two 150 s halves, 4 v 2 with partly random commands,
+    and a trainer who sends the ball at a goal or over a touch line, in turn, every SHOT_EVERY s of
+    play): no error, GameOver, the score equals the goals in the log, and the referee never leaves
+    the ball outside the field box or a player inside another. (Without the trainer, 4 v 2 chasers
+    score some 0.15 goals a game (7 in 48 games here), and 7 of 24 games have no kick-in: too
+    few for the goals' part of the log and the kick-in check.)"""
     cfg_timing = Timing(half_time_s=150.0, halves=2)
     total_goals = 0
     seen_modes = set()
@@ -295,7 +300,18 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
         percepts = env.reset()
         f = env.config.field
         box = np.array([f.half_length + f.border, f.half_width + f.border])
+        next_shot, shots = SHOT_EVERY, 0
         while not env.game_over:
+            if env.playmode == "PlayOn" and env.game_time >= next_shot:
+                end = rng.choice([-1.0, 1.0])
+                if shots % 2 == 0:  # at a goal
+                    ball = (end * (f.half_length - 4.0), rng.uniform(-0.4, 0.4) * f.goal_width, R_B)
+                    vel = (end * 8.0, 0.0, 0.0)
+                else:  # over a touch line
+                    ball, vel = (rng.uniform(-30.0, 30.0), end * (f.half_width - 3.0), R_B), (0.0, end * 6.0, 0.0)
+                with contextlib.suppress(ValueError):  # a player where the ball would go: the next cycle
+                    env.world.set_ball(ball, vel)
+                    next_shot, shots = env.game_time + SHOT_EVERY, shots + 1
             acts = teams.act(percepts)
             wild = rng.random(env.n_agents) < 0.3
             n = env.n_agents
@@ -325,7 +341,7 @@ def test_random_play_ends_in_game_over_with_a_consistent_log():
         assert times == sorted(times)
         assert all(e.detail in PLAY_MODES for e in env.referee.events if e.kind == "playmode")
         total_goals += len(goals)
-    assert total_goals > 0
+    assert total_goals >= 4  # one a game at least
     assert {"PlayOn", "GameOver", "BeforeKickOff"} <= seen_modes
     assert any(m.startswith("KickIn") for m in seen_modes)
 

@@ -2,10 +2,12 @@
 failure stops them cleanly; the teams take their restarts."""
 
 import contextlib
+import ctypes
 import io
 import json
 import os
 import signal
+import sys
 import time
 
 import numpy as np
@@ -87,6 +89,33 @@ def test_a_stop_that_lands_where_it_becomes_another_error_still_stops_the_match(
     with stop_once():
         result = play(game, teams, progress=False)
     assert result["complete"] is False and result["stopped"] == "interrupted" and result["failed"] is None
+
+
+class DropsTheStop(Chasers):
+    """Chasers in whose act Ctrl-C arrives inside a ctypes callback, which prints the KeyboardInterrupt
+    and drops it (as when it lands while numba loads its cached machine code)."""
+
+    def act(self, percepts):
+        if percepts.time > 1.0:
+            ctypes.CFUNCTYPE(None)(self._interrupt)()
+        return super().act(percepts)
+
+    @staticmethod
+    def _interrupt():
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs at the first of these bytecodes, inside the callback
+            pass
+
+
+def test_a_stop_that_a_callback_drops_still_stops_the_match(monkeypatch):
+    dropped = []
+    monkeypatch.setattr(sys, "unraisablehook", dropped.append)
+    game = Game(match_config(30, GameConfig.draw(2)), Roster.full(2, 2))
+    teams = TwoTeams(DropsTheStop(np.random.default_rng(0)), Chasers(np.random.default_rng(1)))
+    with stop_once():
+        result = play(game, teams, progress=False)
+    assert [type(d.exc_value) for d in dropped] == [KeyboardInterrupt]  # it did land in the callback
+    assert result["complete"] is False and result["stopped"] == "interrupted" and result["game_time"] < 2.0
 
 
 def test_a_stop_during_work_that_must_not_be_cut_waits_for_it():
