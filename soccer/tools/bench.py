@@ -413,7 +413,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     ]
     from localization.mcl import load_kernel
 
-    load_kernel()  # numba's import and the kernel's load, before any timing
+    backend = load_kernel()  # numba's import and the kernel's load, before any timing
     plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):
@@ -443,7 +443,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "world_alone_sim_seconds_per_wall_second": float(np.median(world)),
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_share": {layer: t / sum(timers.total.values()) for layer, t in timers.total.items()},
-        "localization_backend": resolve_backend(FilterParams()),
+        "localization_backend": backend,
         "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
         "match": {
             "left": left,
