@@ -318,6 +318,7 @@ def vision_log_likelihood(state, a, polar, seen, landmarks, sigma, height, out):
     n = state.shape[2]
     inv_d, inv_t, inv_p = F(1.0 / sigma[0]), F(1.0 / sigma[1]), F(1.0 / sigma[2])
     acc = np.zeros(n, F)
+    dist = np.empty(n, F)
     prod = np.ones(n)
     count = 0
     for k in range(seen.shape[1]):
@@ -327,16 +328,19 @@ def vision_log_likelihood(state, a, polar, seen, landmarks, sigma, height, out):
         lx, ly = F(landmarks[a, k, 0]), F(landmarks[a, k, 1])
         dz = F(landmarks[a, k, 2]) - F(height)
         od, ot, op = F(polar[a, k, 0]), F(polar[a, k, 1]), F(polar[a, k, 2])
+        x, y, pan, tilt = state[0, a], state[1, a], state[4, a], state[5, a]
         for i in range(n):
-            dx = lx - state[0, a, i]
-            dy = ly - state[1, a, i]
+            dx = lx - x[i]
+            dy = ly - y[i]
             h2 = dx * dx + dy * dy
             d = math.sqrt(h2 + dz * dz)
             r_d = (od / d - ONE) * inv_d
-            r_t = _wrap32(ot + state[4, a, i] - atan2(dy, dx)) * inv_t
-            r_p = (op + state[5, a, i] - atan2(dz, math.sqrt(h2))) * inv_p
+            r_t = _wrap32(ot + pan[i] - atan2(dy, dx)) * inv_t
+            r_p = (op + tilt[i] - atan2(dz, math.sqrt(h2))) * inv_p
             acc[i] += F(-0.5) * (r_d * r_d + r_t * r_t + r_p * r_p)
-            prod[i] *= float(d)
+            dist[i] = d
+        for i in range(n):  # apart: with the float64 product in it, the loop above does not vectorise
+            prod[i] *= float(dist[i])
     constant = -(math.log(sigma[0] * sigma[1] * sigma[2]) + 1.5 * math.log(TWO_PI)) * count
     for i in range(n):
         out[i] = float(acc[i]) - math.log(prod[i]) + constant
