@@ -229,6 +229,10 @@ class MotionModel:
         F_k T_k over xi_B is the whole distance (eqs. 18, 27, 29 as t -> inf)."""
         return self._power(np.asarray(distance, float) * self.coefficients.xi_B / self.kick_time)
 
+    def kick_distance(self, power):
+        """Where a flat kick of `power` (percent) sends a ball at rest: `kick_power_for_distance` inverted."""
+        return np.asarray(power, float) / 100.0 * self.coefficients.F_kmax * self.kick_time / self.coefficients.xi_B
+
     def kick_power_for_arrival(self, distance, speed):
         """Power of a flat kick of a ball at rest that passes `distance` with `speed` (m/s): from eq.
         (29), distance + tau_B speed = F_k T_k / xi_B (valid beyond the 0.1 s kick phase)."""

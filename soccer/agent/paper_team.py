@@ -10,8 +10,9 @@ Decisions (`PaperTeam.act`, per agent):
 - the keeper (unum 1) stands between the ball and the middle of its goal, catches a ball in reach in
   its penalty area, and goes for a ball whose interception point lies in that area;
 - the player who can reach the ball first (by the intercept skill, against the team-mates it sees)
-  intercepts it. With the ball: shoot when the opponent goal is within `SHOOT_RANGE` and no opponent it
-  sees stands within `OPEN_LANE` of the shot's line; else pass to the receiver of eq. (56) when its
+  intercepts it. With the ball: shoot at the point of the goal mouth with the best chance of scoring
+  (`soccer.agent.shooting`: the motion models against the opponents it sees) when that chance reaches
+  `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its
   worst-case P(SUCCESS) by the classifier (`decision`) reaches `pass_threshold` (a random team-mate for
   the random team); else dribble towards the goal (the keeper clears upfield instead);
 - the others keep their formation place, shifted with the ball; defenders in their own half mark the
@@ -35,12 +36,14 @@ from decision.naive_bayes import NaiveBayes
 from localization.geometry import nan_to_zero, norm, unit
 
 from ..protocol.actions import Actions
+from ..protocol.constants import Noise
 from ..protocol.percepts import Percepts
 from ..protocol.playmodes import mode_kind
 from .belief import Belief
 from .formation import formation_places
 from .localizer import Localizer, filter_params, variant
 from .passing import choose_receiver, pass_features
+from .shooting import AIMS, aim_points, shot_chances
 from .skills import (
     dribble_cycles,
     dribble_kick_power,
@@ -51,8 +54,10 @@ from .skills import (
     look_at_ball,
 )
 
-SHOOT_RANGE = 20.0  # m from the opponent goal's centre
-OPEN_LANE = 1.0  # m: an opponent this close to the line of a shot blocks it
+SHOT_CHANCE = 0.3  # the estimated P(goal) of the best aim that makes a shot
+SHOT_ALIGN = math.radians(3.0)  # how far off the line to its aim the ball may be for a shot
+KEEPER_OUT = 1.0  # m before its goal line where a keeper the shooter does not see is assumed to stand
+DIRECTION_SIGMA = Noise().kick_direction_rad  # a kick's direction noise (Table 1), which the agents know
 PASS_THRESHOLD = 0.8  # the best receiver's worst-case P(SUCCESS) that makes a pass
 PASS_MIN = 3.0  # m: team-mates closer than this are not passed to
 PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
@@ -148,6 +153,7 @@ class PaperTeam:
             self.wm = Belief(percepts, Localizer(percepts, self.rng, variant(filter_params(percepts), self.strategy)))
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
             self.places = formation_places(percepts)
+            self.keepers = np.array([name.endswith("_1") for name in self.wm.names])  # of the players seen
             unum, side = self.wm.unum, self.wm.side
             for s in np.unique(side):  # beside the ball, ready for a kick-off of ours: each team's striker
                 mine = side == s
@@ -264,8 +270,12 @@ class PaperTeam:
         def kick(target, power):
             return kick_to_commands(m, here, v, b[None], target[None], power, align)
 
-        if not keeper and np.linalg.norm(goal - b) < SHOOT_RANGE and _open(b, goal, opps):
-            return kick(goal, 100.0), "shot"
+        if not keeper:
+            aim, chance, now, chance_now = self._shot(i)
+            if chance_now >= SHOT_CHANCE:  # the kick it can make now is good enough: take it
+                return kick_to_commands(m, here, v, b[None], now[None], 100.0, ALIGN_PRESSED), "shot"
+            if chance >= SHOT_CHANCE:  # line up for the best aim
+                return kick_to_commands(m, here, v, b[None], aim[None], 100.0, SHOT_ALIGN), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
             ball_vel = nan_to_zero(wm.ball.velocity[i])
@@ -281,6 +291,31 @@ class PaperTeam:
         ball_vel = nan_to_zero(wm.ball.velocity[i])
         power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, 1.0))
         return kick(goal, power), "dribble"
+
+    def _shot(self, i: int) -> tuple[np.ndarray | None, float, np.ndarray | None, float]:
+        """Agent i's shot at the opponent goal (relative to it): the best aim across the goal mouth and
+        its chance of scoring, and where a kick along its line to the ball now would cross the goal
+        line and that chance (`shooting.shot_chances`, against the opponents it sees). None and 0 for
+        what a full-power kick cannot reach."""
+        wm, m = self.wm, self.wm.model
+        b = wm.ball_rel[i]
+        goal = np.array([wm.half[0], 0.0]) - wm.pos[i]
+        if np.linalg.norm(goal - b) >= m.kick_distance(100.0):
+            return None, 0.0, None, 0.0
+        post = wm.field.goal_width / 2
+        aims = aim_points(goal, post, m.ball_radius)
+        u = b / max(float(np.linalg.norm(b)), 1e-9)
+        now = b + u * (goal[0] - b[0]) / u[0] if u[0] > 1e-6 else None
+        if now is not None:
+            aims = np.vstack([aims, now])
+        seen = wm.opps_seen[i]
+        opponents, reach = wm.opps_rel[i][seen], np.where(self.keepers[seen], wm.catch_reach, m.kick_reach)
+        if not self.keepers[seen].any():  # a keeper it does not see guards the goal: on its line, in the middle
+            opponents = np.vstack([opponents, goal - np.array([KEEPER_OUT, 0.0])])
+            reach = np.append(reach, wm.catch_reach)
+        chances = shot_chances(m, b, aims, goal, post, opponents, reach, DIRECTION_SIGMA)
+        best = int(np.argmax(chances[:AIMS]))
+        return aims[best], float(chances[best]), now, (0.0 if now is None else float(chances[-1]))
 
     def _receiver(self, i: int, mates: np.ndarray) -> int | None:
         """The team-mate (column of `wm.players`) agent i passes to, or None: eq. (56) with the classifier,
@@ -312,13 +347,3 @@ class PaperTeam:
         best = int(choose_receiver(prob[None])[0])
         worst = prob[best].min()
         return chosen(best) if (1.0 if np.isinf(worst) else worst) >= threshold else None
-
-
-def _open(ball: np.ndarray, goal: np.ndarray, opponents: np.ndarray) -> bool:
-    """No opponent (relative vectors (K, 2)) within OPEN_LANE of the segment from ball to goal."""
-    if not len(opponents):
-        return True
-    d = goal - ball
-    s = np.clip(((opponents - ball) @ d) / max(d @ d, 1e-12), 0.0, 1.0)
-    gap = norm(opponents - (ball + s[:, None] * d))
-    return bool((gap > OPEN_LANE).all())

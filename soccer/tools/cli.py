@@ -383,7 +383,10 @@ def _passing(args, on) -> int:
     training = load_episodes(args.episodes) if args.episodes is not None else None
     progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
     with _results_only():
-        result = passing_experiment(args.train, args.test, seed=args.seed, training=training, progress=progress, on=on)
+        speed = {} if args.arrival_speed is None else {"arrival": args.arrival_speed}
+        result = passing_experiment(
+            args.train, args.test, seed=args.seed, training=training, progress=progress, on=on, **speed
+        )
     X, y = result.pop("training")
     if args.save_episodes is not None:
         save_episodes(args.save_episodes, X, y, args.seed)
@@ -706,6 +709,14 @@ def parser() -> argparse.ArgumentParser:
         type=_type(lambda t: in_range("--test", _number(t), 1, 1_000_000, integer=True)),
         default=500,
         help="passing: test episodes per strategy, 1-1000000 (default 500)",
+    )
+    e.add_argument(
+        "--arrival-speed",
+        type=_ranged("--arrival-speed", 0.0, 20.0, "m/s"),
+        default=None,
+        metavar="M/S",
+        help="passing: the speed every pass the experiment plays still has at its receiver, capped by a full "
+        "kick, 0-20 m/s (default 4; 1.2 makes the random receiver as good as the paper's: docs/passing.md)",
     )
     _backend_args(e, "episodes (passing) or seeds (localization)")
     e.add_argument(

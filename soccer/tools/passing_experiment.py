@@ -170,14 +170,16 @@ def _play(
     receiver_rel: np.ndarray,
     runners: np.ndarray,
     mates: np.ndarray,
+    arrival: float = ARRIVAL_SPEED,
 ) -> tuple[str | None, int]:
-    """Play the pass: the passer kicks towards where it saw the receiver (relative vector), `runners`
-    intercept once they see the ball moving. Returns the label (None: no kick) and the cycles."""
+    """Play the pass: the passer kicks towards where it saw the receiver (relative vector), with the
+    power that still has `arrival` m/s there (capped by full power); `runners` intercept once they see
+    the ball moving. Returns the label (None: no kick) and the cycles."""
     model = agents.model
     n = game.n_agents
     target = agents.pos[passer] + receiver_rel  # the passer's team frame
     ball0 = agents.ball.position[passer]
-    power = float(kick_power_for(model, np.linalg.norm(target - ball0), ARRIVAL_SPEED))
+    power = float(kick_power_for(model, np.linalg.norm(target - ball0), arrival))
     kicked_at, cycles = None, 0
     hl, hw = game.config.field.half_length, game.config.field.half_width
     while True:
@@ -236,8 +238,9 @@ def _play(
         agents.update(p)
 
 
-def training_episode(seed: int, index: int) -> Outcome:
-    """One labelled 1 v 1 episode (the passer left_1, the team-mate left_2, the opponent right_1)."""
+def training_episode(seed: int, index: int, arrival: float = ARRIVAL_SPEED) -> Outcome:
+    """One labelled 1 v 1 episode (the passer left_1, the team-mate left_2, the opponent right_1), the
+    pass still at `arrival` m/s at the team-mate."""
     game = _game(seed, 2, 1)
     rng = stream(seed, "e3-train", index)
     reach = game.config.bodies.kick_reach
@@ -258,15 +261,16 @@ def training_episode(seed: int, index: int) -> Outcome:
         if not seen.all() or not agents.ball.known[0]:
             continue
         features = pass_features(b[None], rel[0][None, None], rel[1][None, None])[0, 0, 0]
-        label, cycles = _play(game, agents, p, 0, rel[0], runners=np.array([1, 2]), mates={1})
+        label, cycles = _play(game, agents, p, 0, rel[0], runners=np.array([1, 2]), mates={1}, arrival=arrival)
         if label is not None:
             return Outcome(label, features, None, cycles)
     raise RuntimeError(f"no playable training episode {index} of seed {seed} in 100 placements")
 
 
-def evaluation_episode(seed: int, index: int, strategies: dict) -> dict:
+def evaluation_episode(seed: int, index: int, strategies: dict, arrival: float = ARRIVAL_SPEED) -> dict:
     """One test episode played by every strategy, {name: Outcome}; `strategies` maps a name to a
-    fitted classifier, or to None for a random team-mate."""
+    fitted classifier, or to None for a random team-mate; the passes still at `arrival` m/s at the
+    receiver."""
     game = _game(seed, 4, 4)
     rng = stream(seed, "e3-test", index)
     reach = game.config.bodies.kick_reach
@@ -300,7 +304,14 @@ def evaluation_episode(seed: int, index: int, strategies: dict) -> dict:
             prob[ok] = model.predict_proba(f[ok])[:, list(model.classes_).index(SUCCESS)]
             choice = int(choose_receiver(prob[None], mate_ok[None], opp_ok[None])[0])
         label, cycles = _play(
-            game, agents, p, 0, rel[choice], runners=np.array([1 + choice, 4, 5, 6, 7]), mates={1, 2, 3}
+            game,
+            agents,
+            p,
+            0,
+            rel[choice],
+            runners=np.array([1 + choice, 4, 5, 6, 7]),
+            mates={1, 2, 3},
+            arrival=arrival,
         )
         out[name] = Outcome(label or MISS, None, choice, cycles)  # no kick in time: the pass failed
     return out
@@ -308,14 +319,14 @@ def evaluation_episode(seed: int, index: int, strategies: dict) -> dict:
 
 # ---------------------------------------------------------------------- many episodes
 def _training_chunk(args):
-    seed, indices = args
-    return [training_episode(seed, i) for i in indices]
+    seed, indices, arrival = args
+    return [training_episode(seed, i, arrival) for i in indices]
 
 
 def _test_chunk(args):
-    seed, indices, saved = args
+    seed, indices, saved, arrival = args
     strategies = {k: None if v is None else NaiveBayes.load(v) for k, v in saved.items()}
-    return [evaluation_episode(seed, i, strategies) for i in indices]
+    return [evaluation_episode(seed, i, strategies, arrival) for i in indices]
 
 
 def _map(fn, seed, n, workers, extra=(), on=None):
@@ -331,9 +342,11 @@ def _map(fn, seed, n, workers, extra=(), on=None):
     return out
 
 
-def training_set(n: int, seed: int = 0, workers: int | None = None, on=None) -> tuple[np.ndarray, np.ndarray]:
+def training_set(
+    n: int, seed: int = 0, workers: int | None = None, on=None, arrival: float = ARRIVAL_SPEED
+) -> tuple[np.ndarray, np.ndarray]:
     """Features (n, 5) and labels (n,) of n training episodes."""
-    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1, on=on)
+    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1, (arrival,), on=on)
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
@@ -356,11 +369,13 @@ def paired_difference(a: np.ndarray, b: np.ndarray, z: float = 1.959963984540054
     return {"difference": 100.0 * d.mean(), "ci": [100.0 * (d.mean() - half), 100.0 * (d.mean() + half)]}
 
 
-def evaluate(strategies: dict, n_test: int, seed: int = 0, workers: int | None = None, on=None) -> dict:
-    """Play the test episodes with every strategy ({name: classifier or None for random});
-    {name: (n_test,) bool, SUCCESS per episode}."""
+def evaluate(
+    strategies: dict, n_test: int, seed: int = 0, workers: int | None = None, on=None, arrival: float = ARRIVAL_SPEED
+) -> dict:
+    """Play the test episodes with every strategy ({name: classifier or None for random}), the passes
+    still at `arrival` m/s at the receiver; {name: (n_test,) bool, SUCCESS per episode}."""
     saved = {k: None if m is None else m.to_json() for k, m in strategies.items()}
-    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved,), on)
+    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved, arrival), on)
     return {k: np.array([o[k].label == SUCCESS for o in outcomes]) for k in strategies}
 
 
@@ -372,15 +387,17 @@ def passing_experiment(
     training: tuple[np.ndarray, np.ndarray] | None = None,
     progress=None,
     on=None,
+    arrival: float = ARRIVAL_SPEED,
 ) -> dict:
     """Table 5: train FNB, GNB and the learned FNB on the same episodes, then play the test episodes
     with every strategy, the episodes on `workers` processes here or the backend `on`
-    (`soccer.tools.parallel`). `training` (features, labels) reuses saved training episodes."""
+    (`soccer.tools.parallel`), every pass still at `arrival` m/s at its receiver. `training`
+    (features, labels) reuses saved training episodes."""
     workers = on.workers if on is not None else workers or os.cpu_count() or 1
     if training is None:
         if progress:
             progress(f"{n_train} training episodes on {workers} workers")
-        X, y = training_set(n_train, seed, workers, on)
+        X, y = training_set(n_train, seed, workers, on, arrival)
     else:
         X, y = training
     models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y), "gnb": GaussianNaiveBayes(len(FEATURES)).fit(X, y)}
@@ -390,7 +407,7 @@ def passing_experiment(
     models["fnb_learned"] = FuzzyNaiveBayes(learned).fit(X, y)
     if progress:
         progress(f"{n_test} test episodes x {len(STRATEGIES)} strategies")
-    success = evaluate({**models, "random": None}, n_test, seed, workers, on)
+    success = evaluate({**models, "random": None}, n_test, seed, workers, on, arrival)
     result: dict = {}
     for s in STRATEGIES:
         wins = int(success[s].sum())
@@ -401,7 +418,7 @@ def passing_experiment(
         f"{a}-{b}": paired_difference(success[a], success[b])
         for a, b in (("fnb", "random"), ("gnb", "random"), ("fnb", "gnb"), ("fnb_learned", "fnb"))
     }
-    result["n_train"], result["n_test"], result["seed"] = len(X), n_test, seed
+    result["n_train"], result["n_test"], result["seed"], result["arrival_speed"] = len(X), n_test, seed, arrival
     result["train_success_share"] = float(np.mean(y == SUCCESS))
     result["models"] = {k: m.to_json() for k, m in models.items()}
     result["learned_partitions"] = [p.as_dict() for p in learned]

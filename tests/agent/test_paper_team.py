@@ -76,6 +76,27 @@ def test_with_the_goal_in_range_and_open_it_shoots_and_scores():
     assert g.score == (1, 0)
 
 
+def test_against_a_keeper_on_its_line_it_shoots_past_it_and_scores():
+    """The opponents' keeper stands still in the middle of its goal: a shot at the centre hits it, so
+    the goal proves the aim at the mouth's open part."""
+    g = game(2, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    place(g, [[-50.0, 0.0], [43.0, 1.0], [51.8, 0.0]], (44.0, 1.0))  # left_2 8.5 m out, right_1 on its line
+    intents = play(g, team, 30)
+    assert any("shot" in i.values() for i in intents)
+    assert g.score == (1, 0)
+
+
+def test_from_beyond_a_full_kicks_roll_it_does_not_shoot():
+    g = game(2, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    place(g, [[-50.0, 0.0], [23.0, 0.0], [51.8, 0.0]], (24.0, 0.0))  # 28.5 m out: a full kick stops at 26.7 m
+    intents = play(g, team, 10)
+    assert not any("shot" in i.values() for i in intents)
+
+
 def test_the_pass_goes_to_the_receiver_of_eq_56():
     """Two team-mates in sight and an opponent near the ball (so not free to run with it). A Gaussian
     classifier trained so that a pass is safe when the angle alpha at the ball between team-mate and

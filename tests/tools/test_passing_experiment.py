@@ -59,10 +59,11 @@ def e3(tmp_path_factory):
 REPLAY = """
 import json, sys
 from soccer.tools.parallel import parallel_map
-from soccer.tools.passing_experiment import _training_chunk
+from soccer.tools.passing_experiment import ARRIVAL_SPEED, _training_chunk
 indices = [int(i) for i in sys.argv[1:]]
 chunks = [indices[k::4] for k in range(4)]
-out = {i: o for c, r in zip(chunks, parallel_map(_training_chunk, [(0, c) for c in chunks], 2)) for i, o in zip(c, r)}
+results = parallel_map(_training_chunk, [(0, c, ARRIVAL_SPEED) for c in chunks], 2)
+out = {i: o for c, r in zip(chunks, results) for i, o in zip(c, r)}
 print(json.dumps({i: [list(map(float, o.features)), o.label] for i, o in out.items()}))
 """
 
