@@ -383,9 +383,14 @@ def _passing(args, on) -> int:
     training = load_episodes(args.episodes) if args.episodes is not None else None
     progress = None if args.json else (lambda text: print(f"  {text} ...", file=sys.stderr))
     with _results_only():
-        speed = {} if args.arrival_speed is None else {"arrival": args.arrival_speed}
         result = passing_experiment(
-            args.train, args.test, seed=args.seed, training=training, progress=progress, on=on, **speed
+            args.train,
+            args.test,
+            seed=args.seed,
+            training=training,
+            progress=progress,
+            on=on,
+            marking=args.marking,
         )
     X, y = result.pop("training")
     if args.save_episodes is not None:
@@ -711,12 +716,13 @@ def parser() -> argparse.ArgumentParser:
         help="passing: test episodes per strategy, 1-1000000 (default 500)",
     )
     e.add_argument(
-        "--arrival-speed",
-        type=_ranged("--arrival-speed", 0.0, 20.0, "m/s"),
+        "--marking",
+        type=_ranged("--marking", 0.5, 20.0, "m"),
         default=None,
-        metavar="M/S",
-        help="passing: the speed every pass the experiment plays still has at its receiver, capped by a full "
-        "kick, 0-20 m/s (default 4; 1.2 makes the random receiver as good as the paper's: docs/passing.md)",
+        metavar="M",
+        help="passing: a harder test scenario: each opponent within M m of a team-mate drawn at random, instead "
+        "of the paper's uniform placement, 0.5-20 m (at 4 m the random receiver succeeds as often as the "
+        "paper's: docs/passing.md)",
     )
     _backend_args(e, "episodes (passing) or seeds (localization)")
     e.add_argument(

@@ -20,10 +20,14 @@ learned FNB, or a random team-mate) picks the receiver by eq. (56) over the pair
 pass is played as in training, the chosen receiver and the four opponents intercepting, the other
 team-mates standing. SUCCESS if a team-mate touches the ball first. Every strategy plays every test
 episode with the same placement and the same random numbers (common random numbers).
+
+Variant (`marking`, beyond the paper): each opponent within that many metres of a team-mate drawn at random
+instead of uniform in the region; at 4 m the random receiver succeeds as often as in the paper (docs/passing.md).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from dataclasses import dataclass
@@ -170,16 +174,14 @@ def _play(
     receiver_rel: np.ndarray,
     runners: np.ndarray,
     mates: np.ndarray,
-    arrival: float = ARRIVAL_SPEED,
 ) -> tuple[str | None, int]:
-    """Play the pass: the passer kicks towards where it saw the receiver (relative vector), with the
-    power that still has `arrival` m/s there (capped by full power); `runners` intercept once they see
-    the ball moving. Returns the label (None: no kick) and the cycles."""
+    """Play the pass: the passer kicks towards where it saw the receiver (relative vector), `runners`
+    intercept once they see the ball moving. Returns the label (None: no kick) and the cycles."""
     model = agents.model
     n = game.n_agents
     target = agents.pos[passer] + receiver_rel  # the passer's team frame
     ball0 = agents.ball.position[passer]
-    power = float(kick_power_for(model, np.linalg.norm(target - ball0), arrival))
+    power = float(kick_power_for(model, np.linalg.norm(target - ball0), ARRIVAL_SPEED))
     kicked_at, cycles = None, 0
     hl, hw = game.config.field.half_length, game.config.field.half_width
     while True:
@@ -238,9 +240,8 @@ def _play(
         agents.update(p)
 
 
-def training_episode(seed: int, index: int, arrival: float = ARRIVAL_SPEED) -> Outcome:
-    """One labelled 1 v 1 episode (the passer left_1, the team-mate left_2, the opponent right_1), the
-    pass still at `arrival` m/s at the team-mate."""
+def training_episode(seed: int, index: int) -> Outcome:
+    """One labelled 1 v 1 episode (the passer left_1, the team-mate left_2, the opponent right_1)."""
     game = _game(seed, 2, 1)
     rng = stream(seed, "e3-train", index)
     reach = game.config.bodies.kick_reach
@@ -261,23 +262,26 @@ def training_episode(seed: int, index: int, arrival: float = ARRIVAL_SPEED) -> O
         if not seen.all() or not agents.ball.known[0]:
             continue
         features = pass_features(b[None], rel[0][None, None], rel[1][None, None])[0, 0, 0]
-        label, cycles = _play(game, agents, p, 0, rel[0], runners=np.array([1, 2]), mates={1}, arrival=arrival)
+        label, cycles = _play(game, agents, p, 0, rel[0], runners=np.array([1, 2]), mates={1})
         if label is not None:
             return Outcome(label, features, None, cycles)
     raise RuntimeError(f"no playable training episode {index} of seed {seed} in 100 placements")
 
 
-def evaluation_episode(seed: int, index: int, strategies: dict, arrival: float = ARRIVAL_SPEED) -> dict:
+def evaluation_episode(seed: int, index: int, strategies: dict, marking: float | None = None) -> dict:
     """One test episode played by every strategy, {name: Outcome}; `strategies` maps a name to a
-    fitted classifier, or to None for a random team-mate; the passes still at `arrival` m/s at the
-    receiver."""
+    fitted classifier, or to None for a random team-mate. The placements are the paper's; with
+    `marking` (m), each opponent stands instead within that distance of a team-mate drawn at random
+    (uniform in the disc; the passer and team-mates where the paper's placement puts them)."""
     game = _game(seed, 4, 4)
     rng = stream(seed, "e3-test", index)
     reach = game.config.bodies.kick_reach
     ball = np.array([-20.0, 0.0])
-    while True:
+    for attempt in itertools.count():  # until every player stands clear of the others
         passer = np.array([rng.uniform(-22.0, -18.0), rng.uniform(reach, 2.0)])
         others = np.column_stack([rng.uniform(-30.0, -10.0, 7), rng.uniform(10.0, 30.0, 7)])
+        if marking is not None:
+            others[3:] = _marking(others[:3], marking, stream(seed, "e3-marking", index, attempt))
         pos = np.vstack([passer, others[:3], others[3:]])  # left_1 passer, left_2-4 team-mates, right_1-4
         gaps = np.linalg.norm(pos[:, None] - pos[None], axis=2) + np.eye(8) * 99
         if gaps.min() > 1.0 and np.linalg.norm(passer - ball) > reach - 0.05:
@@ -304,29 +308,35 @@ def evaluation_episode(seed: int, index: int, strategies: dict, arrival: float =
             prob[ok] = model.predict_proba(f[ok])[:, list(model.classes_).index(SUCCESS)]
             choice = int(choose_receiver(prob[None], mate_ok[None], opp_ok[None])[0])
         label, cycles = _play(
-            game,
-            agents,
-            p,
-            0,
-            rel[choice],
-            runners=np.array([1 + choice, 4, 5, 6, 7]),
-            mates={1, 2, 3},
-            arrival=arrival,
+            game, agents, p, 0, rel[choice], runners=np.array([1 + choice, 4, 5, 6, 7]), mates={1, 2, 3}
         )
         out[name] = Outcome(label or MISS, None, choice, cycles)  # no kick in time: the pass failed
     return out
 
 
+def _marking(mates: np.ndarray, radius: float, rng: np.random.Generator) -> np.ndarray:
+    """Four opponents (4, 2), each uniform in the disc of `radius` about a team-mate of `mates` (3, 2)
+    drawn at random, within the paper's region of the test scenario (drawn again until it is)."""
+    out = np.empty((4, 2))
+    for k in range(4):
+        while True:
+            r, phi = radius * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
+            out[k] = mates[rng.integers(len(mates))] + (r * math.cos(phi), r * math.sin(phi))
+            if -30.0 <= out[k, 0] <= -10.0 and 10.0 <= out[k, 1] <= 30.0:
+                break
+    return out
+
+
 # ---------------------------------------------------------------------- many episodes
 def _training_chunk(args):
-    seed, indices, arrival = args
-    return [training_episode(seed, i, arrival) for i in indices]
+    seed, indices = args
+    return [training_episode(seed, i) for i in indices]
 
 
 def _test_chunk(args):
-    seed, indices, saved, arrival = args
+    seed, indices, saved, marking = args
     strategies = {k: None if v is None else NaiveBayes.load(v) for k, v in saved.items()}
-    return [evaluation_episode(seed, i, strategies, arrival) for i in indices]
+    return [evaluation_episode(seed, i, strategies, marking) for i in indices]
 
 
 def _map(fn, seed, n, workers, extra=(), on=None):
@@ -342,11 +352,9 @@ def _map(fn, seed, n, workers, extra=(), on=None):
     return out
 
 
-def training_set(
-    n: int, seed: int = 0, workers: int | None = None, on=None, arrival: float = ARRIVAL_SPEED
-) -> tuple[np.ndarray, np.ndarray]:
+def training_set(n: int, seed: int = 0, workers: int | None = None, on=None) -> tuple[np.ndarray, np.ndarray]:
     """Features (n, 5) and labels (n,) of n training episodes."""
-    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1, (arrival,), on=on)
+    outcomes = _map(_training_chunk, seed, n, workers or os.cpu_count() or 1, on=on)
     return np.array([o.features for o in outcomes]), np.array([o.label for o in outcomes])
 
 
@@ -370,12 +378,13 @@ def paired_difference(a: np.ndarray, b: np.ndarray, z: float = 1.959963984540054
 
 
 def evaluate(
-    strategies: dict, n_test: int, seed: int = 0, workers: int | None = None, on=None, arrival: float = ARRIVAL_SPEED
+    strategies: dict, n_test: int, seed: int = 0, workers: int | None = None, on=None, marking: float | None = None
 ) -> dict:
-    """Play the test episodes with every strategy ({name: classifier or None for random}), the passes
-    still at `arrival` m/s at the receiver; {name: (n_test,) bool, SUCCESS per episode}."""
+    """Play the test episodes with every strategy ({name: classifier or None for random}), the
+    opponents marking within `marking` m if given (`evaluation_episode`); {name: (n_test,) bool,
+    SUCCESS per episode}."""
     saved = {k: None if m is None else m.to_json() for k, m in strategies.items()}
-    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved, arrival), on)
+    outcomes = _map(_test_chunk, seed, n_test, workers or os.cpu_count() or 1, (saved, marking), on)
     return {k: np.array([o[k].label == SUCCESS for o in outcomes]) for k in strategies}
 
 
@@ -387,17 +396,17 @@ def passing_experiment(
     training: tuple[np.ndarray, np.ndarray] | None = None,
     progress=None,
     on=None,
-    arrival: float = ARRIVAL_SPEED,
+    marking: float | None = None,
 ) -> dict:
     """Table 5: train FNB, GNB and the learned FNB on the same episodes, then play the test episodes
     with every strategy, the episodes on `workers` processes here or the backend `on`
-    (`soccer.tools.parallel`), every pass still at `arrival` m/s at its receiver. `training`
-    (features, labels) reuses saved training episodes."""
+    (`soccer.tools.parallel`); with `marking`, the test scenario's opponents each within that many metres
+    of a team-mate (`evaluation_episode`). `training` (features, labels) reuses saved training episodes."""
     workers = on.workers if on is not None else workers or os.cpu_count() or 1
     if training is None:
         if progress:
             progress(f"{n_train} training episodes on {workers} workers")
-        X, y = training_set(n_train, seed, workers, on, arrival)
+        X, y = training_set(n_train, seed, workers, on)
     else:
         X, y = training
     models = {"fnb": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y), "gnb": GaussianNaiveBayes(len(FEATURES)).fit(X, y)}
@@ -407,7 +416,7 @@ def passing_experiment(
     models["fnb_learned"] = FuzzyNaiveBayes(learned).fit(X, y)
     if progress:
         progress(f"{n_test} test episodes x {len(STRATEGIES)} strategies")
-    success = evaluate({**models, "random": None}, n_test, seed, workers, on, arrival)
+    success = evaluate({**models, "random": None}, n_test, seed, workers, on, marking)
     result: dict = {}
     for s in STRATEGIES:
         wins = int(success[s].sum())
@@ -418,7 +427,7 @@ def passing_experiment(
         f"{a}-{b}": paired_difference(success[a], success[b])
         for a, b in (("fnb", "random"), ("gnb", "random"), ("fnb", "gnb"), ("fnb_learned", "fnb"))
     }
-    result["n_train"], result["n_test"], result["seed"], result["arrival_speed"] = len(X), n_test, seed, arrival
+    result["n_train"], result["n_test"], result["seed"], result["marking"] = len(X), n_test, seed, marking
     result["train_success_share"] = float(np.mean(y == SUCCESS))
     result["models"] = {k: m.to_json() for k, m in models.items()}
     result["learned_partitions"] = [p.as_dict() for p in learned]
@@ -463,6 +472,7 @@ def passing_table(result: dict) -> str:
     lines.append(
         f"Table 5: successful passes (%) of {result['n_test']} test episodes, trained on {result['n_train']} "
         f"(seed {result['seed']})"
+        + ("" if result.get("marking") is None else f"; each opponent within {result['marking']:g} m of a team-mate")
     )
     lines.append(f"{'strategy':12s} {'SUCCESS':>8s} {'95 % interval':>16s} {'MISS':>6s} {'paper':>6s}")
     for s in STRATEGIES:

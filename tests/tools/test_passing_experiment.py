@@ -19,7 +19,7 @@ from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from soccer.agent.passing import FEATURES
 from soccer.sim.config import GameConfig
 from soccer.tools.cli import main
-from soccer.tools.passing_experiment import CLASSES, paired_difference, wilson
+from soccer.tools.passing_experiment import CLASSES, _marking, evaluate, paired_difference, wilson
 
 SHIPPED = Path(soccer.agent.__file__).parent / "data"
 EPISODES = SHIPPED / "e3_training.parquet"  # seed 0's 1,000 training episodes, what `make models` plays and trains on
@@ -59,11 +59,10 @@ def e3(tmp_path_factory):
 REPLAY = """
 import json, sys
 from soccer.tools.parallel import parallel_map
-from soccer.tools.passing_experiment import ARRIVAL_SPEED, _training_chunk
+from soccer.tools.passing_experiment import _training_chunk
 indices = [int(i) for i in sys.argv[1:]]
 chunks = [indices[k::4] for k in range(4)]
-results = parallel_map(_training_chunk, [(0, c, ARRIVAL_SPEED) for c in chunks], 2)
-out = {i: o for c, r in zip(chunks, results) for i, o in zip(c, r)}
+out = {i: o for c, r in zip(chunks, parallel_map(_training_chunk, [(0, c) for c in chunks], 2)) for i, o in zip(c, r)}
 print(json.dumps({i: [list(map(float, o.features)), o.label] for i, o in out.items()}))
 """
 
@@ -210,3 +209,32 @@ def test_the_shipped_classifiers_hold_the_statistics_of_this_world(replayed):
     assert abs(new.class_count_[1] / m - p) <= 4 * math.sqrt(p * (1 - p) * (1 / n + 1 / m))
     se = np.sqrt(old.var_ / old.class_count_[:, None] + new.var_ / new.class_count_[:, None])
     assert np.all(np.abs(new.theta_ - old.theta_) <= 4 * se), (new.theta_, old.theta_, se)
+
+
+def test_marking_opponents_stand_near_a_team_mate_inside_the_papers_region():
+    rng = np.random.default_rng(3)
+    for radius in (0.5, 4.0, 20.0):
+        for _ in range(50):
+            mates = np.column_stack([rng.uniform(-30.0, -10.0, 3), rng.uniform(10.0, 30.0, 3)])
+            opp = _marking(mates, radius, rng)
+            assert ((opp[:, 0] >= -30) & (opp[:, 0] <= -10) & (opp[:, 1] >= 10) & (opp[:, 1] <= 30)).all()
+            assert (np.linalg.norm(opp[:, None] - mates[None], axis=2).min(axis=1) <= radius + 1e-12).all()
+
+
+@pytest.mark.slow
+def test_marking_opponents_make_the_random_receiver_fail_more_often():
+    """The same 100 test episodes' team-mates (seed 0), the opponents placed by the paper and marking within
+    2 m: about 74 % and 46 % of the random receiver's passes arrive (docs/passing.md, 200 episodes), a
+    difference of about 5 standard errors of two rates of 100."""
+    n = 100
+    paper = evaluate({"random": None}, n, seed=0, workers=2)["random"]
+    marked = evaluate({"random": None}, n, seed=0, workers=2, marking=2.0)["random"]
+    se = math.sqrt(paper.mean() * (1 - paper.mean()) / n + marked.mean() * (1 - marked.mean()) / n)
+    assert paper.mean() - marked.mean() > 2 * se
+
+
+def test_a_marking_distance_out_of_range_is_a_one_line_error(capsys):
+    with pytest.raises(SystemExit):
+        main(["experiment", "passing", "--marking", "0", "--test", "1"])
+    err = capsys.readouterr().err
+    assert "--marking" in err and "0.5" in err and "Traceback" not in err
