@@ -80,6 +80,7 @@ models: $(BIN)/.kernel
 		--save-episodes soccer/agent/data/e3_training.parquet
 	$(BIN)/soccer harvest --policies random,fnb,gnb --seeds 100:110 --out soccer/agent/data/match_passes.parquet
 	$(BIN)/soccer train --episodes soccer/agent/data/match_passes.parquet --models soccer/agent/data
+	$(BIN)/soccer train --episodes soccer/agent/data/match_passes.parquet --models soccer/agent/data --lanes
 
 # JupyterLab on the notebooks; open the address it prints (--allow-root: containers run as root)
 notebooks: $(BIN)/.notebooks

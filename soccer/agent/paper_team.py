@@ -42,7 +42,7 @@ from ..protocol.playmodes import mode_kind
 from .belief import Belief
 from .formation import formation_places
 from .localizer import Localizer, filter_params, variant
-from .passing import choose_receiver, pass_features
+from .passing import FEATURES, LANE_FEATURES, choose_receiver, pass_features, pass_lanes
 from .shooting import AIMS, aim_points, shot_chances
 from .skills import (
     dribble_cycles,
@@ -93,13 +93,14 @@ ALIGN_PRESSED = math.radians(100.0)  # ... within this
 class PassChoice:
     """What a pass was decided on: the usable team-mates (`mates`) and the opponents (`opponents`) the
     passer saw, as vision object names (`left_3`), the attributes (T, O, 5) of eq. (56) for every pair
-    from its percept (T x 1 with NaN d_AO and alpha when it saw no opponent), and the chosen
-    team-mate's index in `mates`."""
+    from its percept (T x 1 with NaN d_AO and alpha when it saw no opponent), the chosen team-mate's
+    index in `mates`, and the lane attributes (T, 2) of every usable team-mate (`passing.pass_lanes`)."""
 
     mates: tuple[str, ...]
     opponents: tuple[str, ...]
     features: np.ndarray
     chosen: int
+    lanes: np.ndarray
 
 
 class PaperTeam:
@@ -329,21 +330,25 @@ class PaperTeam:
         # (T, O, 5); with no opponent in sight, one column with NaN for the opponent's attributes
         opp_rel = wm.opps_rel[i, opps] if len(opps) else np.full((1, 2), np.nan)
         f = pass_features(wm.ball_rel[i][None], wm.mates_rel[i, cand][None], opp_rel[None])[0]
+        lanes = pass_lanes(wm.ball_rel[i][None], wm.mates_rel[i, cand][None], opp_rel[None])[0]  # (T, 2)
         names = self.wm.names
 
         def chosen(k: int) -> int:  # team-mate k of `cand`, noted as the choice
-            self._choice = PassChoice(tuple(names[cand]), tuple(names[opps]), f, k)
+            self._choice = PassChoice(tuple(names[cand]), tuple(names[opps]), f, k, lanes)
             return int(cand[k])
 
         if classifier is None:
             return chosen(int(self.rng.choice(len(cand))))  # the draw of choice(cand): the same stream
         if not len(opps):
             return chosen(0)  # no opponent in sight: every pass is safe
-        ok = np.isfinite(f).all(axis=-1)
+        x = f
+        if classifier.n_features == len(FEATURES) + len(LANE_FEATURES):  # one that weighs the lanes too
+            x = np.concatenate([f, np.broadcast_to(lanes[:, None], (*f.shape[:2], len(LANE_FEATURES)))], axis=-1)
+        ok = np.isfinite(x).all(axis=-1)
         prob = np.full(ok.shape, np.inf)  # (a degenerate attribute: that opponent does not count)
         k = list(classifier.classes_).index("SUCCESS")
         if ok.any():
-            prob[ok] = classifier.predict_proba(f[ok])[:, k]
+            prob[ok] = classifier.predict_proba(x[ok])[:, k]
         best = int(choose_receiver(prob[None])[0])
         worst = prob[best].min()
         return chosen(best) if (1.0 if np.isinf(worst) else worst) >= threshold else None

@@ -17,6 +17,9 @@ from decision.fuzzy import Partition
 from localization.geometry import dot, norm
 
 FEATURES = ("d_AB", "d_AT", "d_AO", "theta", "alpha")
+LANE_FEATURES = ("corridor", "lane_gap")  # beyond the paper: of the lane of the pass (`pass_lanes`)
+CORRIDOR = 2.0  # m either side of a pass's segment in which an opponent stands in its lane
+LANE_CAP = 20.0  # m: a lane_gap beyond this (or no opponent in sight) counts as this
 DISTANCE = ("short", "medium", "long")
 ANGLE = ("closed", "medium", "wide")
 
@@ -28,6 +31,12 @@ HAND_PARTITIONS = (
     Partition.three("d_AO", DISTANCE, (4.0, 8.0, 12.0, 18.0)),
     Partition.three("theta", ANGLE, np.radians([20.0, 45.0, 90.0, 135.0])),
     Partition.three("alpha", ANGLE, np.radians([5.0, 10.0, 15.0, 25.0])),
+)
+# the lane attributes' hand-set sets: no opponent, one or several in the corridor; the nearest one at the
+# lane's edge (a player's reach), within a few metres, or far
+LANE_PARTITIONS = (
+    Partition.three("corridor", ("none", "one", "several"), (0.0, 1.0, 1.0, 2.0)),
+    Partition.three("lane_gap", DISTANCE, (1.0, 2.0, 4.0, 8.0)),
 )
 
 
@@ -50,6 +59,22 @@ def pass_features(ball, mates, opponents) -> np.ndarray:
     theta = np.broadcast_to(_angle(ball, t - ball), shape)
     alpha = _angle(t - ball, o - ball)
     return np.stack([d_ab, d_at, d_ao, theta, alpha], axis=-1)
+
+
+def pass_lanes(ball, mates, opponents) -> np.ndarray:
+    """Attributes of each pass's lane beyond the paper's five (A, T, 2), for A passers: the number of
+    opponents within CORRIDOR of the segment from the ball to the team-mate ("corridor"), and the least
+    distance of an opponent from that segment, at most LANE_CAP ("lane_gap"). Positions as for
+    `pass_features` (NaN: unseen; an unseen opponent does not count)."""
+    ball = np.asarray(ball, float)[:, None, None, :]  # (A, 1, 1, 2)
+    t = np.asarray(mates, float)[:, :, None, :] - ball  # (A, T, 1, 2) the pass
+    o = np.asarray(opponents, float)[:, None, :, :] - ball  # (A, 1, O, 2)
+    along = np.clip(dot(o, t) / np.maximum(dot(t, t), 1e-12), 0.0, 1.0)
+    gap = norm(o - along[..., None] * t)  # (A, T, O), NaN for unseen opponents
+    seen = np.isfinite(gap)
+    corridor = (seen & (np.where(seen, gap, np.inf) <= CORRIDOR)).sum(axis=-1)
+    lane_gap = np.minimum(np.where(seen, gap, np.inf).min(axis=-1, initial=np.inf), LANE_CAP)
+    return np.stack([corridor.astype(float), lane_gap], axis=-1)
 
 
 def choose_receiver(p_success, mate_ok=None, opponent_ok=None) -> np.ndarray:

@@ -269,7 +269,7 @@ def cmd_tournament(args) -> int:
 def cmd_train(args) -> int:
     from .harvest import train
 
-    result = train(args.episodes, args.models, args.seed)
+    result = train(args.episodes, args.models, args.seed, lanes=args.lanes)
     if args.json:
         _json(result)
         return 0
@@ -608,6 +608,12 @@ def parser() -> argparse.ArgumentParser:
     tr.add_argument("--episodes", required=True, metavar="FILE", help="a harvest's pass episodes (Parquet)")
     tr.add_argument("--models", required=True, metavar="DIR", help="where to write NAME.json (created if missing)")
     tr.add_argument("--seed", type=int, default=0, help="the folds of the learned fuzzy sets (default 0)")
+    tr.add_argument(
+        "--lanes",
+        action="store_true",
+        help="weigh the pass's lane too (opponents within 2 m of it, the nearest one's distance), beside the "
+        "paper's five attributes: fnb_match_lanes, gnb_match_lanes and fnb_match_learned_lanes",
+    )
     tr.add_argument("--json", action="store_true", help="print the summary as JSON")
     tr.set_defaults(func=cmd_train)
 

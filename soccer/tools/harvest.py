@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..agent.passing import FEATURES
+from ..agent.passing import FEATURES, LANE_FEATURES
 from ..sim.game import Cycle
 from ..sim.roster import Roster
 from .passing_experiment import MISS, PASS_TIMEOUT, SUCCESS
@@ -40,6 +40,7 @@ COLUMNS = (
     "opponent",
     "chosen",
     *FEATURES,
+    *LANE_FEATURES,
     "label",
     "ended",
     "first_touch",
@@ -107,6 +108,7 @@ def rows(episodes: Sequence[dict], seed: int, policy: str, first: int = 0) -> li
     for k, e in enumerate(episodes):
         c = e["choice"]
         f = np.asarray(c.features, float)
+        lanes = np.asarray(c.lanes, float)
         opponents = list(c.opponents) or [""]
         for t, mate in enumerate(c.mates):
             for o, opponent in enumerate(opponents):
@@ -121,6 +123,7 @@ def rows(episodes: Sequence[dict], seed: int, policy: str, first: int = 0) -> li
                     "opponent": str(opponent),
                     "chosen": t == c.chosen,
                     **{name: float(v) for name, v in zip(FEATURES, values)},
+                    **{name: float(v) for name, v in zip(LANE_FEATURES, lanes[t])},
                     "label": e["label"],
                     "ended": e["ended"],
                     "first_touch": e["first_touch"],
@@ -202,53 +205,67 @@ def _schema():
     import pyarrow as pa
 
     kinds = {"seed": pa.int64(), "pass": pa.int64(), "time": pa.float64(), "chosen": pa.bool_()}
-    kinds.update({f: pa.float64() for f in FEATURES})
+    kinds.update({f: pa.float64() for f in (*FEATURES, *LANE_FEATURES)})
     return pa.schema([(c, kinds.get(c, pa.string())) for c in COLUMNS])
 
 
 # ---------------------------------------------------------------------- classifiers trained on matches
 MATCH_MODELS = ("fnb_match", "gnb_match", "fnb_match_learned")
+LANES = "_lanes"  # the suffix of the models that weigh the lane attributes beside the paper's five
 
 
-def training_examples(table) -> tuple[np.ndarray, np.ndarray]:
+def attributes(lanes: bool = False) -> tuple[str, ...]:
+    """The attributes a match classifier learns from: the paper's five, and with `lanes` the lane's two."""
+    return (*FEATURES, *LANE_FEATURES) if lanes else FEATURES
+
+
+def training_examples(table, lanes: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The examples a classifier of eq. (56) learns from harvested rows (a table with COLUMNS): one per
     pass, chosen team-mate and opponent its passer saw, the five attributes (X (n, 5)) and the pass's
     outcome (y (n,)). Passes whose passer saw no opponent are left out: eq. (56) weighs opponents.
     Labelling every opponent's pair with the pass's outcome is E3's labelling (one opponent per
-    episode) carried over to several."""
-    keep, X = _examples(table)
+    episode) carried over to several. With `lanes`, the lane attributes follow the five (X (n, 7))."""
+    keep, X = _examples(table, lanes)
     return X[keep], np.asarray(table.column("label").to_pylist(), dtype=object)[keep].astype(str)
 
 
-def _examples(table) -> tuple[np.ndarray, np.ndarray]:
+def _examples(table, lanes: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Which rows are training examples (the chosen team-mate, an opponent seen), and every row's attributes."""
     chosen = np.asarray(table.column("chosen").to_numpy(zero_copy_only=False), bool)
-    X = np.column_stack([table.column(f).to_numpy(zero_copy_only=False) for f in FEATURES]).astype(float)
+    names = attributes(lanes)
+    X = np.column_stack([table.column(f).to_numpy(zero_copy_only=False) for f in names]).astype(float)
     return chosen & np.isfinite(X).all(axis=1), X
 
 
 def train_match_models(X: np.ndarray, y: np.ndarray, seed: int = 0) -> dict:
     """FNB (the hand-set fuzzy sets), GNB and FNB with fuzzy sets learnt from these examples (as E3's
-    `fnb_learned`, folds from the seed's stream), trained on match episodes."""
+    `fnb_learned`, folds from the seed's stream), trained on match episodes: on the paper's five
+    attributes (X (n, 5)), or on those and the lane's two (X (n, 7); the models' names end in LANES)."""
     from decision.learning import learn_partitions
     from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes
 
-    from ..agent.passing import HAND_PARTITIONS
+    from ..agent.passing import HAND_PARTITIONS, LANE_PARTITIONS
     from ..seeding import stream
 
+    lanes = X.ndim == 2 and X.shape[1] == len(FEATURES) + len(LANE_FEATURES)
+    partitions = (*HAND_PARTITIONS, *LANE_PARTITIONS) if lanes else HAND_PARTITIONS
+    if X.ndim != 2 or X.shape[1] != len(partitions):
+        raise ValueError(f"X must have the 5 or 7 attributes of attributes(), got shape {X.shape}")
     if len(X) < 10 or len(set(y)) < 2:
         raise ValueError(f"training needs at least 10 examples of both outcomes, got {len(X)} of {sorted(set(y))}")
-    learned, _, _ = learn_partitions(X, y, HAND_PARTITIONS, stream(seed, "match-folds"))
+    learned, _, _ = learn_partitions(X, y, partitions, stream(seed, "match-folds"))
+    suffix = LANES if lanes else ""
     return {
-        "fnb_match": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y),
-        "gnb_match": GaussianNaiveBayes(len(FEATURES)).fit(X, y),
-        "fnb_match_learned": FuzzyNaiveBayes(learned).fit(X, y),
+        "fnb_match" + suffix: FuzzyNaiveBayes(partitions).fit(X, y),
+        "gnb_match" + suffix: GaussianNaiveBayes(len(partitions)).fit(X, y),
+        "fnb_match_learned" + suffix: FuzzyNaiveBayes(learned).fit(X, y),
     }
 
 
-def train(episodes, models_dir, seed: int = 0) -> dict:
+def train(episodes, models_dir, seed: int = 0, lanes: bool = False) -> dict:
     """`soccer train`: the match classifiers from a harvest's Parquet file, written to models_dir as
-    NAME.json (each all or nothing). A summary: the examples, their outcomes and the files."""
+    NAME.json (each all or nothing); with `lanes`, those that weigh the lane attributes too. A summary:
+    the examples, their outcomes and the files."""
     import pyarrow.parquet as pq
 
     from .files import output_dir, write_text
@@ -257,10 +274,10 @@ def train(episodes, models_dir, seed: int = 0) -> dict:
         table = pq.read_table(episodes)
     except (OSError, ValueError) as e:  # pyarrow: ArrowInvalid is a ValueError
         raise ValueError(f"cannot read the episodes {episodes}: {e}") from None
-    missing = [c for c in ("chosen", "label", *FEATURES) if c not in table.column_names]
+    missing = [c for c in ("chosen", "label", *attributes(lanes)) if c not in table.column_names]
     if missing:
         raise ValueError(f"{episodes} is not a harvest of pass episodes: it has no column {', '.join(missing)}")
-    X, y = training_examples(table)
+    X, y = training_examples(table, lanes)
     models = train_match_models(X, y, seed)
     folder = output_dir(models_dir, "--models")
     files = [str(write_text(folder / f"{name}.json", m.to_json(), "model")) for name, m in models.items()]
@@ -271,7 +288,7 @@ def train(episodes, models_dir, seed: int = 0) -> dict:
 def pass_scores(model, table) -> tuple[np.ndarray, np.ndarray]:
     """How well `model` foresees the harvested passes: per pass whose passer saw an opponent, eq. (56)'s
     score of the chosen team-mate (the least P(SUCCESS) over the opponents) and whether it succeeded."""
-    keep, X = _examples(table)
+    keep, X = _examples(table, model.n_features > len(FEATURES))
     y = np.asarray(table.column("label").to_pylist(), dtype=object)[keep]
     policy = np.unique(np.asarray(table.column("policy").to_pylist(), dtype=object), return_inverse=True)[1]
     passes = np.column_stack([policy, table.column("seed").to_numpy(), table.column("pass").to_numpy()])[keep]

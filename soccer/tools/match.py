@@ -44,7 +44,17 @@ from .trajectory import TrajectoryWriter
 
 # the shipped pass classifiers (soccer/agent/data/NAME.json): E3's, trained on its placed episodes, and
 # those trained on passes harvested from matches (`make models` writes both kinds)
-CLASSIFIERS = ("fnb", "gnb", "fnb_learned", "fnb_match", "gnb_match", "fnb_match_learned")
+CLASSIFIERS = (
+    "fnb",
+    "gnb",
+    "fnb_learned",
+    "fnb_match",
+    "gnb_match",
+    "fnb_match_learned",
+    "fnb_match_lanes",
+    "gnb_match_lanes",
+    "fnb_match_learned_lanes",
+)
 POLICIES = (*CLASSIFIERS, "random", "chaser")
 # the least P(SUCCESS) of a pass the agents play: E3's classifiers learnt from passes 90 % of which arrive and
 # pass at the paper's 0.8; those learnt from matches (41 % arrive) are calibrated to them and pass when a pass

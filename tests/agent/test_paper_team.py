@@ -125,6 +125,39 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
     assert g.world.ball_vel[1] > 0.5  # towards left_3
 
 
+def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
+    """A Gaussian classifier on the paper's five attributes and the two of the lane, trained so that a
+    pass succeeds when no opponent stands in its lane: of two team-mates alike but for an opponent in
+    the lane to one of them, eq. (56) chooses the other."""
+    rng = np.random.default_rng(2)
+    n = 800
+    X = np.column_stack(
+        [
+            rng.uniform(0.4, 2, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(2, 20, n),
+            rng.uniform(0, math.pi, n),
+            rng.uniform(0, math.pi, n),
+            rng.integers(0, 3, n),
+            rng.uniform(0, 20, n),
+        ]
+    )
+    gnb = GaussianNaiveBayes(7).fit(X, np.where(X[:, 5] == 0, "SUCCESS", "MISS"))
+    g = game(4, 1)
+    team = PaperTeam(np.random.default_rng(0), gnb)
+    start(g, team)
+    # left_2 behind the ball at the halfway line; ahead, left_3 a little up with the opponent in its lane,
+    # left_4 as far down
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [9.0, 3.0], [9.0, -3.0], [4.5, 1.5]], (0.0, 0.0))
+    choices = []
+    for _ in range(15):
+        play(g, team, 1)
+        choices += [c for c in team.passes.values()]
+    assert choices and all(c.mates[c.chosen] == "left_4" for c in choices)
+    assert choices[0].lanes[choices[0].mates.index("left_3"), 0] == 1.0  # the opponent in left_3's lane
+    assert g.world.ball_vel[1] < 0  # towards left_4
+
+
 def test_the_keeper_catches_in_its_area():
     g = game(1, 1)
     team = PaperTeam(np.random.default_rng(0), classifier("fnb"))

@@ -8,7 +8,7 @@ import pytest
 from localization.geometry import team_to_polar
 from soccer.agent.ball import BallTracker
 from soccer.agent.motion import MotionModel
-from soccer.agent.passing import choose_receiver, pass_features
+from soccer.agent.passing import LANE_CAP, choose_receiver, pass_features, pass_lanes
 from soccer.protocol.constants import Noise
 
 
@@ -27,6 +27,21 @@ def test_pass_features_by_hand_for_every_pair_at_once():
     assert alpha[0, 1, 0] == pytest.approx(math.pi / 2 - math.atan2(3, 4))  # (0, 4) against (4, 3)
     assert np.isnan(f[0, :, 2][:, [2, 4]]).all()  # an unseen opponent: NaN where it counts
     assert np.isfinite(f[0, :, 2][:, [0, 1, 3]]).all()
+
+
+def test_the_lane_attributes_by_hand():
+    """A pass from the ball at (0.5, 0) to a team-mate at (10, 0) and another to one at (0, 10), three
+    opponents: at (5, 1) (1 m from the first lane), unseen, and at (9, -3) (3 m from it)."""
+    ball = np.array([[0.5, 0.0]])
+    mates = np.array([[[10.0, 0.0], [0.0, 10.0]]])
+    opponents = np.array([[[5.0, 1.0], [np.nan, np.nan], [9.0, -3.0]]])
+    lanes = pass_lanes(ball, mates, opponents)[0]
+    assert lanes[0].tolist() == [1.0, 1.0]  # one within 2 m, the nearest 1 m off
+    # the second lane: from (0.5, 0) to (0, 10); (5, 1) is nearest, off the segment's side
+    u = np.array([-0.5, 10.0]) / np.linalg.norm([-0.5, 10.0])
+    off = np.array([4.5, 1.0])
+    assert lanes[1, 0] == 0.0 and lanes[1, 1] == pytest.approx(np.linalg.norm(off - (off @ u) * u))
+    assert pass_lanes(ball, mates, np.full((1, 0, 2), np.nan))[0].tolist() == [[0.0, LANE_CAP]] * 2  # none seen
 
 
 def test_the_receiver_is_the_best_worst_case_of_eq_56():

@@ -20,7 +20,7 @@ from soccer.tools.tournament import Settings
 
 NAMES = ("left_1", "left_2", "right_1", "right_2")
 SIDES = np.array([0, 0, 1, 1])
-CHOICE = PassChoice(("left_2",), ("right_1",), np.ones((1, 1, 5)), 0)
+CHOICE = PassChoice(("left_2",), ("right_1",), np.ones((1, 1, 5)), 0, np.array([[1.0, 0.5]]))
 
 
 def cycle(time, touches=(), kicked=(), playmode="PlayOn"):
@@ -154,14 +154,17 @@ TRAIN = """
 import json, sys
 import pyarrow.parquet as pq
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
-from soccer.agent.passing import FEATURES, HAND_PARTITIONS
+from soccer.agent.passing import HAND_PARTITIONS, LANE_PARTITIONS
 from soccer.tools.harvest import training_examples
-X, y = training_examples(pq.read_table(sys.argv[1]))
-learned = NaiveBayes.load(open(sys.argv[2]).read()).partitions
-print(json.dumps({"examples": len(X), "outcomes": sorted(set(y)),
-    "fnb_match": FuzzyNaiveBayes(HAND_PARTITIONS).fit(X, y).to_json(),
-    "gnb_match": GaussianNaiveBayes(len(FEATURES)).fit(X, y).to_json(),
-    "fnb_match_learned": FuzzyNaiveBayes(learned).fit(X, y).to_json()}))
+out = {}
+for suffix, partitions in (("", HAND_PARTITIONS), ("_lanes", HAND_PARTITIONS + LANE_PARTITIONS)):
+    X, y = training_examples(pq.read_table(sys.argv[1]), lanes=bool(suffix))
+    learned = NaiveBayes.load(open(sys.argv[2].replace(".json", suffix + ".json")).read()).partitions
+    out.update({"examples": len(X), "outcomes": sorted(set(y)),
+        "fnb_match" + suffix: FuzzyNaiveBayes(partitions).fit(X, y).to_json(),
+        "gnb_match" + suffix: GaussianNaiveBayes(len(partitions)).fit(X, y).to_json(),
+        "fnb_match_learned" + suffix: FuzzyNaiveBayes(learned).fit(X, y).to_json()})
+print(json.dumps(out))
 """
 
 REPLAY = """
@@ -188,14 +191,16 @@ def portable(script, *args):
 def test_the_shipped_match_classifiers_are_the_training_on_the_shipped_harvest():
     """`make models` harvests 30 self-play matches (seeds 100-109) and trains on them: the shipped
     fnb_match and gnb_match are that training, to the byte, and fnb_match_learned is FNB on the shipped
-    harvest with its own fuzzy sets (their search, 48 s, is `make models`' alone)."""
+    harvest with its own fuzzy sets (their search, 48 s, is `make models`' alone); the same for the
+    models that weigh the lanes too (`_lanes`)."""
     harvest_file = SHIPPED / "match_passes.parquet"
     meta = json.loads(pq.read_schema(harvest_file).metadata[b"soccer3d_harvest"])
     assert meta["seeds"] == list(range(100, 110)) and meta["policies"] == ["random", "fnb", "gnb"]
     out = portable(TRAIN, harvest_file, SHIPPED / "fnb_match_learned.json")
     assert out["examples"] > 5000 and out["outcomes"] == ["MISS", "SUCCESS"]
     for name in ("fnb_match", "gnb_match", "fnb_match_learned"):
-        assert out[name] == (SHIPPED / f"{name}.json").read_text(), name
+        for suffix in ("", "_lanes"):
+            assert out[name + suffix] == (SHIPPED / f"{name}{suffix}.json").read_text(), name + suffix
 
 
 @pytest.mark.slow
@@ -249,6 +254,7 @@ def test_a_pass_is_scored_by_its_worst_opponent():
     )
     # a "model" whose P(SUCCESS) is d_AO / 10
     model = SimpleNamespace(
+        n_features=5,
         classes_=np.array(["MISS", "SUCCESS"]),
         predict_proba=lambda X: np.column_stack([1 - X[:, 2] / 10, X[:, 2] / 10]),
     )
