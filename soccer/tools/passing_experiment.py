@@ -7,8 +7,9 @@ Training episode (one 1 v 1 competition): the passer at the centre with the ball
 m away, a team-mate d_TB in [2, 20] m from the ball, an opponent d_OB in [2, 20] m from it, the angle
 between them seen from the ball alpha in [0, pi/6]; everybody looks at the play. The passer computes the
 five attributes from its first percept, then gets behind the ball and passes to where it saw the
-team-mate (`kick_to`, the power of `kick_power_for` to arrive at 1 m/s). Team-mate and opponent stand
-until their ball tracker sees the ball moving, then intercept (`intercept`, `goto`). The label is
+team-mate (`kick_to`, the power of `kick_power_for` to arrive at ARRIVAL_SPEED, 4 m/s, capped by a full
+kick). Team-mate and opponent stand until their ball tracker sees the ball moving, then intercept
+(`intercept`, `goto`). The label is
 SUCCESS if the team-mate touches the ball first, MISS if the opponent does. A timeout (nobody touches
 the ball within 10 s of the kick, or the ball leaves the field) is a MISS: the pass did not reach the
 team-mate. An episode in which the passer does not kick within 8 s, or does not see both players
