@@ -381,6 +381,8 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     from ..agent.belief import Belief
     from ..agent.localizer import Localizer
     from ..agent.paper_team import PaperTeam
+    from ..protocol.actions import Actions
+    from ..protocol.percepts import Percepts
     from ..sim.game import Game
     from ..sim.perception import Perception
     from ..sim.roster import Roster
@@ -399,6 +401,11 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         (Belief, "update", "world model"),
         (PaperTeam, "_decide", "decisions"),
         (match_tool, "_record", "recording"),
+        (Actions, "__post_init__", "checks"),  # every Actions and Percepts is checked where it is built
+        (Percepts, "__post_init__", "checks"),
+        (match_tool, "localization_errors", "match loop"),  # what the match driver scores and counts
+        (match_tool.Tally, "cycle", "match loop"),
+        (Game, "ground_truth", "match loop"),
     ]
     layers += [
         (paper_team, name, "skills")
@@ -444,7 +451,8 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_share": {layer: t / sum(timers.total.values()) for layer, t in timers.total.items()},
         "localization_backend": backend,
-        "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes perception",
+        "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes "
+        "perception; checks: building Actions and Percepts; match loop: the driver's scoring and counting",
         "match": {
             "left": left,
             "right": right,
