@@ -37,11 +37,26 @@ def to_specs(layout: dict) -> dict:
     return out
 
 
+def check_max_cycles(value) -> int | None:
+    """`value` if it is None or a whole number of steps >= 1, else ValueError naming it."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"max_cycles must be None or a whole number of steps >= 1, got {value!r}")
+    return int(value)
+
+
 class SoccerEnv(dm_env.Environment):
     """A headless game. `config` fixes field, ball mass, noise, timing and seed; `roster` who plays
-    (default: 11 v 11). The same config and actions give the same trajectory."""
+    (default: 11 v 11). The same config and actions give the same trajectory. An episode ends at
+    GameOver (a termination, discount 0) or, with `max_cycles`, after that many steps (a truncation,
+    discount 1, as dm_env's time limits are)."""
 
-    def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
+    def __init__(
+        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+    ) -> None:
+        self.max_cycles = check_max_cycles(max_cycles)
+        self.steps = 0
         self.game = Game(config, roster)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self._needs_reset = True
@@ -68,6 +83,7 @@ class SoccerEnv(dm_env.Environment):
     def reset(self) -> dm_env.TimeStep:
         percepts = self.game.reset()
         self.cycle = None
+        self.steps = 0
         self._needs_reset = False
         return dm_env.restart(percepts.observation())
 
@@ -77,10 +93,14 @@ class SoccerEnv(dm_env.Environment):
             return self.reset()
         actions = Actions.coerce(action, self.n_agents)  # raises before anything changes
         cycle = self.cycle = self.game.step(actions)
+        self.steps += 1
         observation = cycle.percepts.observation()
         if cycle.playmode == "GameOver":
             self._needs_reset = True
             return dm_env.termination(cycle.reward, observation)
+        if self.max_cycles is not None and self.steps >= self.max_cycles:
+            self._needs_reset = True
+            return dm_env.truncation(cycle.reward, observation)
         return dm_env.transition(cycle.reward, observation)
 
     def observation_spec(self) -> dict:

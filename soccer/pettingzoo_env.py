@@ -5,7 +5,7 @@ Observations are the dm_env observation's arrays for one agent, made RL-ready: v
 not report (NaN there) are 0 here, with the flags that say what is reported (`seen`, `agent_state`,
 an empty `hear_message`, `info` only in the first percept); booleans are 0/1. Actions are the dm_env
 action's rows for one agent, with 0/1 masks. Rewards as in `soccer.env`; every agent terminates at
-GameOver.
+GameOver, and with `max_cycles` is truncated after that many steps (PettingZoo's convention).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from .env import check_max_cycles
 from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
@@ -46,11 +47,16 @@ def _space(shape, dtype, lo, hi):
 
 
 class SoccerParallelEnv(ParallelEnv):
-    """All agents of one game acting together, one percept cycle (0.2 s) per step."""
+    """All agents of one game acting together, one percept cycle (0.2 s) per step; with `max_cycles`,
+    an episode is truncated after that many steps unless GameOver ends it first."""
 
     metadata = {"name": "soccer3d_v0", "render_modes": []}
 
-    def __init__(self, config: GameConfig | None = None, roster: Roster | None = None) -> None:
+    def __init__(
+        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+    ) -> None:
+        self.max_cycles = check_max_cycles(max_cycles)
+        self.steps = 0
         self.game = Game(config, roster)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self.possible_agents = list(self.game.names)
@@ -83,6 +89,7 @@ class SoccerParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         percepts = self.game.reset(seed=seed)
         self.cycle = None
+        self.steps = 0
         self.agents = list(self.possible_agents)
         return self._observations(percepts), {a: {} for a in self.agents}
 
@@ -94,11 +101,13 @@ class SoccerParallelEnv(ParallelEnv):
         cycle = self.cycle = self.game.step(self._actions(actions))
         obs = self._observations(cycle.percepts)
         rewards = {a: float(cycle.reward[self._index[a]]) for a in self.agents}
+        self.steps += 1
         done = cycle.playmode == "GameOver"
+        cut = not done and self.max_cycles is not None and self.steps >= self.max_cycles
         terminations = {a: done for a in self.agents}
-        truncations = {a: False for a in self.agents}
+        truncations = {a: cut for a in self.agents}
         infos = {a: {} for a in self.agents}
-        if done:
+        if done or cut:
             self.agents = []
         return obs, rewards, terminations, truncations, infos
 

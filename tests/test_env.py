@@ -31,6 +31,36 @@ class OneAside(test_utils.EnvironmentTestMixin, unittest.TestCase):
         return SoccerEnv(GameConfig.draw(2, timing=SHORT), Roster.full(1, 1))
 
 
+class TruncatedFullGame(test_utils.EnvironmentTestMixin, unittest.TestCase):
+    """A whole 2 x 300 s game cut into episodes of 7 cycles: dm_env's suite sees them end by truncation."""
+
+    def make_object_under_test(self):
+        return SoccerEnv(GameConfig.draw(3), Roster.full(2, 2), max_cycles=7)
+
+
+def test_max_cycles_truncates_with_discount_one_and_the_next_step_restarts():
+    env = SoccerEnv(GameConfig.draw(4), Roster.full(1, 1), max_cycles=5)
+    steps = [env.reset()] + [env.step({}) for _ in range(6)]
+    kinds = [t.step_type for t in steps]
+    assert kinds == [dm_env.StepType.FIRST] + [dm_env.StepType.MID] * 4 + [dm_env.StepType.LAST, dm_env.StepType.FIRST]
+    assert steps[5].discount == 1.0  # a time limit, not the end of the game
+    assert env.game.playmode != "GameOver"
+
+
+def test_a_game_that_ends_before_max_cycles_terminates():
+    env = SoccerEnv(GameConfig.draw(2, timing=SHORT), Roster.full(1, 1), max_cycles=10_000)
+    t = env.reset()
+    while not t.last():
+        t = env.step({})
+    assert t.discount == 0.0 and env.game.playmode == "GameOver"
+
+
+@pytest.mark.parametrize("bad", [0, -3, 2.5, True, "10"])
+def test_a_bad_max_cycles_is_refused_naming_it(bad):
+    with pytest.raises(ValueError, match="max_cycles must be None or a whole number of steps >= 1"):
+        SoccerEnv(GameConfig.draw(2), Roster.full(1, 1), max_cycles=bad)
+
+
 def validate(value, spec):
     tree.assert_same_structure(value, spec)
     tree.map_structure(lambda s, v: s.validate(v), spec, value)

@@ -38,3 +38,19 @@ def test_observations_and_sampled_actions_lie_in_their_spaces():
         steps += 1
     assert steps == 22 and all(terms.values())  # 0.4 s before kick-off, then 4 s
     assert np.isfinite(env.game.world.ball_pos).all()
+
+
+def test_parallel_api_with_max_cycles():
+    parallel_api_test(SoccerParallelEnv(GameConfig.draw(1), Roster.full(2, 2), max_cycles=25), num_cycles=60)
+
+
+def test_max_cycles_truncates_every_agent_and_reset_starts_again():
+    env = SoccerParallelEnv(GameConfig.draw(5), Roster.full(2, 1), max_cycles=8)
+    env.reset(seed=3)
+    for step in range(8):
+        _, _, terms, truncs, _ = env.step({})
+        assert not any(terms.values())
+        assert all(truncs.values()) == (step == 7) and len(set(truncs.values())) == 1
+    assert env.agents == [] and env.game.playmode != "GameOver"
+    env.reset(seed=3)
+    assert env.agents == env.possible_agents and env.steps == 0
