@@ -15,6 +15,7 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
+from . import numeric
 from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
@@ -115,3 +116,30 @@ class SoccerEnv(dm_env.Environment):
 
     def discount_spec(self) -> specs.BoundedArray:
         return specs.BoundedArray((), np.float64, 0.0, 1.0, "discount")
+
+
+class NumericSoccerEnv(SoccerEnv):
+    """`SoccerEnv` with the numeric forms of `soccer.numeric`: the observation is every agent's vector
+    (A, D) float32 (`observation_names(env.objects)` names its columns), the action every agent's
+    action vector (A, len(ACTION_NAMES))."""
+
+    def reset(self) -> dm_env.TimeStep:
+        return self._numeric(super().reset())
+
+    def step(self, action) -> dm_env.TimeStep:
+        if self._needs_reset:
+            return self.reset()
+        return self._numeric(super().step(numeric.actions_from_vectors(action)))
+
+    @staticmethod
+    def _numeric(step: dm_env.TimeStep) -> dm_env.TimeStep:
+        return step._replace(observation=numeric.observation_vectors(step.observation))
+
+    def observation_spec(self) -> specs.Array:
+        return specs.Array((self.n_agents, len(numeric.observation_names(self.objects))), np.float32, "observation")
+
+    def action_spec(self) -> specs.BoundedArray:
+        f = self.game.config.field
+        lo, hi = numeric.action_bounds(f.half_length, f.half_width, f.wall_height)
+        n = self.n_agents
+        return specs.BoundedArray((n, len(lo)), np.float32, np.tile(lo, (n, 1)), np.tile(hi, (n, 1)), "action")

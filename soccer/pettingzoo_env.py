@@ -14,6 +14,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from . import numeric
 from .env import check_max_cycles
 from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
@@ -143,3 +144,29 @@ class SoccerParallelEnv(ParallelEnv):
                     raise ValueError(f"unknown action key {name!r} for {agent}; the keys are {', '.join(out)}")
                 out[name][i] = bool(value) if out[name].dtype == np.bool_ else value
         return Actions(**out)
+
+
+class NumericParallelEnv(SoccerParallelEnv):
+    """`SoccerParallelEnv` with the numeric forms of `soccer.numeric`: each agent observes a float32
+    `Box` vector (`observation_names(env.game.objects)` names its entries) and acts with a `Box` action
+    vector (`ACTION_NAMES`); an agent left out of a step does nothing."""
+
+    def __init__(
+        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+    ) -> None:
+        super().__init__(config, roster, max_cycles)
+        size = len(numeric.observation_names(self.game.objects))
+        f = self.game.config.field
+        lo, hi = numeric.action_bounds(f.half_length, f.half_width, f.wall_height)
+        self._observation_spaces = {a: spaces.Box(-np.inf, np.inf, (size,), np.float32) for a in self.possible_agents}
+        self._action_spaces = {a: spaces.Box(lo, hi, dtype=np.float32) for a in self.possible_agents}
+
+    def _observations(self, percepts: Percepts) -> dict:
+        vectors = numeric.observation_vectors(percepts.observation())
+        return {a: vectors[self._index[a]] for a in self.agents}
+
+    def _actions(self, actions: dict) -> Actions:
+        rows = np.zeros((self.game.n_agents, len(numeric.ACTION_NAMES)))
+        for agent, action in actions.items():
+            rows[self._index[agent]] = np.asarray(action, float).reshape(len(numeric.ACTION_NAMES))
+        return numeric.actions_from_vectors(rows)

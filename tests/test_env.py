@@ -10,7 +10,8 @@ import pytest
 import tree
 from dm_env import test_utils
 
-from soccer.env import SoccerEnv
+from soccer.env import NumericSoccerEnv, SoccerEnv
+from soccer.numeric import ACTION_NAMES, observation_names
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import Noise
 from soccer.protocol.percepts import Percepts
@@ -191,3 +192,48 @@ def test_bad_actions_raise_before_anything_changes():
     with pytest.raises(ValueError, match="say message"):
         env.step({"say": np.array(["ok", "two words"], dtype=object)})
     assert np.array_equal(state, env.game.world.data.qpos) and env.game.world.step_index == 0
+
+
+class NumericElevenAside(test_utils.EnvironmentTestMixin, unittest.TestCase):
+    def make_object_under_test(self):
+        return NumericSoccerEnv(GameConfig.draw(1, timing=SHORT), Roster.full(11, 11))
+
+
+class NumericTruncated(test_utils.EnvironmentTestMixin, unittest.TestCase):
+    def make_object_under_test(self):
+        return NumericSoccerEnv(GameConfig.draw(3), Roster.full(2, 2), max_cycles=7)
+
+
+def test_the_numeric_observation_is_the_named_entries_of_the_percept():
+    env = NumericSoccerEnv(GameConfig.draw(6), Roster.full(2, 2))
+    vectors = env.reset().observation
+    p = env.percepts
+    names = observation_names(env.objects)
+    assert vectors.shape == (4, len(names)) and vectors.dtype == np.float32 and np.isfinite(vectors).all()
+    col = {n: j for j, n in enumerate(names)}
+    for i in range(4):
+        for k, obj in enumerate(env.objects):
+            assert vectors[i, col[f"{obj}.seen"]] == float(p.seen[i, k])
+            want = p.vision[i, k] if p.seen[i, k] else np.zeros(3)
+            assert vectors[i, [col[f"{obj}.{c}"] for c in ("d", "theta", "phi")]] == pytest.approx(want, abs=1e-5)
+        assert vectors[i, col[f"playmode={p.playmode}"]] == 1.0
+        assert vectors[i, [col[f"playmode={m}"] for m in PLAY_MODES]].sum() == 1.0
+        assert vectors[i, col["agent_state"]] == float(p.agent_state)
+    assert (vectors[:, col["time"]] == np.float32(p.time)).all()
+
+
+def test_a_numeric_action_drives_only_where_its_flag_is_on():
+    env = NumericSoccerEnv(GameConfig.draw(6, noise=Noise.off()), Roster.full(2, 0))
+    env.reset()
+    lo, hi = env.action_spec().minimum, env.action_spec().maximum
+    assert lo.shape == hi.shape == (2, len(ACTION_NAMES)) and (lo <= hi).all()
+    start = env.game.world.player_pos[:, :2].copy()
+    action = np.zeros((2, len(ACTION_NAMES)), np.float32)
+    action[:, ACTION_NAMES.index("drive.x")] = 100.0
+    action[0, ACTION_NAMES.index("drive.on")] = 1.0  # agent 0 drives; agent 1's drive is off
+    for _ in range(10):
+        env.step(action)
+    moved = np.linalg.norm(env.game.world.player_pos[:, :2] - start, axis=1)
+    assert moved[0] > 1.0 and moved[1] < 0.05
+    with pytest.raises(ValueError, match="action vectors must have shape"):
+        env.step(np.zeros((2, 3)))

@@ -6,7 +6,7 @@ import pytest
 pytest.importorskip("pettingzoo")
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
-from soccer.pettingzoo_env import SoccerParallelEnv  # noqa: E402
+from soccer.pettingzoo_env import NumericParallelEnv, SoccerParallelEnv  # noqa: E402
 from soccer.sim.config import GameConfig, Timing  # noqa: E402
 from soccer.sim.roster import Roster  # noqa: E402
 
@@ -54,3 +54,21 @@ def test_max_cycles_truncates_every_agent_and_reset_starts_again():
     assert env.agents == [] and env.game.playmode != "GameOver"
     env.reset(seed=3)
     assert env.agents == env.possible_agents and env.steps == 0
+
+
+@pytest.mark.parametrize("max_cycles", [None, 12])
+def test_parallel_api_of_the_numeric_form(max_cycles):
+    env = NumericParallelEnv(GameConfig.draw(1, timing=SHORT), Roster.full(3, 3), max_cycles=max_cycles)
+    parallel_api_test(env, num_cycles=40)
+
+
+def test_numeric_observations_and_sampled_actions_lie_in_their_boxes():
+    env = NumericParallelEnv(GameConfig.draw(3, timing=SHORT), Roster.full(2, 2))
+    obs, _ = env.reset(seed=7)
+    for agent in env.agents:
+        env.action_space(agent).seed(1)
+    while env.agents:
+        for agent, o in obs.items():
+            assert env.observation_space(agent).contains(o), agent
+        obs, *_ = env.step({agent: env.action_space(agent).sample() for agent in env.agents})
+    assert np.isfinite(env.game.world.ball_pos).all()
