@@ -1,0 +1,92 @@
+"""A single-agent Gymnasium environment: one player learns, the others are played by named policies
+(install the `rl` extra).
+
+`SoloEnv`: the learner is `left_1`, alone on its team; the opponents (`right_1` ...) are a policy of
+`soccer match` (`chaser`, `fnb`, `random`, ..., or FILE.py:Class). The learner observes in the numeric
+form of `soccer.numeric` (a float32 box) and acts with its action vector scaled to [-1, 1], as learning
+libraries prefer: -1 and 1 are the ends of `numeric.action_bounds`, so the zero action sends nothing and
+an `.on` flag sends its command above 0. Its reward is the game's goal reward (+1 when its team scores in
+the cycle, -1 when the other does). An episode terminates at GameOver and is truncated after
+`max_cycles` steps.
+
+Registered (importing this module registers them; `gymnasium.make("soccer.gym_env:soccer3d/OneVsOne-v0")`
+imports it itself):
+- `soccer3d/OneVsOne-v0`: against one `chaser`, 60 s (300 cycles);
+- `soccer3d/Striker-v0`: against a lone keeper of the paper's agent (`fnb` with one player guards its goal
+  and catches), 60 s.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from . import numeric
+from .env import check_max_cycles
+from .protocol.actions import Actions
+from .seeding import stream
+from .sim.config import GameConfig
+from .sim.game import Game
+from .sim.roster import Roster
+
+
+class SoloEnv(gymnasium.Env):
+    """`left_1` learns against `opponents` (a policy name of `soccer match`, `players` of them) in the
+    game of `config` (default: the game drawn from `seed`); see the module's docstring."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        opponents: str = "chaser",
+        players: int = 1,
+        config: GameConfig | None = None,
+        seed: int = 0,
+        max_cycles: int | None = 300,
+    ) -> None:
+        from .tools.match import make_policy  # the policies live with the match tools
+
+        self.max_cycles = check_max_cycles(max_cycles)
+        self.game = Game(config or GameConfig.draw(seed), Roster.full(1, players))
+        self._make_policy, self._opponents = make_policy, opponents
+        make_policy(opponents, np.random.default_rng(0))  # a bad name fails here, not at the first reset
+        self._theirs = np.flatnonzero(self.game.world.side == 1)
+        f = self.game.config.field
+        self._lo, self._hi = numeric.action_bounds(f.half_length, f.half_width, f.wall_height)
+        self.action_space = spaces.Box(-1.0, 1.0, (len(self._lo),), np.float32)
+        size = len(numeric.observation_names(self.game.objects))
+        self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
+        self._policy = None
+        self._percepts = None
+        self.steps = 0
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is None:  # every episode other noise, from the generator Gymnasium seeded
+            seed = int(self.np_random.integers(2**62))
+        self._percepts = self.game.reset(seed=seed)
+        self._policy = self._make_policy(self._opponents, stream(seed, "team", 1))
+        self.steps = 0
+        return self._observation(), {}
+
+    def step(self, action):
+        if self._percepts is None:
+            raise RuntimeError("call reset before step")
+        a = np.asarray(action, float).reshape(1, -1)
+        mine = numeric.actions_from_vectors(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
+        theirs = self._policy.act(self._percepts.take(self._theirs))
+        n = self.game.n_agents
+        cycle = self.game.step(Actions.combine(n, [(np.array([0]), mine), (self._theirs, theirs)]))
+        self._percepts = cycle.percepts
+        self.steps += 1
+        terminated = cycle.playmode == "GameOver"
+        truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
+        return self._observation(), float(cycle.reward[0]), terminated, truncated, {}
+
+    def _observation(self) -> np.ndarray:
+        return numeric.observation_vectors(self._percepts.observation())[0]
+
+
+gymnasium.register("soccer3d/OneVsOne-v0", entry_point=SoloEnv, kwargs={"opponents": "chaser"})
+gymnasium.register("soccer3d/Striker-v0", entry_point=SoloEnv, kwargs={"opponents": "fnb"})

@@ -1,0 +1,60 @@
+"""The single-agent Gymnasium environments, checked by Gymnasium's own env checker."""
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+from soccer import gym_env  # noqa: E402  (registers the environments)
+from soccer.numeric import ACTION_NAMES  # noqa: E402
+
+IDS = ("soccer3d/OneVsOne-v0", "soccer3d/Striker-v0")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasiums_checker_passes_on_every_registered_env(env_id):
+    env = gymnasium.make(env_id, max_cycles=20)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_make_imports_the_module_itself():
+    env = gymnasium.make("soccer.gym_env:soccer3d/OneVsOne-v0")
+    assert isinstance(env.unwrapped, gym_env.SoloEnv)
+
+
+def test_an_episode_is_truncated_after_max_cycles_and_the_same_seed_plays_it_again():
+    def episode():
+        env = gymnasium.make("soccer3d/OneVsOne-v0", max_cycles=25)
+        obs, _ = env.reset(seed=4)
+        env.action_space.seed(4)
+        seen, steps = [obs], 0
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+            seen.append(obs)
+            steps += 1
+            if terminated or truncated:
+                return np.array(seen), steps, terminated, truncated
+
+    a, steps, terminated, truncated = episode()
+    assert steps == 25 and truncated and not terminated
+    b, *_ = episode()
+    assert np.array_equal(a, b)
+
+
+def test_the_learner_drives_and_the_opponent_plays():
+    env = gym_env.SoloEnv("chaser", max_cycles=None, seed=3)
+    env.reset(seed=1)
+    start = env.game.world.player_pos.copy()
+    action = np.zeros(len(ACTION_NAMES), np.float32)  # the middle of every range; every flag off
+    action[ACTION_NAMES.index("drive.x")], action[ACTION_NAMES.index("drive.on")] = 1.0, 1.0  # full drive, on
+    for _ in range(40):  # through BeforeKickOff into play: the chaser runs at the ball
+        env.step(action)
+    moved = np.linalg.norm(env.game.world.player_pos[:, :2] - start[:, :2], axis=1)
+    assert moved[0] > 1.0 and moved[1] > 1.0
+
+
+def test_an_unknown_opponent_is_refused_at_once():
+    with pytest.raises(ValueError, match="nobody"):
+        gym_env.SoloEnv("nobody")
