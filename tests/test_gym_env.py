@@ -58,3 +58,21 @@ def test_the_learner_drives_and_the_opponent_plays():
 def test_an_unknown_opponent_is_refused_at_once():
     with pytest.raises(ValueError, match="nobody"):
         gym_env.SoloEnv("nobody")
+
+
+@pytest.mark.parametrize("kind", ["sync", "async"])
+def test_gymnasium_vector_envs_step_the_solo_env(kind):
+    """`gymnasium.make_vec` with the sync and the async vector env: two envs step together, each its
+    own episode, and truncate after max_cycles (then reset by themselves)."""
+    envs = gymnasium.make_vec("soccer3d/OneVsOne-v0", num_envs=2, vectorization_mode=kind, max_cycles=6)
+    try:
+        obs, _ = envs.reset(seed=[1, 2])
+        assert obs.shape == (2, envs.single_observation_space.shape[0])
+        assert not np.array_equal(obs[0], obs[1])  # two seeds, two noises
+        truncated = []
+        for _ in range(6):
+            obs, reward, term, trunc, _ = envs.step(envs.action_space.sample())
+            truncated.append(trunc.copy())
+        assert reward.shape == (2,) and not np.array(truncated)[:5].any() and truncated[5].all()
+    finally:
+        envs.close()

@@ -535,3 +535,63 @@ def bench_tournament(game_seconds: float = 60.0, seeds: int = 4, workers: int = 
     )
     out["same_rows"] = tables["ray"] == tables["local"] == tables["local_1"]
     return out
+
+
+WARM_STEPS = 5  # steps of every env before bench_rl times it
+
+
+def bench_rl(seconds: float = 60.0, seed: int = 0, counts=(1, 2, 4)) -> dict:
+    """Environment steps per second of the single-agent Gymnasium env (`soccer3d/OneVsOne-v0`: the
+    learner against a chaser, random actions): one env alone, and N envs in Gymnasium's sync vector env
+    (one process) and async one (a process each), for N in `counts`; beside the raw world of the same
+    1 v 1 game stepping with no commands (no agent stack, no policy). `seconds` of game time per
+    measurement; a vector env's steps count every env's."""
+    import gymnasium
+
+    from .. import gym_env  # noqa: F401  (registers the envs)
+    from ..protocol.actions import Actions
+    from ..sim.game import Game
+    from ..sim.roster import Roster
+
+    steps = max(1, int(round(seconds / 0.2)))
+
+    from localization.mcl import load_kernel
+
+    load_kernel()  # numba's import and the kernel's load (the chaser localizes), before any timing
+
+    def rate(env, vector: int) -> float:
+        env.reset(seed=seed if vector == 0 else [seed + k for k in range(vector)])
+        env.action_space.seed(seed)
+        actions = [env.action_space.sample() for _ in range(steps)]
+        for a in actions[:WARM_STEPS]:  # the policies' first percept (they build their stacks there)
+            env.step(a)
+        start = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        return steps * max(vector, 1) / (time.perf_counter() - start)
+
+    out: dict = {"game_seconds": steps * 0.2, "single": None, "sync": {}, "async": {}}
+    print("  one env ...", file=sys.stderr)
+    env = gymnasium.make("soccer3d/OneVsOne-v0", max_cycles=None)
+    out["single"] = rate(env, 0)
+    env.close()
+    for kind in ("sync", "async"):
+        for n in counts:
+            print(f"  {n} envs, {kind} ...", file=sys.stderr)
+            envs = gymnasium.make_vec("soccer3d/OneVsOne-v0", num_envs=n, vectorization_mode=kind, max_cycles=None)
+            try:
+                out[kind][n] = rate(envs, n)
+            finally:
+                envs.close()
+    game = Game(GameConfig.draw(seed), Roster.full(1, 1))
+    game.reset()
+    none = Actions.none(game.n_agents)
+    start = time.perf_counter()
+    for _ in range(steps):
+        game.step(none)
+    out["world_alone"] = steps / (time.perf_counter() - start)
+    out["single_over_world"] = out["single"] / out["world_alone"]
+    out["async_over_single"] = {n: v / out["single"] for n, v in out["async"].items()}
+    out["units"] = "environment steps (0.2 s cycles) per wall second, over all envs of a vector env"
+    out["machine"] = machine()
+    return out

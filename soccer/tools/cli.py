@@ -316,10 +316,10 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_decision, bench_localization, bench_match, bench_tournament, bench_world
+    from .bench import bench_decision, bench_localization, bench_match, bench_rl, bench_tournament, bench_world
 
-    if args.seconds is not None and args.what not in ("world", "match", "tournament"):
-        raise ValueError(f"--seconds applies to bench world, match and tournament, not to bench {args.what}")
+    if args.seconds is not None and args.what not in ("world", "match", "tournament", "rl"):
+        raise ValueError(f"--seconds applies to bench world, match, tournament and rl, not to bench {args.what}")
     if args.workers is not None and args.what not in ("world", "tournament"):
         raise ValueError(f"--workers applies to bench world and tournament, not to bench {args.what}")
     if args.what == "world":
@@ -338,6 +338,8 @@ def cmd_bench(args) -> int:
         _print(bench_tournament(game_seconds=args.seconds or 60.0, workers=args.workers or 2), args.json)
     elif args.what == "localization":
         _print(bench_localization(seed=args.seed), args.json)
+    elif args.what == "rl":
+        _print(bench_rl(seconds=args.seconds or 60.0, seed=args.seed), args.json)
     else:
         _print(bench_decision(seed=args.seed), args.json)
     return 0
@@ -650,21 +652,24 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
     b.add_argument(
         "what",
-        choices=("world", "localization", "decision", "match", "tournament"),
+        choices=("world", "localization", "decision", "match", "tournament", "rl"),
         help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
         "raw mj_step and dm_control; localization: one filter "
         "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
         "decision: one receiver choice and training throughput against scikit-learn's GaussianNB; "
         "match: a whole 11 v 11 match of the paper's agents, with and without recording, against "
         "the world alone, and its cycle by layer; tournament: a round robin on one and on W local "
-        "processes and on W Ray workers, matches per hour and Ray's cost per task",
+        "processes and on W Ray workers, matches per hour and Ray's cost per task; rl: steps per second of the "
+        "single-agent Gymnasium env, alone and as 1, 2 and 4 envs in Gymnasium's sync and async vector envs, "
+        "against the raw world",
     )
     b.add_argument(
         "--seconds",
         type=_ranged("--seconds", 0.2, 3600.0, "s"),
         default=None,
         help="world: simulated seconds of random play per measurement (default 20); match: game time of "
-        "the match, in two halves (default 600); tournament: of each match (default 60); 0.2-3600",
+        "the match, in two halves (default 600); tournament: of each match (default 60); rl: of each "
+        "measurement (default 60); 0.2-3600",
     )
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
     b.add_argument(

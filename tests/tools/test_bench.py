@@ -22,3 +22,16 @@ def test_the_localization_benchmark_times_the_kernel_beside_its_reference():
     assert set(r["per_update_us"]) == {"numba", "numpy"} and r["agents"] == 22
     assert r["per_update_us"]["numba"][50] > 0 and r["per_update_us"]["numpy"][50] > 0
     assert r["numba_over_numpy"][50] == pytest.approx(r["per_update_us"]["numpy"][50] / r["per_update_us"]["numba"][50])
+
+
+def test_the_rl_benchmark_times_the_gymnasium_env_alone_and_vectorised_beside_the_world():
+    pytest.importorskip("gymnasium")
+    from soccer.tools.bench import bench_rl
+
+    r = bench_rl(seconds=2.0, counts=(1, 2))
+    assert r["game_seconds"] == pytest.approx(2.0)
+    assert r["single"] > 0 and r["world_alone"] > 0
+    assert set(r["sync"]) == set(r["async"]) == {1, 2} and all(
+        v > 0 for v in [*r["sync"].values(), *r["async"].values()]
+    )
+    assert r["single_over_world"] == pytest.approx(r["single"] / r["world_alone"])
