@@ -35,7 +35,7 @@ class SoloEnv(gymnasium.Env):
     """`left_1` learns against `opponents` (a policy name of `soccer match`, `players` of them) in the
     game of `config` (default: the game drawn from `seed`); see the module's docstring."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
 
     def __init__(
         self,
@@ -44,11 +44,16 @@ class SoloEnv(gymnasium.Env):
         config: GameConfig | None = None,
         seed: int = 0,
         max_cycles: int | None = 300,
+        render_mode: str | None = None,
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
         self.max_cycles = check_max_cycles(max_cycles)
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
         self.game = Game(config or GameConfig.draw(seed), Roster.full(1, players))
+        self._view = None
         self._make_policy, self._opponents = make_policy, opponents
         make_policy(opponents, np.random.default_rng(0))  # a bad name fails here, not at the first reset
         self._theirs = np.flatnonzero(self.game.world.side == 1)
@@ -83,6 +88,21 @@ class SoloEnv(gymnasium.Env):
         terminated = cycle.playmode == "GameOver"
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
         return self._observation(), float(cycle.reward[0]), terminated, truncated, {}
+
+    def render(self) -> np.ndarray | None:
+        """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320)."""
+        if self.render_mode is None:
+            return None
+        if self._view is None:
+            from .sim.render import TopView
+
+            self._view = TopView(self.game.world)
+        return self._view.render()
+
+    def close(self) -> None:
+        if self._view is not None:
+            self._view.close()
+            self._view = None
 
     def _observation(self) -> np.ndarray:
         return numeric.observation_vectors(self._percepts.observation())[0]

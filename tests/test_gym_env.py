@@ -76,3 +76,51 @@ def test_gymnasium_vector_envs_step_the_solo_env(kind):
         assert reward.shape == (2,) and not np.array(truncated)[:5].any() and truncated[5].all()
     finally:
         envs.close()
+
+
+RENDER = """
+import json, gymnasium, numpy as np
+from gymnasium.utils.env_checker import check_env
+from soccer import gym_env
+try:
+    env = gymnasium.make("soccer3d/OneVsOne-v0", render_mode="rgb_array", max_cycles=10)
+    env.reset(seed=1)
+    first = env.render()
+except RuntimeError as e:
+    print(json.dumps({"no_renderer": str(e)}))
+    raise SystemExit
+for _ in range(8):
+    env.step(env.action_space.sample())
+check_env(env.unwrapped)  # with its render check
+img = env.render()
+colours = len(np.unique(img.reshape(-1, 3), axis=0))
+print(json.dumps({"shape": list(img.shape), "dtype": str(img.dtype), "colours": colours}))
+"""
+
+
+def test_rgb_array_renders_the_field_from_above():
+    """In a fresh interpreter with MUJOCO_GL=egl (MuJoCo reads it at import): a 480 x 320 image with the
+    field, goals and players in it; skipped where no EGL exists (the error names what to set)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", RENDER],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "MUJOCO_GL": "egl"},
+    )
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if "no_renderer" in out:
+        assert "MUJOCO_GL=egl" in out["no_renderer"]
+        pytest.skip(f"no offscreen renderer here: {out['no_renderer']}")
+    assert out["shape"] == [320, 480, 3] and out["dtype"] == "uint8" and out["colours"] > 50
+
+
+def test_a_bad_render_mode_is_refused():
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+        gym_env.SoloEnv(render_mode="human")
