@@ -5,9 +5,12 @@
 `soccer match` (`chaser`, `fnb`, `random`, ..., or FILE.py:Class). The learner observes in the numeric
 form of `soccer.numeric` (a float32 box) and acts with its action vector scaled to [-1, 1], as learning
 libraries prefer: -1 and 1 are the ends of `numeric.action_bounds`, so the zero action sends nothing and
-an `.on` flag sends its command above 0. Its reward is the game's goal reward (+1 when its team scores in
-the cycle, -1 when the other does). An episode terminates at GameOver and is truncated after
-`max_cycles` steps.
+an `.on` flag sends its command above 0. Its reward (`reward`, REWARDS) is by default the game's goal reward
+(+1 when its team scores in the cycle, -1 when the other does); "progress" is the metres the ball moved
+towards the opponent goal in the cycle (negative away from it); "possession" is 1 in a cycle whose last touch
+of the ball was the learner's and 0 otherwise (the last touch stays its until another player touches the
+ball). Every step's `info["rewards"]` holds all three. An episode terminates at GameOver and is truncated
+after `max_cycles` steps.
 
 Registered (importing this module registers them; `gymnasium.make("soccer.gym_env:soccer3d/OneVsOne-v0")`
 imports it itself):
@@ -30,6 +33,8 @@ from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
 
+REWARDS = ("goal", "progress", "possession")
+
 
 class SoloEnv(gymnasium.Env):
     """`left_1` learns against `opponents` (a policy name of `soccer match`, `players` of them) in the
@@ -45,6 +50,7 @@ class SoloEnv(gymnasium.Env):
         seed: int = 0,
         max_cycles: int | None = 300,
         render_mode: str | None = None,
+        reward: str = "goal",
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
@@ -52,6 +58,9 @@ class SoloEnv(gymnasium.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
+        self.reward = reward
         self.game = Game(config or GameConfig.draw(seed), Roster.full(1, players))
         self._view = None
         self._make_policy, self._opponents = make_policy, opponents
@@ -73,6 +82,8 @@ class SoloEnv(gymnasium.Env):
         self._percepts = self.game.reset(seed=seed)
         self._policy = self._make_policy(self._opponents, stream(seed, "team", 1))
         self.steps = 0
+        self._ball_x = float(self.game.world.ball_pos[0])
+        self._last_touch = None
         return self._observation(), {}
 
     def step(self, action):
@@ -85,9 +96,18 @@ class SoloEnv(gymnasium.Env):
         cycle = self.game.step(Actions.combine(n, [(np.array([0]), mine), (self._theirs, theirs)]))
         self._percepts = cycle.percepts
         self.steps += 1
+        ball_x = float(self.game.world.ball_pos[0])  # the learner attacks +x (the left team)
+        if cycle.touches:
+            self._last_touch = cycle.touches[-1][1]
+        rewards = {
+            "goal": float(cycle.reward[0]),
+            "progress": ball_x - self._ball_x,
+            "possession": float(self._last_touch == 0),
+        }
+        self._ball_x = ball_x
         terminated = cycle.playmode == "GameOver"
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
-        return self._observation(), float(cycle.reward[0]), terminated, truncated, {}
+        return self._observation(), rewards[self.reward], terminated, truncated, {"rewards": rewards}
 
     def render(self) -> np.ndarray | None:
         """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320)."""

@@ -124,3 +124,33 @@ def test_rgb_array_renders_the_field_from_above():
 def test_a_bad_render_mode_is_refused():
     with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
         gym_env.SoloEnv(render_mode="human")
+
+
+def test_the_reward_options_follow_the_ball_and_the_last_touch():
+    """The learner behind the ball, in play, kicks it at full power towards the opponent goal: the
+    progress reward adds up to the ball's gain along x, possession is 1 from its kick on, and every
+    step's info holds all three rewards (the chosen one is the reward)."""
+    env = gym_env.SoloEnv("chaser", seed=3, max_cycles=None, reward="progress")
+    env.reset(seed=2)
+    w = env.game.world
+    w.teleport([0, 1], [[-0.37, 0.0], [-30.0, 20.0]], "test")
+    w.set_ball((0.0, 0.0, 0.111))
+    env.game.referee.set_mode("PlayOn")
+    kick = -np.ones(len(ACTION_NAMES), np.float32)  # every range at its low end, every flag off
+    kick[ACTION_NAMES.index("kick.power")] = kick[ACTION_NAMES.index("kick.on")] = 1.0  # flat, full power, on
+    idle = np.zeros(len(ACTION_NAMES), np.float32)
+    start, total, infos = float(w.ball_pos[0]), 0.0, []
+    for action in [kick] + [idle] * 10:
+        _, reward, *_, info = env.step(action)
+        total += reward
+        infos.append(info["rewards"])
+        assert reward == info["rewards"]["progress"]
+    assert total == pytest.approx(float(w.ball_pos[0]) - start) and total > 5.0
+    kicked = next(k for k, i in enumerate(infos) if i["possession"] == 1.0)
+    assert all(i["possession"] == 1.0 for i in infos[kicked:]) and kicked <= 2
+    assert all(set(i) == {"goal", "progress", "possession"} for i in infos)
+
+
+def test_an_unknown_reward_is_refused():
+    with pytest.raises(ValueError, match="reward must be one of goal, progress, possession"):
+        gym_env.SoloEnv(reward="points")
