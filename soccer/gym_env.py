@@ -10,13 +10,16 @@ an `.on` flag sends its command above 0. Its reward (`reward`, REWARDS) is by de
 towards the opponent goal in the cycle (negative away from it); "possession" is 1 in a cycle whose last touch
 of the ball was the learner's and 0 otherwise (the last touch stays its until another player touches the
 ball). Every step's `info["rewards"]` holds all three. An episode terminates at GameOver and is truncated
-after `max_cycles` steps.
+after `max_cycles` steps. It starts (`start`, STARTS) at the kick-off, or "at_ball": in play, the ball at a
+point drawn in the middle of the field (|x| <= 20 m, |y| <= 15 m), the learner 1 m behind it (on the side of
+its own goal) and every opponent 3-8 m from the ball in a drawn direction, all drawn from the episode's seed.
 
 Registered (importing this module registers them; `gymnasium.make("soccer.gym_env:soccer3d/OneVsOne-v0")`
 imports it itself):
 - `soccer3d/OneVsOne-v0`: against one `chaser`, 60 s (300 cycles);
 - `soccer3d/Striker-v0`: against a lone keeper of the paper's agent (`fnb` with one player guards its goal
-  and catches), 60 s.
+  and catches), 60 s;
+- `soccer3d/OneVsOneAtBall-v0`: against one `chaser`, starting "at_ball", 60 s.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from .sim.game import Game
 from .sim.roster import Roster
 
 REWARDS = ("goal", "progress", "possession")
+STARTS = ("kickoff", "at_ball")
 
 
 class SoloEnv(gymnasium.Env):
@@ -51,6 +55,7 @@ class SoloEnv(gymnasium.Env):
         max_cycles: int | None = 300,
         render_mode: str | None = None,
         reward: str = "goal",
+        start: str = "kickoff",
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
@@ -61,6 +66,9 @@ class SoloEnv(gymnasium.Env):
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
         self.reward = reward
+        if start not in STARTS:
+            raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
+        self.start = start
         self.game = Game(config or GameConfig.draw(seed), Roster.full(1, players))
         self._view = None
         self._make_policy, self._opponents = make_policy, opponents
@@ -81,6 +89,8 @@ class SoloEnv(gymnasium.Env):
             seed = int(self.np_random.integers(2**62))
         self._percepts = self.game.reset(seed=seed)
         self._policy = self._make_policy(self._opponents, stream(seed, "team", 1))
+        if self.start == "at_ball":
+            self._at_ball(stream(seed, "start"))
         self.steps = 0
         self._ball_x = float(self.game.world.ball_pos[0])
         self._last_touch = None
@@ -90,11 +100,7 @@ class SoloEnv(gymnasium.Env):
         if self._percepts is None:
             raise RuntimeError("call reset before step")
         a = np.asarray(action, float).reshape(1, -1)
-        mine = numeric.actions_from_vectors(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
-        theirs = self._policy.act(self._percepts.take(self._theirs))
-        n = self.game.n_agents
-        cycle = self.game.step(Actions.combine(n, [(np.array([0]), mine), (self._theirs, theirs)]))
-        self._percepts = cycle.percepts
+        cycle = self._cycle(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
         self.steps += 1
         ball_x = float(self.game.world.ball_pos[0])  # the learner attacks +x (the left team)
         if cycle.touches:
@@ -108,6 +114,30 @@ class SoloEnv(gymnasium.Env):
         terminated = cycle.playmode == "GameOver"
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
         return self._observation(), rewards[self.reward], terminated, truncated, {"rewards": rewards}
+
+    def _at_ball(self, rng: np.random.Generator) -> None:
+        """The "at_ball" start: one cycle of BeforeKickOff (the policies take their first percept, which
+        carries GameInfo), then the trainer's placement in PlayOn, then one cycle for the percepts to show it."""
+        self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
+        w = self.game.world
+        ball = np.array([rng.uniform(-20.0, 20.0), rng.uniform(-15.0, 15.0)])
+        angle = rng.uniform(-np.pi, np.pi, len(self._theirs))
+        spots = ball + rng.uniform(3.0, 8.0, len(self._theirs))[:, None] * np.column_stack(
+            [np.cos(angle), np.sin(angle)]
+        )
+        w.set_ball((*ball, w.config.bodies.ball_radius))
+        w.teleport([0, *self._theirs], np.vstack([ball - (1.0, 0.0), spots]), "start")
+        self.game.referee.set_mode("PlayOn")
+        self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
+
+    def _cycle(self, vectors: np.ndarray):
+        """One cycle with the learner's action vectors (1, len(ACTION_NAMES)) and the opponents' policy."""
+        mine = numeric.actions_from_vectors(vectors)
+        theirs = self._policy.act(self._percepts.take(self._theirs))
+        n = self.game.n_agents
+        cycle = self.game.step(Actions.combine(n, [(np.array([0]), mine), (self._theirs, theirs)]))
+        self._percepts = cycle.percepts
+        return cycle
 
     def render(self) -> np.ndarray | None:
         """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320)."""
@@ -130,3 +160,6 @@ class SoloEnv(gymnasium.Env):
 
 gymnasium.register("soccer3d/OneVsOne-v0", entry_point=SoloEnv, kwargs={"opponents": "chaser"})
 gymnasium.register("soccer3d/Striker-v0", entry_point=SoloEnv, kwargs={"opponents": "fnb"})
+gymnasium.register(
+    "soccer3d/OneVsOneAtBall-v0", entry_point=SoloEnv, kwargs={"opponents": "chaser", "start": "at_ball"}
+)

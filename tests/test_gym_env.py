@@ -9,7 +9,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from soccer import gym_env  # noqa: E402  (registers the environments)
 from soccer.numeric import ACTION_NAMES  # noqa: E402
 
-IDS = ("soccer3d/OneVsOne-v0", "soccer3d/Striker-v0")
+IDS = ("soccer3d/OneVsOne-v0", "soccer3d/Striker-v0", "soccer3d/OneVsOneAtBall-v0")
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -154,3 +154,22 @@ def test_the_reward_options_follow_the_ball_and_the_last_touch():
 def test_an_unknown_reward_is_refused():
     with pytest.raises(ValueError, match="reward must be one of goal, progress, possession"):
         gym_env.SoloEnv(reward="points")
+
+
+def test_the_at_ball_start_is_in_play_with_the_learner_behind_the_ball_and_seeded():
+    env = gymnasium.make("soccer3d/OneVsOneAtBall-v0")
+    first, _ = env.reset(seed=9)
+    game = env.unwrapped.game
+    w = game.world
+    assert game.playmode == "PlayOn" and env.unwrapped.steps == 0
+    gap = w.ball_pos[:2] - w.player_pos[0, :2]
+    assert np.linalg.norm(gap) == pytest.approx(1.0, abs=0.3) and gap[0] > 0.5  # behind it, towards its own goal
+    assert 2.5 <= np.linalg.norm(w.player_pos[1, :2] - w.ball_pos[:2]) <= 8.5
+    again, _ = env.reset(seed=9)
+    other, _ = env.reset(seed=10)
+    assert np.array_equal(first, again) and not np.array_equal(first, other)
+
+
+def test_an_unknown_start_is_refused():
+    with pytest.raises(ValueError, match="start must be one of kickoff, at_ball"):
+        gym_env.SoloEnv(start="midfield")
