@@ -20,6 +20,10 @@ imports it itself):
 - `soccer3d/Striker-v0`: against a lone keeper of the paper's agent (`fnb` with one player guards its goal
   and catches), 60 s;
 - `soccer3d/OneVsOneAtBall-v0`: against one `chaser`, starting "at_ball", 60 s.
+
+Rendering: `render_mode="rgb_array"` draws the field from above; `render_mode="rerun"` records every episode as
+it is played to RECORDINGS/episode_<k>.rrd (the game's entities of `soccer match --rrd`), RECORDINGS being
+`recordings=DIR` or else a fresh temporary folder (`env.recordings` names it).
 """
 
 from __future__ import annotations
@@ -44,7 +48,7 @@ class SoloEnv(gymnasium.Env):
     """`left_1` learns against `opponents` (a policy name of `soccer match`, `players` of them) in the
     game of `config` (default: the game drawn from `seed`); see the module's docstring."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
+    metadata = {"render_modes": ["rgb_array", "rerun"], "render_fps": 5}
 
     def __init__(
         self,
@@ -56,13 +60,21 @@ class SoloEnv(gymnasium.Env):
         render_mode: str | None = None,
         reward: str = "goal",
         start: str = "kickoff",
+        recordings: str | None = None,
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
         self.max_cycles = check_max_cycles(max_cycles)
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.render_mode = render_mode
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'rerun', got {render_mode!r}")
+        if recordings is not None and render_mode != "rerun":
+            raise ValueError("recordings (a folder for the episodes' .rrd files) go with render_mode 'rerun' only")
+        if render_mode == "rerun" and recordings is None:  # a fresh folder of its own; `recordings` names it
+            import tempfile
+
+            recordings = tempfile.mkdtemp(prefix="soccer3d-episodes-")
+        self.render_mode, self.recordings = render_mode, recordings
+        self._recording, self._episode = None, 0
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
         self.reward = reward
@@ -94,6 +106,8 @@ class SoloEnv(gymnasium.Env):
         self.steps = 0
         self._ball_x = float(self.game.world.ball_pos[0])
         self._last_touch = None
+        if self.render_mode == "rerun":
+            self._record_episode()
         return self._observation(), {}
 
     def step(self, action):
@@ -113,6 +127,11 @@ class SoloEnv(gymnasium.Env):
         self._ball_x = ball_x
         terminated = cycle.playmode == "GameOver"
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
+        if self._recording is not None:
+            self._frame()
+            if terminated or truncated:
+                self._recording.close()
+                self._recording = None
         return self._observation(), rewards[self.reward], terminated, truncated, {"rewards": rewards}
 
     def _at_ball(self, rng: np.random.Generator) -> None:
@@ -140,8 +159,9 @@ class SoloEnv(gymnasium.Env):
         return cycle
 
     def render(self) -> np.ndarray | None:
-        """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320)."""
-        if self.render_mode is None:
+        """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320); with
+        "rerun" every step is recorded as it is played, and this returns None."""
+        if self.render_mode != "rgb_array":
             return None
         if self._view is None:
             from .sim.render import TopView
@@ -153,6 +173,28 @@ class SoloEnv(gymnasium.Env):
         if self._view is not None:
             self._view.close()
             self._view = None
+        if self._recording is not None:
+            self._recording.close()
+            self._recording = None
+
+    def _record_episode(self) -> None:
+        """With render_mode "rerun": a recording of the episode now starting, RECORDINGS/episode_<k>.rrd (the
+        last one closed first; each file is whole once closed, as `soccer match --rrd` writes)."""
+        from .tools.files import output_dir
+        from .tools.recording import Recording
+
+        if self._recording is not None:
+            self._recording.close()
+        folder = output_dir(self.recordings, "recordings")
+        f = self.game.config.field
+        self._recording = Recording(folder / f"episode_{self._episode}.rrd", f, *f.landmarks())
+        self._episode += 1
+        self._recording.name_players(self.game.names, self.game.sides)
+        self._frame()
+
+    def _frame(self) -> None:
+        w, g = self.game.world, self.game
+        self._recording.game(w.time, w.player_pos, g.sides, w.ball_pos, g.playmode, g.score, game_time=g.game_time)
 
     def _observation(self) -> np.ndarray:
         return numeric.observation_vectors(self._percepts.observation())[0]

@@ -1,5 +1,7 @@
 """The single-agent Gymnasium environments, checked by Gymnasium's own env checker."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -122,7 +124,7 @@ def test_rgb_array_renders_the_field_from_above():
 
 
 def test_a_bad_render_mode_is_refused():
-    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+    with pytest.raises(ValueError, match="render_mode must be None, 'rgb_array' or 'rerun'"):
         gym_env.SoloEnv(render_mode="human")
 
 
@@ -173,3 +175,37 @@ def test_the_at_ball_start_is_in_play_with_the_learner_behind_the_ball_and_seede
 def test_an_unknown_start_is_refused():
     with pytest.raises(ValueError, match="start must be one of kickoff, at_ball"):
         gym_env.SoloEnv(start="midfield")
+
+
+def test_the_rerun_mode_records_every_episode_whole(tmp_path):
+    """render_mode "rerun": each episode to its own recording, closed (whole) when it ends, with the
+    ball's position at every step and the play mode."""
+    from rerun.chunk import RrdReader
+
+    env = gymnasium.make("soccer3d/OneVsOne-v0", render_mode="rerun", recordings=str(tmp_path), max_cycles=12)
+    for seed in (1, 2):
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            *_, terminated, truncated, _ = env.step(env.action_space.sample())
+            done = terminated or truncated
+    env.close()
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert files == ["episode_0.rrd", "episode_1.rrd"]
+    for name in files:
+        times = set()
+        for chunk in RrdReader(str(tmp_path / name)).stream().to_chunks():
+            batch = chunk.to_record_batch()
+            if str(chunk.entity_path) == "/game/ball" and "sim_time" in batch.schema.names:
+                times |= {t.total_seconds() for t in batch.column("sim_time").to_pylist()}
+        assert len(times) == 13  # the start and the 12 steps
+
+
+def test_the_rerun_mode_records_into_a_folder_of_its_own_and_only_it_takes_one(tmp_path):
+    env = gym_env.SoloEnv(render_mode="rerun", max_cycles=2)
+    env.reset(seed=1)
+    env.step(np.zeros(len(ACTION_NAMES), np.float32))
+    env.step(np.zeros(len(ACTION_NAMES), np.float32))
+    assert [p.name for p in Path(env.recordings).iterdir()] == ["episode_0.rrd"]
+    with pytest.raises(ValueError, match="go with render_mode 'rerun' only"):
+        gym_env.SoloEnv(recordings=str(tmp_path))
