@@ -100,6 +100,7 @@ print(json.dumps({"shape": list(img.shape), "dtype": str(img.dtype), "colours": 
 """
 
 
+@pytest.mark.slow
 def test_rgb_array_renders_the_field_from_above():
     """In a fresh interpreter with MUJOCO_GL=egl (MuJoCo reads it at import): a 480 x 320 image with the
     field, goals and players in it; skipped where no EGL exists (the error names what to set)."""
