@@ -7,7 +7,8 @@ form of `soccer.numeric` (a float32 box) and acts with its action vector scaled 
 libraries prefer: -1 and 1 are the ends of `numeric.action_bounds`, so the zero action sends nothing and
 an `.on` flag sends its command above 0. Its reward (`reward`, REWARDS) is by default the game's goal reward
 (+1 when its team scores in the cycle, -1 when the other does); "progress" is the metres the ball moved
-towards the opponent goal in the cycle (negative away from it); "possession" is 1 in a cycle whose last touch
+towards the opponent goal in a cycle that began in play (negative away from it; the referee's placements of
+the ball do not count); "possession" is 1 in a cycle whose last touch
 of the ball was the learner's and 0 otherwise (the last touch stays its until another player touches the
 ball). Every step's `info["rewards"]` holds all three. An episode terminates at GameOver and is truncated
 after `max_cycles` steps. It starts (`start`, STARTS) at the kick-off, or "at_ball": in play, the ball at a
@@ -42,6 +43,7 @@ from .sim.roster import Roster
 
 REWARDS = ("goal", "progress", "possession")
 STARTS = ("kickoff", "at_ball")
+MAX_PROGRESS = 6.0  # m: a ball at 30 m/s (above any kick's speed) covers this in a cycle
 
 
 class SoloEnv(gymnasium.Env):
@@ -114,6 +116,7 @@ class SoloEnv(gymnasium.Env):
         if self._percepts is None:
             raise RuntimeError("call reset before step")
         a = np.asarray(action, float).reshape(1, -1)
+        in_play = self.game.playmode == "PlayOn"
         cycle = self._cycle(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
         self.steps += 1
         ball_x = float(self.game.world.ball_pos[0])  # the learner attacks +x (the left team)
@@ -121,7 +124,8 @@ class SoloEnv(gymnasium.Env):
             self._last_touch = cycle.touches[-1][1]
         rewards = {
             "goal": float(cycle.reward[0]),
-            "progress": ball_x - self._ball_x,
+            # in play only, and not a jump no ball makes in a cycle: the referee's placements do not count
+            "progress": ball_x - self._ball_x if in_play and abs(ball_x - self._ball_x) <= MAX_PROGRESS else 0.0,
             "possession": float(self._last_touch == 0),
         }
         self._ball_x = ball_x

@@ -210,3 +210,21 @@ def test_the_rerun_mode_records_into_a_folder_of_its_own_and_only_it_takes_one(t
     assert [p.name for p in Path(env.recordings).iterdir()] == ["episode_0.rrd"]
     with pytest.raises(ValueError, match="go with render_mode 'rerun' only"):
         gym_env.SoloEnv(recordings=str(tmp_path))
+
+
+def test_the_progress_reward_does_not_count_the_referees_placement_after_a_goal():
+    """The ball sent into the opponent goal from 4 m: progress adds up the ball's way into the goal, and
+    nothing of its placement back at the centre for the kick-off."""
+    env = gym_env.SoloEnv("chaser", seed=3, max_cycles=None, reward="progress")
+    env.reset(seed=2)
+    w, f = env.game.world, env.game.config.field
+    w.teleport([0, 1], [[-30.0, 0.0], [-30.0, 20.0]], "test")
+    w.set_ball((f.half_length - 4.0, 0.0, 0.111), (8.0, 0.0, 0.0))
+    env.game.referee.set_mode("PlayOn")
+    env.step(np.zeros(len(ACTION_NAMES), np.float32))  # the first cycle from the trainer's placement
+    total = 0.0
+    for _ in range(40):
+        _, reward, *_, info = env.step(np.zeros(len(ACTION_NAMES), np.float32))
+        total += reward
+    assert env.game.score == (1, 0)
+    assert 0.0 < total < 6.0  # the rest of the way into the goal, not minus the way back to the centre
