@@ -320,6 +320,7 @@ def vision_log_likelihood(state, a, polar, seen, landmarks, sigma, height, out):
     acc = np.zeros(n, F)
     dist = np.empty(n, F)
     prod = np.ones(n)
+    x, y, pan, tilt = state[0, a], state[1, a], state[4, a], state[5, a]
     count = 0
     for k in range(seen.shape[1]):
         if not seen[a, k]:
@@ -328,7 +329,6 @@ def vision_log_likelihood(state, a, polar, seen, landmarks, sigma, height, out):
         lx, ly = F(landmarks[a, k, 0]), F(landmarks[a, k, 1])
         dz = F(landmarks[a, k, 2]) - F(height)
         od, ot, op = F(polar[a, k, 0]), F(polar[a, k, 1]), F(polar[a, k, 2])
-        x, y, pan, tilt = state[0, a], state[1, a], state[4, a], state[5, a]
         for i in range(n):
             dx = lx - x[i]
             dy = ly - y[i]

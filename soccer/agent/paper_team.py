@@ -268,15 +268,15 @@ class PaperTeam:
         pressed = len(opps) and norm(opps - b).min() < PRESSED
         align = ALIGN_PRESSED if pressed else ALIGN
 
-        def kick(target, power):
-            return kick_to_commands(m, here, v, b[None], target[None], power, align)
+        def kick(target, power, tolerance=align):
+            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance)
 
         if not keeper:
             aim, chance, now, chance_now = self._shot(i)
             if chance_now >= SHOT_CHANCE:  # the kick it can make now is good enough: take it
-                return kick_to_commands(m, here, v, b[None], now[None], 100.0, ALIGN_PRESSED), "shot"
+                return kick(now, 100.0, ALIGN_PRESSED), "shot"
             if chance >= SHOT_CHANCE:  # line up for the best aim
-                return kick_to_commands(m, here, v, b[None], aim[None], 100.0, SHOT_ALIGN), "shot"
+                return kick(aim, 100.0, SHOT_ALIGN), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
             ball_vel = nan_to_zero(wm.ball.velocity[i])

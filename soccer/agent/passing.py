@@ -71,9 +71,9 @@ def pass_lanes(ball, mates, opponents) -> np.ndarray:
     o = np.asarray(opponents, float)[:, None, :, :] - ball  # (A, 1, O, 2)
     along = np.clip(dot(o, t) / np.maximum(dot(t, t), 1e-12), 0.0, 1.0)
     gap = norm(o - along[..., None] * t)  # (A, T, O), NaN for unseen opponents
-    seen = np.isfinite(gap)
-    corridor = (seen & (np.where(seen, gap, np.inf) <= CORRIDOR)).sum(axis=-1)
-    lane_gap = np.minimum(np.where(seen, gap, np.inf).min(axis=-1, initial=np.inf), LANE_CAP)
+    gap = np.where(np.isfinite(gap), gap, np.inf)  # an unseen opponent: in no lane
+    corridor = (gap <= CORRIDOR).sum(axis=-1)
+    lane_gap = np.minimum(gap.min(axis=-1, initial=np.inf), LANE_CAP)
     return np.stack([corridor.astype(float), lane_gap], axis=-1)
 
 

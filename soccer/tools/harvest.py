@@ -254,12 +254,12 @@ def train_match_models(X: np.ndarray, y: np.ndarray, seed: int = 0) -> dict:
     if len(X) < 10 or len(set(y)) < 2:
         raise ValueError(f"training needs at least 10 examples of both outcomes, got {len(X)} of {sorted(set(y))}")
     learned, _, _ = learn_partitions(X, y, partitions, stream(seed, "match-folds"))
-    suffix = LANES if lanes else ""
-    return {
-        "fnb_match" + suffix: FuzzyNaiveBayes(partitions).fit(X, y),
-        "gnb_match" + suffix: GaussianNaiveBayes(len(partitions)).fit(X, y),
-        "fnb_match_learned" + suffix: FuzzyNaiveBayes(learned).fit(X, y),
-    }
+    models = (
+        FuzzyNaiveBayes(partitions).fit(X, y),
+        GaussianNaiveBayes(len(partitions)).fit(X, y),
+        FuzzyNaiveBayes(learned).fit(X, y),
+    )
+    return {name + (LANES if lanes else ""): model for name, model in zip(MATCH_MODELS, models)}
 
 
 def train(episodes, models_dir, seed: int = 0, lanes: bool = False) -> dict:

@@ -66,52 +66,55 @@ def test_everyone_beams_to_the_formation_before_kick_off():
     assert len({tuple(b) for b in acts.beam[:, :2].round(2)}) == 11  # a place each
 
 
-def test_with_the_goal_in_range_and_open_it_shoots_and_scores():
+def shots(players, ball, cycles):
+    """The left team (its keeper and left_2) with the ball, the right team's right_1 idle: whether it
+    shot within `cycles`, and the game."""
     g = game(2, 1)
     team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
     start(g, team)
-    place(g, [[-50.0, 0.0], [40.0, 0.0], [0.0, 30.0]], (41.0, 0.0))  # left_2 11.5 m out, the opponent far away
-    intents = play(g, team, 30)
-    assert any("shot" in i.values() for i in intents)
-    assert g.score == (1, 0)
+    place(g, players, ball)
+    return any("shot" in i.values() for i in play(g, team, cycles)), g
 
 
-def test_against_a_keeper_on_its_line_it_shoots_past_it_and_scores():
-    """The opponents' keeper stands still in the middle of its goal: a shot at the centre hits it, so
-    the goal proves the aim at the mouth's open part."""
-    g = game(2, 1)
-    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
-    start(g, team)
-    place(g, [[-50.0, 0.0], [43.0, 1.0], [51.8, 0.0]], (44.0, 1.0))  # left_2 8.5 m out, right_1 on its line
-    intents = play(g, team, 30)
-    assert any("shot" in i.values() for i in intents)
-    assert g.score == (1, 0)
+@pytest.mark.parametrize(
+    "players, ball",
+    [
+        ([[-50.0, 0.0], [40.0, 0.0], [0.0, 30.0]], (41.0, 0.0)),  # left_2 11.5 m out, the opponent far away
+        # the keeper still in the middle of its line: a shot at the centre hits it, so a goal proves the aim
+        # at the mouth's open part
+        ([[-50.0, 0.0], [43.0, 1.0], [51.8, 0.0]], (44.0, 1.0)),  # left_2 8.5 m out
+    ],
+)
+def test_with_a_chance_in_range_it_shoots_and_scores(players, ball):
+    shot, g = shots(players, ball, 30)
+    assert shot and g.score == (1, 0)
 
 
 def test_from_beyond_a_full_kicks_roll_it_does_not_shoot():
-    g = game(2, 1)
-    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
-    start(g, team)
-    place(g, [[-50.0, 0.0], [23.0, 0.0], [51.8, 0.0]], (24.0, 0.0))  # 28.5 m out: a full kick stops at 26.7 m
-    intents = play(g, team, 10)
-    assert not any("shot" in i.values() for i in intents)
+    # 28.5 m out, the keeper on its line: a full kick stops at 26.7 m
+    shot, _ = shots([[-50.0, 0.0], [23.0, 0.0], [51.8, 0.0]], (24.0, 0.0), 10)
+    assert not shot
+
+
+def pass_attributes(rng, n, lanes=False):
+    """n uniform draws of the five attributes of a pass (n, 5), and with `lanes` the lane's two (n, 7)."""
+    columns = [
+        rng.uniform(0.4, 2, n),
+        rng.uniform(2, 20, n),
+        rng.uniform(2, 20, n),
+        rng.uniform(0, math.pi, n),
+        rng.uniform(0, math.pi, n),
+    ]
+    if lanes:
+        columns += [rng.integers(0, 3, n), rng.uniform(0, 20, n)]
+    return np.column_stack(columns)
 
 
 def test_the_pass_goes_to_the_receiver_of_eq_56():
     """Two team-mates in sight and an opponent near the ball (so not free to run with it). A Gaussian
     classifier trained so that a pass is safe when the angle alpha at the ball between team-mate and
     opponent is wide makes eq. (56) choose the team-mate away from the opponent."""
-    rng = np.random.default_rng(1)
-    n = 600
-    X = np.column_stack(
-        [
-            rng.uniform(0.4, 2, n),
-            rng.uniform(2, 20, n),
-            rng.uniform(2, 20, n),
-            rng.uniform(0, math.pi, n),
-            rng.uniform(0, math.pi, n),
-        ]
-    )
+    X = pass_attributes(np.random.default_rng(1), 600)
     gnb = GaussianNaiveBayes(5).fit(X, np.where(X[:, 4] > 0.3, "SUCCESS", "MISS"))
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(0), gnb)
@@ -129,19 +132,7 @@ def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
     """A Gaussian classifier on the paper's five attributes and the two of the lane, trained so that a
     pass succeeds when no opponent stands in its lane: of two team-mates alike but for an opponent in
     the lane to one of them, eq. (56) chooses the other."""
-    rng = np.random.default_rng(2)
-    n = 800
-    X = np.column_stack(
-        [
-            rng.uniform(0.4, 2, n),
-            rng.uniform(2, 20, n),
-            rng.uniform(2, 20, n),
-            rng.uniform(0, math.pi, n),
-            rng.uniform(0, math.pi, n),
-            rng.integers(0, 3, n),
-            rng.uniform(0, 20, n),
-        ]
-    )
+    X = pass_attributes(np.random.default_rng(2), 800, lanes=True)
     gnb = GaussianNaiveBayes(7).fit(X, np.where(X[:, 5] == 0, "SUCCESS", "MISS"))
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(0), gnb)
@@ -152,7 +143,7 @@ def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
     choices = []
     for _ in range(15):
         play(g, team, 1)
-        choices += [c for c in team.passes.values()]
+        choices += team.passes.values()
     assert choices and all(c.mates[c.chosen] == "left_4" for c in choices)
     assert choices[0].lanes[choices[0].mates.index("left_3"), 0] == 1.0  # the opponent in left_3's lane
     assert g.world.ball_vel[1] < 0  # towards left_4
