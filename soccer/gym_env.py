@@ -1,26 +1,42 @@
 """A single-agent Gymnasium environment: one player learns, the others are played by named policies
 (install the `rl` extra).
 
-`SoloEnv`: the learner is `left_1`, alone on its team; the opponents (`right_1` ...) are a policy of
-`soccer match` (`chaser`, `fnb`, `random`, ..., or FILE.py:Class). The learner observes in the numeric
-form of `soccer.numeric` (a float32 box) and acts with its action vector scaled to [-1, 1], as learning
-libraries prefer: -1 and 1 are the ends of `numeric.action_bounds`, so the zero action sends nothing and
-an `.on` flag sends its command above 0. Its reward (`reward`, REWARDS) is by default the game's goal reward
-(+1 when its team scores in the cycle, -1 when the other does); "progress" is the metres the ball moved
-towards the opponent goal in a cycle that began in play (negative away from it; the referee's placements of
-the ball do not count); "possession" is 1 in a cycle whose last touch
-of the ball was the learner's and 0 otherwise (the last touch stays its until another player touches the
-ball). Every step's `info["rewards"]` holds all three. An episode terminates at GameOver and is truncated
-after `max_cycles` steps. It starts (`start`, STARTS) at the kick-off, or "at_ball": in play, the ball at a
-point drawn in the middle of the field (|x| <= 20 m, |y| <= 15 m), the learner 1 m behind it (on the side of
-its own goal) and every opponent 3-8 m from the ball in a drawn direction, all drawn from the episode's seed.
+`SoloEnv`: the learner is `left_1`; its `teammates` (`left_2` ...) are played by the policy `mates`, the
+opponents (`right_1` ...) by `opponents`, each a policy of `soccer match` (`chaser`, `fnb`, `random`, ...,
+or FILE.py:Class). The learner observes in the numeric form of `soccer.numeric` (a float32 box) and acts
+with its action vector scaled to [-1, 1], as learning libraries prefer: -1 and 1 are the ends of
+`numeric.action_bounds`, so the zero action sends nothing and an `.on` flag sends its command above 0.
+
+Rewards (`reward`, REWARDS; every step's `info["rewards"]` holds all four):
+- "goal" (the default): the game's goal reward, +1 when the learner's team scores in the cycle, -1 when the
+  other does;
+- "progress": the metres the ball moved towards the opponent goal in a cycle that began in play (negative
+  away from it; the referee's placements of the ball do not count);
+- "possession": 1 in a cycle whose last touch of the ball was the learner's, 0 otherwise (the last touch
+  stays its until another player touches the ball);
+- "pass": the outcome of the learner's pass, as E3 judges one: after the learner has touched the ball, the
+  first touch by another player gives +1 if a team-mate's and -1 if an opponent's; -1 also when the ball
+  leaves play (a goal for the learner's team excepted) or an opponent touches it before the learner does.
+
+An episode terminates at GameOver and, with the "pass" start, when its pass is decided (the "pass"
+reward is not 0); it is truncated after `max_cycles` steps. It starts (`start`, STARTS):
+- "kickoff": at the kick-off;
+- "at_ball": in play, the ball at a point drawn in the middle of the field (|x| <= 20 m, |y| <= 15 m), the
+  learner 1 m behind it (on the side of its own goal) and every other player 3-8 m from the ball in a drawn
+  direction;
+- "pass": in play, E3's test placement (`soccer experiment passing`): the ball at (-20, 0), the learner
+  within 2 m of it (x in [-22, -18], y in [kick reach, 2]), its team-mates and the opponents uniformly in x in
+  [-30, -10], y in [10, 30], 1 m or more apart, everybody looking at the ball; it needs a team-mate.
+Every draw comes from the episode's seed.
 
 Registered (importing this module registers them; `gymnasium.make("soccer.gym_env:soccer3d/OneVsOne-v0")`
 imports it itself):
 - `soccer3d/OneVsOne-v0`: against one `chaser`, 60 s (300 cycles);
 - `soccer3d/Striker-v0`: against a lone keeper of the paper's agent (`fnb` with one player guards its goal
   and catches), 60 s;
-- `soccer3d/OneVsOneAtBall-v0`: against one `chaser`, starting "at_ball", 60 s.
+- `soccer3d/OneVsOneAtBall-v0`: against one `chaser`, starting "at_ball", 60 s;
+- `soccer3d/Pass-v0`: E3's test scenario, the learner the passer: three team-mates and four opponents of
+  the paper's agent (`fnb`), starting "pass" with the "pass" reward, 20 s (100 cycles).
 
 Rendering: `render_mode="rgb_array"` draws the field from above; `render_mode="rerun"` records every episode as
 it is played to RECORDINGS/episode_<k>.rrd (the game's entities of `soccer match --rrd`), RECORDINGS being
@@ -41,14 +57,15 @@ from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
 
-REWARDS = ("goal", "progress", "possession")
-STARTS = ("kickoff", "at_ball")
+REWARDS = ("goal", "progress", "possession", "pass")
+STARTS = ("kickoff", "at_ball", "pass")
 MAX_PROGRESS = 6.0  # m: a ball at 30 m/s (above any kick's speed) covers this in a cycle
 
 
 class SoloEnv(gymnasium.Env):
-    """`left_1` learns against `opponents` (a policy name of `soccer match`, `players` of them) in the
-    game of `config` (default: the game drawn from `seed`); see the module's docstring."""
+    """`left_1` learns with `teammates` players of the policy `mates` against `players` of the policy
+    `opponents` (policy names of `soccer match`) in the game of `config` (default: the game drawn from
+    `seed`); see the module's docstring."""
 
     metadata = {"render_modes": ["rgb_array", "rerun"], "render_fps": 5}
 
@@ -63,6 +80,8 @@ class SoloEnv(gymnasium.Env):
         reward: str = "goal",
         start: str = "kickoff",
         recordings: str | None = None,
+        mates: str = "fnb",
+        teammates: int = 0,
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
@@ -83,17 +102,21 @@ class SoloEnv(gymnasium.Env):
         if start not in STARTS:
             raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
         self.start = start
-        self.game = Game(config or GameConfig.draw(seed), Roster.full(1, players))
+        if start == "pass" and teammates < 1:
+            raise ValueError(f"the pass start needs a team-mate to pass to, got teammates={teammates}")
+        self.game = Game(config or GameConfig.draw(seed), Roster.full(1 + teammates, players))
         self._view = None
-        self._make_policy, self._opponents = make_policy, opponents
-        make_policy(opponents, np.random.default_rng(0))  # a bad name fails here, not at the first reset
-        self._theirs = np.flatnonzero(self.game.world.side == 1)
+        self._make_policy, self._specs = make_policy, {"mates": mates, "opponents": opponents}
+        for spec in self._specs.values():  # a bad name fails here, not at the first reset
+            make_policy(spec, np.random.default_rng(0))
+        side = self.game.world.side
+        self._groups = {"mates": np.flatnonzero(side == 0)[1:], "opponents": np.flatnonzero(side == 1)}
         f = self.game.config.field
         self._lo, self._hi = numeric.action_bounds(f.half_length, f.half_width, f.wall_height)
         self.action_space = spaces.Box(-1.0, 1.0, (len(self._lo),), np.float32)
         size = len(numeric.observation_names(self.game.objects))
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
-        self._policy = None
+        self._policies = {}
         self._percepts = None
         self.steps = 0
 
@@ -102,12 +125,17 @@ class SoloEnv(gymnasium.Env):
         if seed is None:  # every episode other noise, from the generator Gymnasium seeded
             seed = int(self.np_random.integers(2**62))
         self._percepts = self.game.reset(seed=seed)
-        self._policy = self._make_policy(self._opponents, stream(seed, "team", 1))
-        if self.start == "at_ball":
-            self._at_ball(stream(seed, "start"))
+        self._policies = {
+            group: self._make_policy(self._specs[group], stream(seed, "team", k))
+            for k, group in enumerate(("mates", "opponents"))
+            if len(self._groups[group])
+        }
+        if self.start != "kickoff":
+            self._place(self.start, stream(seed, "start"))
         self.steps = 0
         self._ball_x = float(self.game.world.ball_pos[0])
         self._last_touch = None
+        self._passed = False  # the learner has touched the ball
         if self.render_mode == "rerun":
             self._record_episode()
         return self._observation(), {}
@@ -127,9 +155,10 @@ class SoloEnv(gymnasium.Env):
             # in play only, and not a jump no ball makes in a cycle: the referee's placements do not count
             "progress": ball_x - self._ball_x if in_play and abs(ball_x - self._ball_x) <= MAX_PROGRESS else 0.0,
             "possession": float(self._last_touch == 0),
+            "pass": self._pass_outcome(cycle, in_play),
         }
         self._ball_x = ball_x
-        terminated = cycle.playmode == "GameOver"
+        terminated = cycle.playmode == "GameOver" or (self.start == "pass" and rewards["pass"] != 0.0)
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
         if self._recording is not None:
             self._frame()
@@ -138,27 +167,54 @@ class SoloEnv(gymnasium.Env):
                 self._recording = None
         return self._observation(), rewards[self.reward], terminated, truncated, {"rewards": rewards}
 
-    def _at_ball(self, rng: np.random.Generator) -> None:
-        """The "at_ball" start: one cycle of BeforeKickOff (the policies take their first percept, which
-        carries GameInfo), then the trainer's placement in PlayOn, then one cycle for the percepts to show it."""
+    def _pass_outcome(self, cycle, in_play: bool) -> float:
+        """The "pass" reward of a cycle (see the module's docstring)."""
+        for _, player in cycle.touches:
+            if player == 0:
+                self._passed = True
+            elif self.game.world.side[player] == 0 and self._passed:
+                return 1.0
+            elif self.game.world.side[player] == 1:
+                return -1.0
+        left_play = in_play and cycle.playmode != "PlayOn"
+        return -1.0 if left_play and cycle.scored[0] == 0 else 0.0
+
+    def _place(self, start: str, rng: np.random.Generator) -> None:
+        """A drawn start: one cycle of BeforeKickOff (the policies take their first percept, which carries
+        GameInfo), then the trainer's placement in PlayOn, then one cycle for the percepts to show it."""
         self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
         w = self.game.world
-        ball = np.array([rng.uniform(-20.0, 20.0), rng.uniform(-15.0, 15.0)])
-        angle = rng.uniform(-np.pi, np.pi, len(self._theirs))
-        spots = ball + rng.uniform(3.0, 8.0, len(self._theirs))[:, None] * np.column_stack(
-            [np.cos(angle), np.sin(angle)]
-        )
+        others = np.concatenate([self._groups["mates"], self._groups["opponents"]])
+        if start == "at_ball":
+            ball = np.array([rng.uniform(-20.0, 20.0), rng.uniform(-15.0, 15.0)])
+            angle = rng.uniform(-np.pi, np.pi, len(others))
+            spots = ball + rng.uniform(3.0, 8.0, len(others))[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
+            learner = ball - (1.0, 0.0)
+        else:  # E3's test placement, drawn again until everybody stands 1 m or more from everybody else
+            ball, reach = np.array([-20.0, 0.0]), w.config.bodies.kick_reach
+            while True:
+                learner = np.array([rng.uniform(-22.0, -18.0), rng.uniform(reach, 2.0)])
+                spots = np.column_stack([rng.uniform(-30.0, -10.0, len(others)), rng.uniform(10.0, 30.0, len(others))])
+                pos = np.vstack([learner, spots])
+                gaps = np.linalg.norm(pos[:, None] - pos[None], axis=2) + 99.0 * np.eye(len(pos))
+                if gaps.min() > 1.0 and np.linalg.norm(learner - ball) > reach - 0.05:
+                    break
         w.set_ball((*ball, w.config.bodies.ball_radius))
-        w.teleport([0, *self._theirs], np.vstack([ball - (1.0, 0.0), spots]), "start")
+        players = np.concatenate([[0], others])
+        w.teleport(players, np.vstack([learner, spots]), "start")
+        if start == "pass":  # everybody looks at the ball (pan in the team frame)
+            to_ball = (ball - np.vstack([learner, spots])) * w.team_sign[players, None]
+            w.pan_tilt[players] = np.column_stack([np.arctan2(to_ball[:, 1], to_ball[:, 0]), np.zeros(len(players))])
         self.game.referee.set_mode("PlayOn")
         self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
 
     def _cycle(self, vectors: np.ndarray):
-        """One cycle with the learner's action vectors (1, len(ACTION_NAMES)) and the opponents' policy."""
-        mine = numeric.actions_from_vectors(vectors)
-        theirs = self._policy.act(self._percepts.take(self._theirs))
-        n = self.game.n_agents
-        cycle = self.game.step(Actions.combine(n, [(np.array([0]), mine), (self._theirs, theirs)]))
+        """One cycle with the learner's action vectors (1, len(ACTION_NAMES)) and the other players' policies."""
+        parts = [(np.array([0]), numeric.actions_from_vectors(vectors))]
+        for group, policy in self._policies.items():
+            idx = self._groups[group]
+            parts.append((idx, policy.act(self._percepts.take(idx))))
+        cycle = self.game.step(Actions.combine(self.game.n_agents, parts))
         self._percepts = cycle.percepts
         return cycle
 
@@ -208,4 +264,17 @@ gymnasium.register("soccer3d/OneVsOne-v0", entry_point=SoloEnv, kwargs={"opponen
 gymnasium.register("soccer3d/Striker-v0", entry_point=SoloEnv, kwargs={"opponents": "fnb"})
 gymnasium.register(
     "soccer3d/OneVsOneAtBall-v0", entry_point=SoloEnv, kwargs={"opponents": "chaser", "start": "at_ball"}
+)
+gymnasium.register(
+    "soccer3d/Pass-v0",
+    entry_point=SoloEnv,
+    kwargs={
+        "opponents": "fnb",
+        "players": 4,
+        "mates": "fnb",
+        "teammates": 3,
+        "start": "pass",
+        "reward": "pass",
+        "max_cycles": 100,
+    },
 )

@@ -1,5 +1,6 @@
 """The single-agent Gymnasium environments, checked by Gymnasium's own env checker."""
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -11,13 +12,29 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from soccer import gym_env  # noqa: E402  (registers the environments)
 from soccer.numeric import ACTION_NAMES  # noqa: E402
 
-IDS = ("soccer3d/OneVsOne-v0", "soccer3d/Striker-v0", "soccer3d/OneVsOneAtBall-v0")
+IDS = tuple(name for name in gymnasium.registry if name.startswith("soccer3d/"))
+
+
+def test_the_documented_envs_are_registered():
+    assert {"soccer3d/OneVsOne-v0", "soccer3d/Striker-v0", "soccer3d/OneVsOneAtBall-v0"} <= set(IDS)
 
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_gymnasiums_checker_passes_on_every_registered_env(env_id):
     env = gymnasium.make(env_id, max_cycles=20)
     check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_stable_baselines3s_checker_passes_on_every_registered_env_without_a_warning(env_id):
+    """Where Stable-Baselines3 is installed (it is no dependency: its torch is gigabytes): its checker, whose
+    warnings name what its algorithms cannot take, raises none."""
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = gymnasium.make(env_id, max_cycles=20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_checker.check_env(env.unwrapped, warn=True)
     env.close()
 
 
@@ -151,7 +168,7 @@ def test_the_reward_options_follow_the_ball_and_the_last_touch():
     assert total == pytest.approx(float(w.ball_pos[0]) - start) and total > 5.0
     kicked = next(k for k, i in enumerate(infos) if i["possession"] == 1.0)
     assert all(i["possession"] == 1.0 for i in infos[kicked:]) and kicked <= 2
-    assert all(set(i) == {"goal", "progress", "possession"} for i in infos)
+    assert all(set(i) == set(gym_env.REWARDS) for i in infos)
 
 
 def test_an_unknown_reward_is_refused():
@@ -171,6 +188,56 @@ def test_the_at_ball_start_is_in_play_with_the_learner_behind_the_ball_and_seede
     again, _ = env.reset(seed=9)
     other, _ = env.reset(seed=10)
     assert np.array_equal(first, again) and not np.array_equal(first, other)
+
+
+def test_the_pass_start_is_e3s_test_placement_in_play_and_seeded():
+    env = gymnasium.make("soccer3d/Pass-v0")
+    first, _ = env.reset(seed=4)
+    game = env.unwrapped.game
+    w = game.world
+    assert game.playmode == "PlayOn" and game.names[:4] == ("left_1", "left_2", "left_3", "left_4")
+    assert np.allclose(w.ball_pos[:2], (-20.0, 0.0), atol=0.05)
+    assert np.linalg.norm(w.player_pos[0, :2] - w.ball_pos[:2]) <= np.hypot(2.0, 2.0) + 0.05
+    others = w.player_pos[1:, :2]
+    assert len(others) == 7 and (others[:, 0] >= -30.05).all() and (others[:, 0] <= -9.95).all()
+    assert (others[:, 1] >= 9.95).all() and (others[:, 1] <= 30.05).all()
+    gaps = np.linalg.norm(w.player_pos[:, None, :2] - w.player_pos[None, :, :2], axis=2) + 99 * np.eye(8)
+    assert gaps.min() > 0.95
+    names = gym_env.numeric.observation_names(game.objects)
+    assert first[names.index("ball.seen")] == 1.0 and abs(first[names.index("ball.theta")]) < 0.2  # looked at (rad)
+    again, _ = env.reset(seed=4)
+    other, _ = env.reset(seed=5)
+    assert np.array_equal(first, again) and not np.array_equal(first, other)
+
+
+@pytest.mark.parametrize("receiver, outcome", [("left_2", 1.0), ("right_1", -1.0)])
+def test_a_pass_ends_the_pass_episode_with_the_first_touch_after_the_learners(receiver, outcome):
+    """The learner kicks the ball flat at full power at a player 4 m ahead, everybody else far away: the
+    episode terminates when that player touches it, +1 for a team-mate and -1 for an opponent."""
+    env = gymnasium.make("soccer3d/Pass-v0").unwrapped
+    env.reset(seed=1)
+    w, names = env.game.world, env.game.names
+    target = names.index(receiver)
+    away = [i for i in range(1, 8) if i != target]
+    w.teleport(away, [[-45.0 + 3.0 * k, -30.0] for k in range(len(away))], "test")
+    w.teleport([0, target], [[-0.37, 0.0], [4.0, 0.0]], "test")
+    w.set_ball((0.0, 0.0, 0.111))
+    kick = -np.ones(len(ACTION_NAMES), np.float32)
+    kick[ACTION_NAMES.index("kick.power")] = kick[ACTION_NAMES.index("kick.on")] = 1.0
+    idle = np.zeros(len(ACTION_NAMES), np.float32)
+    rewards = []
+    for action in [kick] + [idle] * 20:
+        _, reward, terminated, truncated, info = env.step(action)
+        rewards.append(reward)
+        if terminated:
+            break
+    assert terminated and not truncated and rewards[-1] == outcome and rewards[:-1] == [0.0] * (len(rewards) - 1)
+    assert info["rewards"]["pass"] == outcome
+
+
+def test_the_pass_start_needs_a_team_mate():
+    with pytest.raises(ValueError, match="teammates=0"):
+        gym_env.SoloEnv("chaser", start="pass")
 
 
 def test_an_unknown_start_is_refused():
