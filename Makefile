@@ -13,7 +13,7 @@ export UV_NO_CONFIG := 1
 export UV_COMPILE_BYTECODE := 1
 LOCK_FLAGS := --universal --python-version 3.11 --generate-hashes --fork-strategy fewest --quiet
 
-.PHONY: match test test-fast lint lint-check test-latest bench models notebooks lock clean
+.PHONY: match test test-fast lint lint-check test-latest bench models notebooks striker lock clean
 
 # uv from its hash-checked wheel, then an exact sync of the lock (removing anything else), then the project
 $(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
@@ -21,7 +21,7 @@ $(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements/uv.txt
 	$(UV) pip sync --quiet --python $(BIN)/python --require-hashes requirements.txt
 	$(UV) pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
-	rm -f $(BIN)/.bench $(BIN)/.notebooks $(BIN)/.kernel
+	rm -f $(BIN)/.bench $(BIN)/.notebooks $(BIN)/.train $(BIN)/.kernel
 	touch $@
 
 # the compiled localization kernel into numba's on-disk cache (about 30 s once; every later process loads it in 1 s)
@@ -36,6 +36,10 @@ $(BIN)/.bench: requirements/bench.txt $(BIN)/.test
 
 $(BIN)/.notebooks: requirements/notebooks.txt $(BIN)/.test
 	$(UV) pip install --quiet --python $(BIN)/python --require-hashes -r requirements/notebooks.txt
+	touch $@
+
+$(BIN)/.train: requirements/train.txt $(BIN)/.test
+	$(UV) pip install --quiet --python $(BIN)/python --require-hashes -r requirements/train.txt
 	touch $@
 
 match: $(BIN)/.kernel
@@ -86,12 +90,18 @@ models: $(BIN)/.kernel
 notebooks: $(BIN)/.notebooks
 	$(BIN)/jupyter lab --no-browser --allow-root notebooks
 
+# examples/train_striker.py: PPO (skrl on JAX) learns soccer3d/OneVsOneAtBall-v0 in about 15 minutes on 2 cores,
+# then plays 100 fresh episodes against a random policy's (docs/learning.md); into striker/
+striker: $(BIN)/.train $(BIN)/.kernel
+	$(BIN)/python examples/train_striker.py --out striker
+
 # the lock files again, from the newest versions the ranges allow (with the uv of the lock)
 lock: $(BIN)/.test
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra dist --extra fast -c requirements/lock.in $(LOCK_FLAGS) -o requirements.txt
 	$(UV) pip compile requirements/uv.in -c requirements.txt $(LOCK_FLAGS) -o requirements/uv.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra bench -c requirements.txt $(LOCK_FLAGS) -o requirements/bench.txt
 	$(UV) pip compile pyproject.toml --extra test --extra dev --extra notebooks -c requirements.txt $(LOCK_FLAGS) -o requirements/notebooks.txt
+	$(UV) pip compile pyproject.toml --extra test --extra dev --extra train -c requirements.txt $(LOCK_FLAGS) -o requirements/train.txt
 
 clean:
 	rm -rf $(VENV) .venv-latest build *.egg-info
