@@ -5,8 +5,9 @@ The observation is a dict of arrays over agents that conforms to `observation_sp
 env.objects)` rebuilds it from the dict). Vision rows follow `env.objects`; values a percept does not
 report are NaN. The action is a dict of arrays as `action_spec()` describes (masks say who uses which
 effector), an `Actions`, or a list of one `Action` (or None) per agent in `env.names` order. The
-reward is +1 for every agent of a team that scored in the cycle and -1 for the other team's. Ground
-truth is in `env.game` (for trainers, logs and scoring), never in an observation.
+reward (A,) is by default +1 for every agent of a team that scored in the cycle and -1 for the other
+team's; `reward="progress"` or `"possession"` chooses another of `soccer.rewards`. Ground truth is in
+`env.game` (for trainers, logs and scoring), never in an observation.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
 from .protocol.percepts import Percepts
+from .rewards import Rewards, check_reward
 from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
@@ -51,14 +53,20 @@ class SoccerEnv(dm_env.Environment):
     """A headless game. `config` fixes field, ball mass, noise, timing and seed; `roster` who plays
     (default: 11 v 11). The same config and actions give the same trajectory. An episode ends at
     GameOver (a termination, discount 0) or, with `max_cycles`, after that many steps (a truncation,
-    discount 1, as dm_env's time limits are)."""
+    discount 1, as dm_env's time limits are). `reward` chooses the reward (`soccer.rewards.REWARDS`)."""
 
     def __init__(
-        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+        self,
+        config: GameConfig | None = None,
+        roster: Roster | None = None,
+        max_cycles: int | None = None,
+        reward: str = "goal",
     ) -> None:
         self.max_cycles = check_max_cycles(max_cycles)
+        self.reward = check_reward(reward)
         self.steps = 0
         self.game = Game(config, roster)
+        self._rewards = Rewards(self.game)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self._needs_reset = True
 
@@ -83,6 +91,7 @@ class SoccerEnv(dm_env.Environment):
     # ------------------------------------------------------------------ dm_env
     def reset(self) -> dm_env.TimeStep:
         percepts = self.game.reset()
+        self._rewards.start()
         self.cycle = None
         self.steps = 0
         self._needs_reset = False
@@ -93,16 +102,18 @@ class SoccerEnv(dm_env.Environment):
         if self._needs_reset:
             return self.reset()
         actions = Actions.coerce(action, self.n_agents)  # raises before anything changes
+        in_play = self.game.playmode == "PlayOn"
         cycle = self.cycle = self.game.step(actions)
+        reward = self._rewards.step(cycle, in_play)[self.reward]
         self.steps += 1
         observation = cycle.percepts.observation()
         if cycle.playmode == "GameOver":
             self._needs_reset = True
-            return dm_env.termination(cycle.reward, observation)
+            return dm_env.termination(reward, observation)
         if self.max_cycles is not None and self.steps >= self.max_cycles:
             self._needs_reset = True
-            return dm_env.truncation(cycle.reward, observation)
-        return dm_env.transition(cycle.reward, observation)
+            return dm_env.truncation(reward, observation)
+        return dm_env.transition(reward, observation)
 
     def observation_spec(self) -> dict:
         return to_specs(percept_layout.layout(self.n_agents, len(self.objects)))

@@ -7,13 +7,9 @@ or FILE.py:Class). The learner observes in the numeric form of `soccer.numeric` 
 with its action vector scaled to [-1, 1], as learning libraries prefer: -1 and 1 are the ends of
 `numeric.action_bounds`, so the zero action sends nothing and an `.on` flag sends its command above 0.
 
-Rewards (`reward`, REWARDS; every step's `info["rewards"]` holds all four):
-- "goal" (the default): the game's goal reward, +1 when the learner's team scores in the cycle, -1 when the
-  other does;
-- "progress": the metres the ball moved towards the opponent goal in a cycle that began in play (negative
-  away from it; the referee's placements of the ball do not count);
-- "possession": 1 in a cycle whose last touch of the ball was the learner's, 0 otherwise (the last touch
-  stays its until another player touches the ball);
+Rewards (`reward`, REWARDS; every step's `info["rewards"]` holds all four): the learner's "goal" (the
+default), "progress" and "possession" of `soccer.rewards` (possession: its team touched the ball last, the
+learner itself when it plays alone), and
 - "pass": the outcome of the learner's pass, as E3 judges one: after the learner has touched the ball, the
   first touch by another player gives +1 if a team-mate's and -1 if an opponent's; -1 also when the ball
   leaves play (a goal for the learner's team excepted) or an opponent touches it before the learner does.
@@ -49,7 +45,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from . import numeric
+from . import numeric, rewards
 from .env import check_max_cycles
 from .protocol.actions import Actions
 from .seeding import stream
@@ -57,9 +53,8 @@ from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
 
-REWARDS = ("goal", "progress", "possession", "pass")
+REWARDS = (*rewards.REWARDS, "pass")
 STARTS = ("kickoff", "at_ball", "pass")
-MAX_PROGRESS = 6.0  # m: a ball at 30 m/s (above any kick's speed) covers this in a cycle
 
 
 class SoloEnv(gymnasium.Env):
@@ -96,15 +91,14 @@ class SoloEnv(gymnasium.Env):
             recordings = tempfile.mkdtemp(prefix="soccer3d-episodes-")
         self.render_mode, self.recordings = render_mode, recordings
         self._recording, self._episode = None, 0
-        if reward not in REWARDS:
-            raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
-        self.reward = reward
+        self.reward = rewards.check_reward(reward, REWARDS)
         if start not in STARTS:
             raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
         self.start = start
         if start == "pass" and teammates < 1:
             raise ValueError(f"the pass start needs a team-mate to pass to, got teammates={teammates}")
         self.game = Game(config or GameConfig.draw(seed), Roster.full(1 + teammates, players))
+        self._rewards = rewards.Rewards(self.game)
         self._view = None
         self._make_policy, self._specs = make_policy, {"mates": mates, "opponents": opponents}
         for spec in self._specs.values():  # a bad name fails here, not at the first reset
@@ -133,8 +127,7 @@ class SoloEnv(gymnasium.Env):
         if self.start != "kickoff":
             self._place(self.start, stream(seed, "start"))
         self.steps = 0
-        self._ball_x = float(self.game.world.ball_pos[0])
-        self._last_touch = None
+        self._rewards.start()
         self._passed = False  # the learner has touched the ball
         if self.render_mode == "rerun":
             self._record_episode()
@@ -147,25 +140,16 @@ class SoloEnv(gymnasium.Env):
         in_play = self.game.playmode == "PlayOn"
         cycle = self._cycle(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
         self.steps += 1
-        ball_x = float(self.game.world.ball_pos[0])  # the learner attacks +x (the left team)
-        if cycle.touches:
-            self._last_touch = cycle.touches[-1][1]
-        rewards = {
-            "goal": float(cycle.reward[0]),
-            # in play only, and not a jump no ball makes in a cycle: the referee's placements do not count
-            "progress": ball_x - self._ball_x if in_play and abs(ball_x - self._ball_x) <= MAX_PROGRESS else 0.0,
-            "possession": float(self._last_touch == 0),
-            "pass": self._pass_outcome(cycle, in_play),
-        }
-        self._ball_x = ball_x
-        terminated = cycle.playmode == "GameOver" or (self.start == "pass" and rewards["pass"] != 0.0)
+        every = {name: float(r[0]) for name, r in self._rewards.step(cycle, in_play).items()}  # the learner's
+        every["pass"] = self._pass_outcome(cycle, in_play)
+        terminated = cycle.playmode == "GameOver" or (self.start == "pass" and every["pass"] != 0.0)
         truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
         if self._recording is not None:
             self._frame()
             if terminated or truncated:
                 self._recording.close()
                 self._recording = None
-        return self._observation(), rewards[self.reward], terminated, truncated, {"rewards": rewards}
+        return self._observation(), every[self.reward], terminated, truncated, {"rewards": every}
 
     def _pass_outcome(self, cycle, in_play: bool) -> float:
         """The "pass" reward of a cycle (see the module's docstring)."""

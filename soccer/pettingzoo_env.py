@@ -21,6 +21,7 @@ from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
 from .protocol.constants import MAX_MESSAGE
 from .protocol.percepts import Percepts
+from .rewards import Rewards, check_reward
 from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
@@ -49,16 +50,23 @@ def _space(shape, dtype, lo, hi):
 
 class SoccerParallelEnv(ParallelEnv):
     """All agents of one game acting together, one percept cycle (0.2 s) per step; with `max_cycles`,
-    an episode is truncated after that many steps unless GameOver ends it first."""
+    an episode is truncated after that many steps unless GameOver ends it first. `reward` chooses the
+    reward (`soccer.rewards.REWARDS`; default the goal reward)."""
 
     metadata = {"name": "soccer3d_v0", "render_modes": []}
 
     def __init__(
-        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+        self,
+        config: GameConfig | None = None,
+        roster: Roster | None = None,
+        max_cycles: int | None = None,
+        reward: str = "goal",
     ) -> None:
         self.max_cycles = check_max_cycles(max_cycles)
+        self.reward = check_reward(reward)
         self.steps = 0
         self.game = Game(config, roster)
+        self._rewards = Rewards(self.game)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self.possible_agents = list(self.game.names)
         self.agents: list[str] = []
@@ -89,6 +97,7 @@ class SoccerParallelEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         percepts = self.game.reset(seed=seed)
+        self._rewards.start()
         self.cycle = None
         self.steps = 0
         self.agents = list(self.possible_agents)
@@ -99,9 +108,11 @@ class SoccerParallelEnv(ParallelEnv):
         unknown = set(actions) - set(self.agents)
         if unknown:
             raise ValueError(f"actions for agents not in play: {sorted(unknown)}")
+        in_play = self.game.playmode == "PlayOn"
         cycle = self.cycle = self.game.step(self._actions(actions))
         obs = self._observations(cycle.percepts)
-        rewards = {a: float(cycle.reward[self._index[a]]) for a in self.agents}
+        reward = self._rewards.step(cycle, in_play)[self.reward]
+        rewards = {a: float(reward[self._index[a]]) for a in self.agents}
         self.steps += 1
         done = cycle.playmode == "GameOver"
         cut = not done and self.max_cycles is not None and self.steps >= self.max_cycles
@@ -152,9 +163,13 @@ class NumericParallelEnv(SoccerParallelEnv):
     vector (`ACTION_NAMES`); an agent left out of a step does nothing."""
 
     def __init__(
-        self, config: GameConfig | None = None, roster: Roster | None = None, max_cycles: int | None = None
+        self,
+        config: GameConfig | None = None,
+        roster: Roster | None = None,
+        max_cycles: int | None = None,
+        reward: str = "goal",
     ) -> None:
-        super().__init__(config, roster, max_cycles)
+        super().__init__(config, roster, max_cycles, reward)
         size = len(numeric.observation_names(self.game.objects))
         f = self.game.config.field
         lo, hi = numeric.action_bounds(f.half_length, f.half_width, f.wall_height)

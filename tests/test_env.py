@@ -163,6 +163,37 @@ def test_reward_is_plus_one_for_the_scorers_and_minus_one_for_the_others():
     assert all(np.all(r == 0) for r in rewards[:-1])
 
 
+def test_the_progress_and_possession_rewards_are_each_teams_own():
+    """A left player kicks the ball towards the right goal: every left agent's progress reward is the
+    ball's gain along x and every right agent's its negative; possession is the kicker's team's from the
+    touch on; the goal reward stays 0."""
+    cfg = GameConfig.draw(0, field_size=(105, 68), noise=Noise.off(), referee=Rules(first_kickoff="left"))
+    runs = {}
+    for reward in ("goal", "progress", "possession"):
+        env = SoccerEnv(cfg, Roster.full(2, 2), reward=reward)
+        env.reset()
+        w = env.game.world
+        w.teleport([0, 1, 2, 3], [[-0.37, 0.0], [-20, 10], [30, 20], [20, -10]], "test")
+        w.set_ball((0.0, 0.0, 0.111))
+        env.game.referee.set_mode("PlayOn")
+        start = float(w.ball_pos[0])
+        steps = [env.step([Action(kick=(0.0, 100.0)), None, None, None])] + [env.step([None] * 4) for _ in range(8)]
+        runs[reward] = (np.array([s.reward for s in steps]), float(w.ball_pos[0]) - start)
+    goal, _ = runs["goal"]
+    progress, gain = runs["progress"]
+    possession, _ = runs["possession"]
+    assert gain > 5.0 and np.all(goal == 0.0)
+    assert progress[:, 0].sum() == pytest.approx(gain) and np.array_equal(progress[:, :2], progress[:, [1, 0]])
+    assert np.array_equal(progress[:, 2:], -progress[:, :2])
+    touched = int(np.argmax(possession[:, 0] == 1.0))
+    assert touched <= 2 and np.all(possession[touched:, :2] == 1.0) and np.all(possession[:, 2:] == 0.0)
+
+
+def test_an_unknown_reward_is_refused_naming_the_options():
+    with pytest.raises(ValueError, match="goal, progress, possession"):
+        SoccerEnv(GameConfig.draw(0), Roster.full(1, 1), reward="score")
+
+
 def test_an_episode_ends_with_last_and_the_next_step_starts_a_new_one():
     env = SoccerEnv(GameConfig.draw(1, timing=Timing(half_time_s=1.0, halves=1, kickoff_wait_s=0.2)), Roster.full(1, 1))
     ts = env.step(Actions.none(2))  # a fresh environment resets
