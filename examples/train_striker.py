@@ -31,12 +31,19 @@ import math
 import time
 from pathlib import Path
 
-import flax.linen as nn
-import gymnasium
-import jax.numpy as jnp
 import numpy as np
 from scipy import stats
-from skrl import config
+
+try:
+    import flax.linen as nn
+    import gymnasium
+    import jax.numpy as jnp
+    from skrl import config
+except ImportError as e:  # not installed: say how, rather than a traceback
+    raise SystemExit(
+        f"examples/train_striker.py needs the train extra ({e.name} is missing): "
+        "make striker, or pip install -e '.[train]'"
+    ) from e
 
 config.jax.backend = "numpy"  # skrl's memories in numpy arrays: the environments are numpy too
 config.jax.device = "cpu"
