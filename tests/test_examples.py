@@ -11,7 +11,8 @@ EXAMPLE = Path(__file__).parents[1] / "examples" / "train_striker.py"
 
 @pytest.mark.slow  # a fresh interpreter, which imports jax where it is installed
 def test_the_learning_example_without_its_extra_says_how_to_install_it():
-    """skrl hidden (as where the train extra is not installed): one line naming the extra, no traceback."""
+    """skrl hidden (where the train extra is not installed, flax or jax is missing first): one line naming the
+    extra, no traceback."""
     run = subprocess.run(
         [
             sys.executable,
@@ -24,4 +25,5 @@ def test_the_learning_example_without_its_extra_says_how_to_install_it():
         timeout=120,
     )
     assert run.returncode == 1
-    assert "needs the train extra (skrl is missing): make striker" in run.stderr and "Traceback" not in run.stderr
+    assert "needs the train extra (" in run.stderr and "is missing): make striker" in run.stderr
+    assert "Traceback" not in run.stderr
