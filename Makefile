@@ -90,7 +90,7 @@ models: $(BIN)/.kernel
 notebooks: $(BIN)/.notebooks
 	$(BIN)/jupyter lab --no-browser --allow-root notebooks
 
-# examples/train_striker.py: PPO (skrl on JAX) learns soccer3d/OneVsOneAtBall-v0 in about 15 minutes on 2 cores,
+# examples/train_striker.py: PPO (skrl on JAX) learns soccer3d/OneVsOneAtBall-v0 in about 10 minutes on 2 cores,
 # then plays 100 fresh episodes against a random policy's (docs/learning.md); into striker/
 striker: $(BIN)/.train $(BIN)/.kernel
 	$(BIN)/python examples/train_striker.py --out striker

@@ -12,9 +12,10 @@ rollout, so a rollout is 64 steps of each environment (1,024 transitions an upda
 rollout of a single environment. An episode's end by its time limit counts as its end (the observation
 carries the game time, so the horizon is part of the task, and nothing is bootstrapped across it).
 
-Budget: `--steps 200000` (the default) takes about 15 minutes on 2 cores. Then the learned policy (its mean
-action) and a uniformly random one play the same `--episodes` fresh episodes (seeds no training episode
-had), and the example prints both mean returns and their paired difference with a 95 % t interval.
+Budget: `--steps 200000` (the default) trains in about 10 minutes on 2 cores (9.3 here). Then the learned
+policy (its mean action) and a uniformly random one play the same `--episodes` fresh episodes (seeds no
+training episode had), and the example prints both mean returns and their paired difference with a 95 % t
+interval.
 
 Writes into OUT (default `striker/`): `curve.csv` (every training episode: the environment steps played when
 it ended and its return), `evaluation.json` (the returns of both policies per seed, the means and the
