@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..protocol.actions import Actions
+from ..protocol.monitor import MonitorInfo
 from ..protocol.percepts import Percepts
 from ..seeding import check_seed
 from .config import GameConfig
@@ -219,3 +220,25 @@ class Game:
         """Positions and velocities of the ball and every player (global frame)."""
         w = self.world
         return {"ball_pos": w.ball_pos, "ball_vel": w.ball_vel, "player_pos": w.player_pos, "player_vel": w.player_vel}
+
+    def monitor(self) -> MonitorInfo:
+        """The cycle as the monitor port shows it to viewers (`soccer.protocol.monitor`): every player with
+        its side, unum and global position, the ball's, the game time, half, score and play mode."""
+        w = self.world
+        players = tuple((int(s), int(u), p.copy()) for s, u, p in zip(w.side, w.unum, w.player_pos))
+        return MonitorInfo(self.game_time, self.referee.half, self.score, self.playmode, players, w.ball_pos.copy())
+
+    def monitor_constants(self) -> dict[str, float]:
+        """The constants of the monitor's Init message (`soccer.protocol.monitor.INIT_KEYS`)."""
+        f, b = self.config.field, self.config.bodies
+        return {
+            "FieldLength": f.length,
+            "FieldWidth": f.width,
+            "FieldHeight": f.wall_height,
+            "GoalWidth": f.goal_width,
+            "GoalDepth": f.goal_depth,
+            "GoalHeight": f.goal_height,
+            "BorderSize": 2 * f.border,
+            "AgentRadius": b.agent_radius,
+            "BallRadius": b.ball_radius,
+        }
