@@ -9,6 +9,14 @@
 metres; only the players that have joined are listed. Numbers are printed like C's %g with 6 significant
 digits, as in the agents' protocol. `info_text` and `init_text` write them; `parse_info` and `parse_init`
 read them back strictly (ProtocolError naming the position and the rule), for viewers written in Python.
+
+A trainer's commands (`parse_trainer`; `Game.train` carries them out):
+
+    (kickOff Left)                                   the kick-off of Left or Right, from BeforeKickOff
+    (playMode corner_kick_left)                      any play mode by its name
+    (agent (team Left)(unum 3)(pos x y z))           a player put at (x, y), global ((vel 0 0 0) may follow)
+    (ball (pos x y z)(vel vx vy vz))                 the ball put there, moving so ((vel ...) may be left out)
+    (dropBall)                                       play on where the ball is, both teams cleared from it
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ import numpy as np
 
 from .constants import MAX_TEAM_SIZE
 from .playmodes import PLAY_MODES
-from .sexp import ProtocolError, _bad, _number, _numbers, _one, parse_sexp
+from .sexp import ProtocolError, _bad, _number, _numbers, _one, _parts, parse_sexp
 
 INIT_KEYS = (
     "FieldLength",
@@ -38,6 +46,77 @@ SIDES = ("left", "right")
 
 def _g(x: float) -> str:
     return f"{x:.6g}"
+
+
+@dataclass(frozen=True)
+class KickOff:
+    side: int  # 0 left, 1 right
+
+
+@dataclass(frozen=True)
+class PlayMode:
+    mode: str
+
+
+@dataclass(frozen=True)
+class PlaceAgent:
+    side: int
+    unum: int
+    pos: np.ndarray  # (3,) global; z is the agent's radius whatever is given
+
+
+@dataclass(frozen=True)
+class PlaceBall:
+    pos: np.ndarray  # (3,) global
+    vel: np.ndarray  # (3,)
+
+
+@dataclass(frozen=True)
+class DropBall:
+    pass
+
+
+TrainerCommand = KickOff | PlayMode | PlaceAgent | PlaceBall | DropBall
+TEAMS = ("Left", "Right")
+
+
+def parse_trainer(text: str) -> list[TrainerCommand]:
+    """The trainer's commands of one message; ProtocolError, naming the position and the rule, for a
+    malformed or unknown one (the message's other commands are not carried out then either)."""
+    out: list[TrainerCommand] = []
+    for expr in parse_sexp(text):
+        head = expr[0]
+        if head == "kickOff":
+            team = _one(expr)
+            if team not in TEAMS:
+                raise _bad(expr, f"expected Left or Right, got {str(team)[:40]!r}")
+            out.append(KickOff(TEAMS.index(team)))
+        elif head == "playMode":
+            mode = _one(expr)
+            if mode not in PLAY_MODES:
+                raise _bad(expr, f"unknown play mode {str(mode)[:40]!r}; play modes are {', '.join(PLAY_MODES)}")
+            out.append(PlayMode(str(mode)))
+        elif head == "agent":
+            parts = _parts(expr, ("team", "unum", "pos", "vel"), ("team", "unum", "pos"))
+            team, unum = _one(parts["team"]), _one(parts["unum"])
+            if team not in TEAMS:
+                raise _bad(parts["team"], f"expected Left or Right, got {team[:40]!r}")
+            if not unum.isdigit() or not 1 <= int(unum) <= MAX_TEAM_SIZE:
+                raise _bad(parts["unum"], f"expected a unum 1-{MAX_TEAM_SIZE}, got {unum[:40]!r}")
+            if "vel" in parts and any(_numbers(parts["vel"], 3)):
+                raise _bad(parts["vel"], "a player is put at rest: its velocity can only be (vel 0 0 0)")
+            out.append(PlaceAgent(TEAMS.index(team), int(unum), np.array(_numbers(parts["pos"], 3))))
+        elif head == "ball":
+            parts = _parts(expr, ("pos", "vel"), ("pos",))
+            vel = _numbers(parts["vel"], 3) if "vel" in parts else [0.0, 0.0, 0.0]
+            out.append(PlaceBall(np.array(_numbers(parts["pos"], 3)), np.array(vel)))
+        elif head == "dropBall":
+            if len(expr) != 1:
+                raise _bad(expr, "takes no arguments")
+            out.append(DropBall())
+        else:
+            raise _bad(expr, "unknown trainer command; they are kickOff, playMode, agent, ball, dropBall")
+    return out
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..protocol.actions import Actions
-from ..protocol.monitor import MonitorInfo
+from ..protocol.monitor import DropBall, KickOff, MonitorInfo, PlaceAgent, PlaceBall, PlayMode, TrainerCommand
 from ..protocol.percepts import Percepts
 from ..seeding import check_seed
 from .config import GameConfig
@@ -98,9 +98,33 @@ class Game:
     def game_over(self) -> bool:
         return self.referee.game_over
 
-    def kick_off(self) -> None:
-        """Start the game now instead of after the BeforeKickOff wait."""
-        self.referee.kick_off()
+    def kick_off(self, side: int | None = None) -> None:
+        """Start the game now instead of after the BeforeKickOff wait (the kick-off of `side`, 0 left or
+        1 right, if given)."""
+        self.referee.kick_off(side)
+
+    def train(self, command: TrainerCommand) -> None:
+        """Carry out a trainer's command (`soccer.protocol.monitor.parse_trainer`); ValueError, with nothing
+        changed, for a kick-off outside BeforeKickOff, a player not in the game, or a place outside the walls
+        or inside a body."""
+        w = self.world
+        if isinstance(command, KickOff):
+            if self.playmode != "BeforeKickOff":
+                raise ValueError(f"a kick-off is given from BeforeKickOff only, the play mode is {self.playmode}")
+            self.kick_off(command.side)
+        elif isinstance(command, PlayMode):
+            self.referee.set_mode(command.mode)
+        elif isinstance(command, PlaceAgent):
+            who = np.flatnonzero((w.side == command.side) & (w.unum == command.unum))
+            if not len(who):
+                raise ValueError(f"no player {('left', 'right')[command.side]}_{command.unum} in this game")
+            w.teleport(who, command.pos[None, :2], "trainer")
+        elif isinstance(command, PlaceBall):
+            w.set_ball(command.pos, command.vel)
+        elif isinstance(command, DropBall):
+            self.referee.drop_ball()
+        else:
+            raise ValueError(f"not a trainer command: {command!r}")
 
     # ------------------------------------------------------------------ the loop
     def reset(self, seed: int | None = None) -> Percepts:

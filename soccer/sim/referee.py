@@ -135,10 +135,21 @@ class Referee:
             self.touched_since_mode = False
             self._event("playmode", mode)
 
-    def kick_off(self) -> None:
-        """End BeforeKickOff now: the kick-off of the half's kicking team."""
+    def kick_off(self, side: int | None = None) -> None:
+        """End BeforeKickOff now: the kick-off of the half's kicking team, or of `side` (0 left, 1 right; in
+        the first half that team then kicks off first, so the other kicks off the second)."""
         if self.playmode == "BeforeKickOff":
-            self._start_kickoff(self._half_kicker())
+            if side is not None and self.half == 1:
+                self.first_kicker = int(side)
+            self._start_kickoff(self._half_kicker() if side is None else int(side))
+
+    def drop_ball(self) -> None:
+        """A trainer's drop ball: play on where the ball is, both teams cleared from around it."""
+        spot = self._inside(self.world.ball_pos[:2].copy())
+        self._event("drop_ball", "trainer")
+        self._clear_around(spot, 0)
+        self._clear_around(spot, 1)
+        self.set_mode("PlayOn")
 
     def begin_cycle(self) -> None:
         """Called as a cycle starts: whether its touches count (not while the ball is held)."""
