@@ -17,11 +17,12 @@ import numpy as np
 from dm_env import specs
 
 from . import numeric
+from .episode import Episode
 from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
 from .protocol.percepts import Percepts
-from .rewards import Rewards, check_reward
+from .rewards import check_reward
 from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
@@ -40,15 +41,6 @@ def to_specs(layout: dict) -> dict:
     return out
 
 
-def check_max_cycles(value) -> int | None:
-    """`value` if it is None or a whole number of steps >= 1, else ValueError naming it."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"max_cycles must be None or a whole number of steps >= 1, got {value!r}")
-    return int(value)
-
-
 class SoccerEnv(dm_env.Environment):
     """A headless game. `config` fixes field, ball mass, noise, timing and seed; `roster` who plays
     (default: 11 v 11). The same config and actions give the same trajectory. An episode ends at
@@ -62,11 +54,9 @@ class SoccerEnv(dm_env.Environment):
         max_cycles: int | None = None,
         reward: str = "goal",
     ) -> None:
-        self.max_cycles = check_max_cycles(max_cycles)
         self.reward = check_reward(reward)
-        self.steps = 0
         self.game = Game(config, roster)
-        self._rewards = Rewards(self.game)
+        self.episode = Episode(self.game, max_cycles)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self._needs_reset = True
 
@@ -91,9 +81,8 @@ class SoccerEnv(dm_env.Environment):
     # ------------------------------------------------------------------ dm_env
     def reset(self) -> dm_env.TimeStep:
         percepts = self.game.reset()
-        self._rewards.start()
+        self.episode.start()
         self.cycle = None
-        self.steps = 0
         self._needs_reset = False
         return dm_env.restart(percepts.observation())
 
@@ -102,15 +91,13 @@ class SoccerEnv(dm_env.Environment):
         if self._needs_reset:
             return self.reset()
         actions = Actions.coerce(action, self.n_agents)  # raises before anything changes
-        in_play = self.game.playmode == "PlayOn"
-        cycle = self.cycle = self.game.step(actions)
-        reward = self._rewards.step(cycle, in_play)[self.reward]
-        self.steps += 1
+        cycle, rewards, limit = self.episode.step(actions)
+        self.cycle, reward = cycle, rewards[self.reward]
         observation = cycle.percepts.observation()
         if cycle.playmode == "GameOver":
             self._needs_reset = True
             return dm_env.termination(reward, observation)
-        if self.max_cycles is not None and self.steps >= self.max_cycles:
+        if limit:
             self._needs_reset = True
             return dm_env.truncation(reward, observation)
         return dm_env.transition(reward, observation)

@@ -46,7 +46,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import numeric, rewards
-from .env import check_max_cycles
+from .episode import Episode
 from .protocol.actions import Actions
 from .seeding import stream
 from .sim.config import GameConfig
@@ -80,7 +80,6 @@ class SoloEnv(gymnasium.Env):
     ) -> None:
         from .tools.match import make_policy  # the policies live with the match tools
 
-        self.max_cycles = check_max_cycles(max_cycles)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'rerun', got {render_mode!r}")
         if recordings is not None and render_mode != "rerun":
@@ -90,7 +89,7 @@ class SoloEnv(gymnasium.Env):
 
             recordings = tempfile.mkdtemp(prefix="soccer3d-episodes-")
         self.render_mode, self.recordings = render_mode, recordings
-        self._recording, self._episode = None, 0
+        self._recording, self._recorded = None, 0
         self.reward = rewards.check_reward(reward, REWARDS)
         if start not in STARTS:
             raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
@@ -98,7 +97,7 @@ class SoloEnv(gymnasium.Env):
         if start == "pass" and teammates < 1:
             raise ValueError(f"the pass start needs a team-mate to pass to, got teammates={teammates}")
         self.game = Game(config or GameConfig.draw(seed), Roster.full(1 + teammates, players))
-        self._rewards = rewards.Rewards(self.game)
+        self.episode = Episode(self.game, max_cycles)
         self._view = None
         self._make_policy, self._specs = make_policy, {"mates": mates, "opponents": opponents}
         for spec in self._specs.values():  # a bad name fails here, not at the first reset
@@ -112,7 +111,6 @@ class SoloEnv(gymnasium.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self._policies = {}
         self._percepts = None
-        self.steps = 0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -126,8 +124,7 @@ class SoloEnv(gymnasium.Env):
         }
         if self.start != "kickoff":
             self._place(self.start, stream(seed, "start"))
-        self.steps = 0
-        self._rewards.start()
+        self.episode.start()
         self._passed = False  # the learner has touched the ball
         if self.render_mode == "rerun":
             self._record_episode()
@@ -137,13 +134,13 @@ class SoloEnv(gymnasium.Env):
         if self._percepts is None:
             raise RuntimeError("call reset before step")
         a = np.asarray(action, float).reshape(1, -1)
-        in_play = self.game.playmode == "PlayOn"
-        cycle = self._cycle(self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo))
-        self.steps += 1
-        every = {name: float(r[0]) for name, r in self._rewards.step(cycle, in_play).items()}  # the learner's
-        every["pass"] = self._pass_outcome(cycle, in_play)
+        vectors = self._lo + (np.clip(a, -1.0, 1.0) + 1.0) / 2.0 * (self._hi - self._lo)
+        cycle, all_rewards, limit = self.episode.step(self._actions(vectors))
+        self._percepts = cycle.percepts
+        every = {name: float(r[0]) for name, r in all_rewards.items()}  # the learner's
+        every["pass"] = self._pass_outcome(cycle, self.episode.began_in_play)
         terminated = cycle.playmode == "GameOver" or (self.start == "pass" and every["pass"] != 0.0)
-        truncated = not terminated and self.max_cycles is not None and self.steps >= self.max_cycles
+        truncated = not terminated and limit
         if self._recording is not None:
             self._frame()
             if terminated or truncated:
@@ -166,7 +163,7 @@ class SoloEnv(gymnasium.Env):
     def _place(self, start: str, rng: np.random.Generator) -> None:
         """A drawn start: one cycle of BeforeKickOff (the policies take their first percept, which carries
         GameInfo), then the trainer's placement in PlayOn, then one cycle for the percepts to show it."""
-        self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
+        self._idle_cycle()
         w = self.game.world
         others = np.concatenate([self._groups["mates"], self._groups["opponents"]])
         if start == "at_ball":
@@ -174,15 +171,11 @@ class SoloEnv(gymnasium.Env):
             angle = rng.uniform(-np.pi, np.pi, len(others))
             spots = ball + rng.uniform(3.0, 8.0, len(others))[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
             learner = ball - (1.0, 0.0)
-        else:  # E3's test placement, drawn again until everybody stands 1 m or more from everybody else
-            ball, reach = np.array([-20.0, 0.0]), w.config.bodies.kick_reach
-            while True:
-                learner = np.array([rng.uniform(-22.0, -18.0), rng.uniform(reach, 2.0)])
-                spots = np.column_stack([rng.uniform(-30.0, -10.0, len(others)), rng.uniform(10.0, 30.0, len(others))])
-                pos = np.vstack([learner, spots])
-                gaps = np.linalg.norm(pos[:, None] - pos[None], axis=2) + 99.0 * np.eye(len(pos))
-                if gaps.min() > 1.0 and np.linalg.norm(learner - ball) > reach - 0.05:
-                    break
+        else:  # E3's test placement
+            from .tools.passing_experiment import TEST_BALL, draw_test_placement
+
+            ball = TEST_BALL
+            learner, spots = draw_test_placement(rng, w.config.bodies.kick_reach, len(others))
         w.set_ball((*ball, w.config.bodies.ball_radius))
         players = np.concatenate([[0], others])
         w.teleport(players, np.vstack([learner, spots]), "start")
@@ -190,17 +183,19 @@ class SoloEnv(gymnasium.Env):
             to_ball = (ball - np.vstack([learner, spots])) * w.team_sign[players, None]
             w.pan_tilt[players] = np.column_stack([np.arctan2(to_ball[:, 1], to_ball[:, 0]), np.zeros(len(players))])
         self.game.referee.set_mode("PlayOn")
-        self._cycle(np.zeros((1, len(numeric.ACTION_NAMES))))
+        self._idle_cycle()
 
-    def _cycle(self, vectors: np.ndarray):
-        """One cycle with the learner's action vectors (1, len(ACTION_NAMES)) and the other players' policies."""
+    def _actions(self, vectors: np.ndarray) -> Actions:
+        """Everybody's commands: the learner's action vectors (1, len(ACTION_NAMES)), the others' policies'."""
         parts = [(np.array([0]), numeric.actions_from_vectors(vectors))]
         for group, policy in self._policies.items():
             idx = self._groups[group]
             parts.append((idx, policy.act(self._percepts.take(idx))))
-        cycle = self.game.step(Actions.combine(self.game.n_agents, parts))
-        self._percepts = cycle.percepts
-        return cycle
+        return Actions.combine(self.game.n_agents, parts)
+
+    def _idle_cycle(self) -> None:
+        """A cycle of a start (not of the episode): the learner idle, the others playing."""
+        self._percepts = self.game.step(self._actions(np.zeros((1, len(numeric.ACTION_NAMES))))).percepts
 
     def render(self) -> np.ndarray | None:
         """With render_mode "rgb_array": the field from above (`soccer.sim.render.TopView`, 480 x 320); with
@@ -231,8 +226,8 @@ class SoloEnv(gymnasium.Env):
             self._recording.close()
         folder = output_dir(self.recordings, "recordings")
         f = self.game.config.field
-        self._recording = Recording(folder / f"episode_{self._episode}.rrd", f, *f.landmarks())
-        self._episode += 1
+        self._recording = Recording(folder / f"episode_{self._recorded}.rrd", f, *f.landmarks())
+        self._recorded += 1
         self._recording.name_players(self.game.names, self.game.sides)
         self._frame()
 

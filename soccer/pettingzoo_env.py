@@ -15,13 +15,13 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from . import numeric
-from .env import check_max_cycles
+from .episode import Episode
 from .protocol import actions as action_layout
 from .protocol import percepts as percept_layout
 from .protocol.actions import Actions
 from .protocol.constants import MAX_MESSAGE
 from .protocol.percepts import Percepts
-from .rewards import Rewards, check_reward
+from .rewards import check_reward
 from .sim.config import GameConfig
 from .sim.game import Game
 from .sim.roster import Roster
@@ -62,11 +62,9 @@ class SoccerParallelEnv(ParallelEnv):
         max_cycles: int | None = None,
         reward: str = "goal",
     ) -> None:
-        self.max_cycles = check_max_cycles(max_cycles)
         self.reward = check_reward(reward)
-        self.steps = 0
         self.game = Game(config, roster)
-        self._rewards = Rewards(self.game)
+        self.episode = Episode(self.game, max_cycles)
         self.cycle = None  # the last step's `soccer.sim.game.Cycle`: what happened (kicks, touches, events, ...)
         self.possible_agents = list(self.game.names)
         self.agents: list[str] = []
@@ -97,9 +95,8 @@ class SoccerParallelEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         percepts = self.game.reset(seed=seed)
-        self._rewards.start()
+        self.episode.start()
         self.cycle = None
-        self.steps = 0
         self.agents = list(self.possible_agents)
         return self._observations(percepts), {a: {} for a in self.agents}
 
@@ -108,14 +105,12 @@ class SoccerParallelEnv(ParallelEnv):
         unknown = set(actions) - set(self.agents)
         if unknown:
             raise ValueError(f"actions for agents not in play: {sorted(unknown)}")
-        in_play = self.game.playmode == "PlayOn"
-        cycle = self.cycle = self.game.step(self._actions(actions))
+        cycle, every, limit = self.episode.step(self._actions(actions))
+        self.cycle = cycle
         obs = self._observations(cycle.percepts)
-        reward = self._rewards.step(cycle, in_play)[self.reward]
-        rewards = {a: float(reward[self._index[a]]) for a in self.agents}
-        self.steps += 1
+        rewards = {a: float(every[self.reward][self._index[a]]) for a in self.agents}
         done = cycle.playmode == "GameOver"
-        cut = not done and self.max_cycles is not None and self.steps >= self.max_cycles
+        cut = not done and limit
         terminations = {a: done for a in self.agents}
         truncations = {a: cut for a in self.agents}
         infos = {a: {} for a in self.agents}

@@ -181,7 +181,7 @@ def test_the_at_ball_start_is_in_play_with_the_learner_behind_the_ball_and_seede
     first, _ = env.reset(seed=9)
     game = env.unwrapped.game
     w = game.world
-    assert game.playmode == "PlayOn" and env.unwrapped.steps == 0
+    assert game.playmode == "PlayOn" and env.unwrapped.episode.steps == 0
     gap = w.ball_pos[:2] - w.player_pos[0, :2]
     assert np.linalg.norm(gap) == pytest.approx(1.0, abs=0.3) and gap[0] > 0.5  # behind it, towards its own goal
     assert 2.5 <= np.linalg.norm(w.player_pos[1, :2] - w.ball_pos[:2]) <= 8.5

@@ -90,7 +90,7 @@ def test_max_cycles_truncates_every_agent_and_reset_starts_again():
         assert all(truncs.values()) == (step == 7) and len(set(truncs.values())) == 1
     assert env.agents == [] and env.game.playmode != "GameOver"
     env.reset(seed=3)
-    assert env.agents == env.possible_agents and env.steps == 0
+    assert env.agents == env.possible_agents and env.episode.steps == 0
 
 
 @pytest.mark.parametrize("max_cycles", [None, 12])

@@ -28,7 +28,7 @@ import numpy as np
 
 from .constants import MAX_TEAM_SIZE
 from .playmodes import PLAY_MODES
-from .sexp import ProtocolError, _bad, _number, _numbers, _one, _parts, parse_sexp
+from .sexp import ProtocolError, _bad, _g, _number, _numbers, _one, _parts, parse_sexp
 
 INIT_KEYS = (
     "FieldLength",
@@ -42,10 +42,6 @@ INIT_KEYS = (
     "BallRadius",
 )
 SIDES = ("left", "right")
-
-
-def _g(x: float) -> str:
-    return f"{x:.6g}"
 
 
 @dataclass(frozen=True)
@@ -87,10 +83,7 @@ def parse_trainer(text: str) -> list[TrainerCommand]:
     for expr in parse_sexp(text):
         head = expr[0]
         if head == "kickOff":
-            team = _one(expr)
-            if team not in TEAMS:
-                raise _bad(expr, f"expected Left or Right, got {str(team)[:40]!r}")
-            out.append(KickOff(TEAMS.index(team)))
+            out.append(KickOff(_choice(expr, _one(expr), TEAMS)))
         elif head == "playMode":
             mode = _one(expr)
             if mode not in PLAY_MODES:
@@ -98,14 +91,10 @@ def parse_trainer(text: str) -> list[TrainerCommand]:
             out.append(PlayMode(str(mode)))
         elif head == "agent":
             parts = _parts(expr, ("team", "unum", "pos", "vel"), ("team", "unum", "pos"))
-            team, unum = _one(parts["team"]), _one(parts["unum"])
-            if team not in TEAMS:
-                raise _bad(parts["team"], f"expected Left or Right, got {team[:40]!r}")
-            if not unum.isdigit() or not 1 <= int(unum) <= MAX_TEAM_SIZE:
-                raise _bad(parts["unum"], f"expected a unum 1-{MAX_TEAM_SIZE}, got {unum[:40]!r}")
+            side, unum = _choice(parts["team"], _one(parts["team"]), TEAMS), _unum(parts["unum"])
             if "vel" in parts and any(_numbers(parts["vel"], 3)):
                 raise _bad(parts["vel"], "a player is put at rest: its velocity can only be (vel 0 0 0)")
-            out.append(PlaceAgent(TEAMS.index(team), int(unum), np.array(_numbers(parts["pos"], 3))))
+            out.append(PlaceAgent(side, unum, np.array(_numbers(parts["pos"], 3))))
         elif head == "ball":
             parts = _parts(expr, ("pos", "vel"), ("pos",))
             vel = _numbers(parts["vel"], 3) if "vel" in parts else [0.0, 0.0, 0.0]
@@ -222,9 +211,19 @@ def _player(expr) -> tuple[int, int, np.ndarray]:
     parts = {p[0]: p for p in expr[1:] if not isinstance(p, str)}
     if sorted(parts) != ["id", "pos", "s"] or len(expr) != 4:
         raise _bad(expr, "takes (s left|right), (id n) and (pos x y z), once each")
-    side, unum = _one(parts["s"]), _one(parts["id"])
-    if not isinstance(side, str) or side not in SIDES:
-        raise _bad(parts["s"], f"expected left or right, got {str(side)[:40]!r}")
+    return _choice(parts["s"], _one(parts["s"]), SIDES), _unum(parts["id"]), np.array(_numbers(parts["pos"], 3))
+
+
+def _choice(expr, value, options: tuple[str, ...]) -> int:
+    """The index of `value` (a part's one value) in `options`; ProtocolError naming them otherwise."""
+    if not isinstance(value, str) or value not in options:
+        raise _bad(expr, f"expected {' or '.join(options)}, got {str(value)[:40]!r}")
+    return options.index(value)
+
+
+def _unum(part) -> int:
+    """The unum of a part holding one (1-11); ProtocolError otherwise."""
+    unum = _one(part)
     if not isinstance(unum, str) or not unum.isdigit() or not 1 <= int(unum) <= MAX_TEAM_SIZE:
-        raise _bad(parts["id"], f"expected a unum 1-{MAX_TEAM_SIZE}, got {str(unum)[:40]!r}")
-    return SIDES.index(side), int(unum), np.array(_numbers(parts["pos"], 3))
+        raise _bad(part, f"expected a unum 1-{MAX_TEAM_SIZE}, got {str(unum)[:40]!r}")
+    return int(unum)

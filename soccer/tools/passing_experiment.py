@@ -60,6 +60,7 @@ ARRIVAL_SPEED = 4.0  # m/s the pass should still have at the team-mate (capped b
 MOVING = 1.0  # m/s: an interceptor sees the ball moving
 PAPER_TABLE_5 = {"fnb": 80.8, "gnb": 79.6, "random": 56.6}
 STRATEGIES = ("fnb", "gnb", "fnb_learned", "random")
+TEST_BALL = np.array([-20.0, 0.0])  # where the ball lies in a test episode
 
 
 @dataclass
@@ -276,17 +277,14 @@ def evaluation_episode(seed: int, index: int, strategies: dict, marking: float |
     (uniform in the disc; the passer and team-mates where the paper's placement puts them)."""
     game = _game(seed, 4, 4)
     rng = stream(seed, "e3-test", index)
-    reach = game.config.bodies.kick_reach
-    ball = np.array([-20.0, 0.0])
-    for attempt in itertools.count():  # until every player stands clear of the others
-        passer = np.array([rng.uniform(-22.0, -18.0), rng.uniform(reach, 2.0)])
-        others = np.column_stack([rng.uniform(-30.0, -10.0, 7), rng.uniform(10.0, 30.0, 7)])
-        if marking is not None:
-            others[3:] = _marking(others[:3], marking, stream(seed, "e3-marking", index, attempt))
-        pos = np.vstack([passer, others[:3], others[3:]])  # left_1 passer, left_2-4 team-mates, right_1-4
-        gaps = np.linalg.norm(pos[:, None] - pos[None], axis=2) + np.eye(8) * 99
-        if gaps.min() > 1.0 and np.linalg.norm(passer - ball) > reach - 0.05:
-            break
+    ball = TEST_BALL
+
+    def marked(others, attempt):
+        others[3:] = _marking(others[:3], marking, stream(seed, "e3-marking", index, attempt))
+        return others
+
+    passer, others = draw_test_placement(rng, game.config.bodies.kick_reach, 7, None if marking is None else marked)
+    pos = np.vstack([passer, others])  # left_1 passer, left_2-4 team-mates, right_1-4
     episode_seed = int(stream(seed, "e3-test-noise", index).integers(2**62))
     out = {}
     rows = None
@@ -313,6 +311,22 @@ def evaluation_episode(seed: int, index: int, strategies: dict, marking: float |
         )
         out[name] = Outcome(label or MISS, None, choice, cycles)  # no kick in time: the pass failed
     return out
+
+
+def draw_test_placement(rng: np.random.Generator, reach: float, others: int, redraw=None):
+    """The test episode's placement (the module's docstring): the passer (2,) at x in [-22, -18], y in
+    [reach, 2], and `others` players (others, 2) uniform in x in [-30, -10], y in [10, 30], drawn again until
+    everybody stands over 1 m from everybody else and the passer at least its reach (less 5 cm) from the
+    ball at TEST_BALL. `redraw(others, attempt)`, if given, changes each attempt's others before the check."""
+    for attempt in itertools.count():
+        passer = np.array([rng.uniform(-22.0, -18.0), rng.uniform(reach, 2.0)])
+        spots = np.column_stack([rng.uniform(-30.0, -10.0, others), rng.uniform(10.0, 30.0, others)])
+        if redraw is not None:
+            spots = redraw(spots, attempt)
+        pos = np.vstack([passer, spots])
+        gaps = np.linalg.norm(pos[:, None] - pos[None], axis=2) + np.eye(len(pos)) * 99
+        if gaps.min() > 1.0 and np.linalg.norm(passer - TEST_BALL) > reach - 0.05:
+            return passer, spots
 
 
 def _marking(mates: np.ndarray, radius: float, rng: np.random.Generator) -> np.ndarray:
