@@ -10,6 +10,7 @@ gymnasium = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from soccer import gym_env  # noqa: E402  (registers the environments)
+from soccer.agent.motion import MotionModel  # noqa: E402
 from soccer.numeric import ACTION_NAMES  # noqa: E402
 
 IDS = tuple(name for name in gymnasium.registry if name.startswith("soccer3d/"))
@@ -182,9 +183,11 @@ def test_the_at_ball_start_is_in_play_with_the_learner_behind_the_ball_and_seede
     game = env.unwrapped.game
     w = game.world
     assert game.playmode == "PlayOn" and env.unwrapped.episode.steps == 0
-    gap = w.ball_pos[:2] - w.player_pos[0, :2]
-    assert np.linalg.norm(gap) == pytest.approx(1.0, abs=0.3) and gap[0] > 0.5  # behind it, towards its own goal
-    assert 2.5 <= np.linalg.norm(w.player_pos[1, :2] - w.ball_pos[:2]) <= 8.5
+    # the learner idles and the ball lies untouched through the start's cycle: 1 m behind it, towards its own goal
+    assert (w.ball_pos[:2] - w.player_pos[0, :2]).tolist() == pytest.approx([1.0, 0.0], abs=1e-9)
+    model = MotionModel(game.config.ball_mass, game.config.coefficients)
+    drift = model.agent_position(0.2, np.zeros(2), np.zeros(2), np.array([model.coefficients.F_dmax, 0.0]))[0]
+    assert 3.0 - drift <= np.linalg.norm(w.player_pos[1, :2] - w.ball_pos[:2]) <= 8.0 + drift
     again, _ = env.reset(seed=9)
     other, _ = env.reset(seed=10)
     assert np.array_equal(first, again) and not np.array_equal(first, other)
@@ -196,13 +199,16 @@ def test_the_pass_start_is_e3s_test_placement_in_play_and_seeded():
     game = env.unwrapped.game
     w = game.world
     assert game.playmode == "PlayOn" and game.names[:4] == ("left_1", "left_2", "left_3", "left_4")
-    assert np.allclose(w.ball_pos[:2], (-20.0, 0.0), atol=0.05)
-    assert np.linalg.norm(w.player_pos[0, :2] - w.ball_pos[:2]) <= np.hypot(2.0, 2.0) + 0.05
+    assert w.ball_pos[:2].tolist() == [-20.0, 0.0]  # placed at rest, untouched since
+    # the start's one cycle after the placement: nobody moves further than a full drive from rest does in it
+    model = MotionModel(game.config.ball_mass, game.config.coefficients)
+    drift = model.agent_position(0.2, np.zeros(2), np.zeros(2), np.array([model.coefficients.F_dmax, 0.0]))[0]
+    assert np.linalg.norm(w.player_pos[0, :2] - w.ball_pos[:2]) <= np.hypot(2.0, 2.0) + drift
     others = w.player_pos[1:, :2]
-    assert len(others) == 7 and (others[:, 0] >= -30.05).all() and (others[:, 0] <= -9.95).all()
-    assert (others[:, 1] >= 9.95).all() and (others[:, 1] <= 30.05).all()
+    assert len(others) == 7 and (others[:, 0] >= -30 - drift).all() and (others[:, 0] <= -10 + drift).all()
+    assert (others[:, 1] >= 10 - drift).all() and (others[:, 1] <= 30 + drift).all()
     gaps = np.linalg.norm(w.player_pos[:, None, :2] - w.player_pos[None, :, :2], axis=2) + 99 * np.eye(8)
-    assert gaps.min() > 0.95
+    assert gaps.min() > 1.0 - 2 * drift
     names = gym_env.numeric.observation_names(game.objects)
     assert first[names.index("ball.seen")] == 1.0 and abs(first[names.index("ball.theta")]) < 0.2  # looked at (rad)
     again, _ = env.reset(seed=4)
