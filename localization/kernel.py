@@ -10,9 +10,10 @@ estimate. Re-initialising a teleported agent stays with the reference (`Particle
 
 What differs from the reference, on purpose (the tests hold both to each other):
 
-- Random numbers: a counter-based generator (splitmix64 of the update's key, drawn from the filter's
-  numpy stream, and a counter per agent, use and particle), so that each draw costs a few
-  instructions and only the draws used are made. Normals by inverse transform: the half-normal's
+- Random numbers: a counter-based generator (splitmix64 under a key per agent and update, mixed from
+  the agent's key, drawn once from its numpy stream, and the filter's count of updates; then a counter
+  per use and particle), so that each draw costs a few instructions, only the draws used are made, and
+  an agent's numbers do not depend on the other agents of the batch. Normals by inverse transform: the half-normal's
   quantile function tabulated at 2 x 4097 points (the last 1/4096 of the tail on a finer table) and
   interpolated linearly; the tail is cut at 5.5 sigma (a chance of 3e-8; the reference's Box-Muller
   cuts at 5.8).
@@ -37,9 +38,8 @@ PI32, TWO_PI32, INV_TWO_PI32, HALF_PI32 = F(math.pi), F(TWO_PI), F(1 / TWO_PI), 
 ONE, HALF, ZERO = F(1.0), F(0.5), F(0.0)
 UNDERFLOW = -100.0  # as localization.mcl.UNDERFLOW: log-weights below this (relative) count as zero
 STRATEGY = {"kfsf": 0, "random": 1, "closest": 2, "average": 3}
-# the counter's uses of random numbers, per agent
+# the counter's uses of random numbers (under an agent's key of the update)
 _MOTION, _PANTILT, _INJECT, _INJECT_XY, _RESAMPLE, _CHOICE = 0, 4, 6, 7, 9, 10
-_USES = 11
 
 # atan(a) = a P(a^2) on [0, 1]; sin(x) = x S(x^2), cos(x) = C(x^2) on [-pi, pi] (coefficients from the
 # constant term up; iterated reweighted least squares on 4,000-6,000 Chebyshev nodes, float64)
@@ -108,21 +108,21 @@ def _mix(key, counter):
 
 
 @nb.njit(inline="always", error_model="numpy")
-def _counter(agent, use, i):
-    return np.uint64(((agent * _USES + use) << 32) + i)
+def _counter(use, i):
+    return np.uint64((use << 32) + i)
 
 
 @nb.njit(inline="always", error_model="numpy")
-def uniform(key, agent, use, i):
+def uniform(key, use, i):
     """A uniform draw in [0, 1) (float64, 53 bits)."""
-    return float(_mix(key, _counter(agent, use, i)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+    return float(_mix(key, _counter(use, i)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
 @nb.njit(inline="always", error_model="numpy")
-def normal(key, agent, use, i, table):
+def normal(key, use, i, table):
     """A standard normal draw (float32) by the tabulated inverse transform of 64 random bits: the sign,
     12 bits of the bucket, 12 of the sub-bucket and 24 of the fraction."""
-    h = _mix(key, _counter(agent, use, i))
+    h = _mix(key, _counter(use, i))
     b = np.int64((h >> np.uint64(51)) & np.uint64(4095))
     s = np.int64((h >> np.uint64(39)) & np.uint64(4095))
     f = F(np.int64((h >> np.uint64(15)) & np.uint64(0xFFFFFF))) * F(2.0**-24)
@@ -431,7 +431,8 @@ def update(
     strategy,  # -1: plain MCL (inject only when degenerate); else STRATEGY's code
     per_landmark,  # w_avg "per_landmark" (else "raw")
     ess_threshold,  # resample when ESS < this N (0: every update)
-    key,  # uint64: this update's random numbers
+    keys,  # (A,) uint64: each agent's key
+    updates,  # uint64: the filter's updates so far (with an agent's key, this update's random numbers)
     table,  # QUANTILE
     weights,  # out (A, N)
     injected,  # out (A,)
@@ -459,14 +460,15 @@ def update(
     scratch = np.empty((2, n))
     edge = 1.0 / math.radians(0.05)
     for a in range(a_n):
+        key = _mix(keys[a], updates)
         # Algorithm 3, line 5: the motion model (eqs. 10-11) under the noisy drive, from a velocity
         # given an unmodelled impulse
         fx, fy = F(force[a, 0]), F(force[a, 1])
         for i in range(n):
-            gx = fx * (normal(key, a, _MOTION, i, table) * drive_noise + ONE)
-            gy = fy * (normal(key, a, _MOTION + 1, i, table) * drive_noise + ONE)
-            vx = normal(key, a, _MOTION + 2, i, table) * impulse_noise + state[2, a, i]
-            vy = normal(key, a, _MOTION + 3, i, table) * impulse_noise + state[3, a, i]
+            gx = fx * (normal(key, _MOTION, i, table) * drive_noise + ONE)
+            gy = fy * (normal(key, _MOTION + 1, i, table) * drive_noise + ONE)
+            vx = normal(key, _MOTION + 2, i, table) * impulse_noise + state[2, a, i]
+            vy = normal(key, _MOTION + 3, i, table) * impulse_noise + state[3, a, i]
             state[0, a, i] = vx * by_v + state[0, a, i] + by_f * gx
             state[1, a, i] = vy * by_v + state[1, a, i] + by_f * gy
             state[2, a, i] = vx * keep_v + gx * add_f
@@ -475,8 +477,8 @@ def update(
             dp = min(max(F(pantilt[a, 0]), -step_pan), step_pan)
             dt = min(max(F(pantilt[a, 1]), -step_tilt), step_tilt)
             for i in range(n):
-                pan = state[4, a, i] + dp + pantilt_noise * normal(key, a, _PANTILT, i, table)
-                tilt = state[5, a, i] + dt + pantilt_noise * normal(key, a, _PANTILT + 1, i, table)
+                pan = state[4, a, i] + dp + pantilt_noise * normal(key, _PANTILT, i, table)
+                tilt = state[5, a, i] + dt + pantilt_noise * normal(key, _PANTILT + 1, i, table)
                 state[4, a, i] = min(max(pan, -limit_pan), limit_pan)
                 state[5, a, i] = min(max(tilt, -limit_tilt), limit_tilt)
 
@@ -556,7 +558,7 @@ def update(
             for k in range(6):
                 for i in range(n):
                     old[k, i] = state[k, a, i]
-            r = uniform(key, a, _RESAMPLE, 0)
+            r = uniform(key, _RESAMPLE, 0)
             c, j, below_prev = 0.0, 0, 0
             for i in range(n):
                 c += weights[a, i]
@@ -568,16 +570,16 @@ def update(
                 below_prev = max(below, below_prev)
         injected[a] = 0
         if resample and inject_p > 0:
-            u = uniform(key, a, _CHOICE, 0)
+            u = uniform(key, _CHOICE, 0)
             plain = strategy if strategy >= 0 else 0  # plain MCL injects from KFSF to recover
             if landmark_source(a, polar, seen, landmarks, cam[0:2], cam[2:4], sigma, plain, u, source):
                 l11 = math.sqrt(source[2])
                 l21 = source[3] / l11
                 l22 = math.sqrt(max(source[4] - l21 * l21, 0.0))
                 for i in range(n):
-                    if uniform(key, a, _INJECT, i) < inject_p:
-                        z0 = float(normal(key, a, _INJECT_XY, i, table))
-                        z1 = float(normal(key, a, _INJECT_XY + 1, i, table))
+                    if uniform(key, _INJECT, i) < inject_p:
+                        z0 = float(normal(key, _INJECT_XY, i, table))
+                        z1 = float(normal(key, _INJECT_XY + 1, i, table))
                         state[0, a, i] = source[0] + l11 * z0
                         state[1, a, i] = source[1] + l21 * z0 + l22 * z1
                         injected[a] += 1
@@ -614,7 +616,8 @@ def warm() -> None:
         0,
         True,
         0.0,
-        np.uint64(1),
+        np.ones(a, np.uint64),
+        np.uint64(0),
         QUANTILE,
         np.zeros((a, n)),
         np.zeros(a, np.int64),

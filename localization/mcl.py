@@ -276,14 +276,27 @@ def sample_landmark_model(strategy, polar, seen, landmarks, pan, tilt, angle_sig
 # ---------------------------------------------------------------------- the filter
 class ParticleFilter:
     """MCL / AMCL for A agents. `landmarks` (A, K, 3) are the landmarks' positions in each agent's team
-    frame; `motion` the agent's motion model; `rng` the filter's own random stream."""
+    frame; `motion` the agent's motion model; `rng` the filter's random stream, or a sequence of A streams,
+    one per agent.
 
-    def __init__(self, landmarks, params: FilterParams, motion, rng: np.random.Generator) -> None:
+    With one stream per agent, an agent's cloud depends on its own stream and inputs only, not on the
+    other agents of the batch, with the compiled backend (the default): a filter of one agent and the
+    same agent in a filter of 22 give the same cloud, bit for bit. (Its set-up, re-initialisation and the
+    compiled update draw from the agent's stream; the numpy reference draws a batch's numbers from the
+    first agent's stream.)"""
+
+    def __init__(self, landmarks, params: FilterParams, motion, rng) -> None:
         self.landmarks = np.ascontiguousarray(landmarks, float)
         if self.landmarks.ndim != 3 or self.landmarks.shape[-1] != 3:
             raise ValueError(f"landmarks must have shape (A, K, 3), got {self.landmarks.shape}")
-        self.params, self.motion, self.rng = params, motion, rng
         a = self.landmarks.shape[0]
+        streams = [rng] * a if isinstance(rng, np.random.Generator) else list(rng)
+        if len(streams) != a or not all(isinstance(g, np.random.Generator) for g in streams):
+            raise ValueError(f"rng must be a numpy Generator or a sequence of {a} of them (one per agent), got {rng!r}")
+        self.params, self.motion, self.streams, self.rng = params, motion, streams, streams[0]
+        # the compiled update's random numbers: counter-based under a key per agent and update
+        self._keys = np.array([g.integers(1 << 63) for g in streams], dtype=np.uint64)
+        self._updates = 0
         self.state = np.zeros((STATE, a, params.particles), np.float32)  # state-major: see the models
         self.log_w = np.zeros((a, params.particles))
         self._averages = np.full((2, a), np.nan)  # Algorithm 3's long- and short-term likelihood averages
@@ -329,7 +342,8 @@ class ParticleFilter:
         idx = np.arange(self.n_agents)[agents]
         m, n = len(idx), self.params.particles
         p = np.zeros((STATE, m, n), np.float32)
-        p[X : Y + 1] = np.asarray(position, float).T[:, :, None] + spread * self.rng.standard_normal((2, m, n))
+        z = np.stack([self.streams[j].standard_normal((2, n)) for j in idx], axis=1) if m else np.zeros((2, 0, n))
+        p[X : Y + 1] = np.asarray(position, float).T[:, :, None] + spread * z
         if velocity is not None:
             p[VX : VY + 1] = np.asarray(velocity, float).T[:, :, None]
         if pan_tilt is not None:
@@ -344,7 +358,8 @@ class ParticleFilter:
         idx = np.arange(self.n_agents)[agents]
         lo, hi = self._box[0][idx], self._box[1][idx]
         n = self.params.particles
-        xy = lo.T[:, :, None] + (hi - lo).T[:, :, None] * self.rng.random((2, len(idx), n))
+        u = np.stack([self.streams[j].random((2, n)) for j in idx], axis=1) if len(idx) else np.zeros((2, 0, n))
+        xy = lo.T[:, :, None] + (hi - lo).T[:, :, None] * u
         self.initialise(idx, np.zeros((len(idx), 2)), 0.0, pan_tilt=pan_tilt)
         self.state[X : Y + 1, idx] = xy
         self._estimate = None
@@ -494,7 +509,8 @@ class ParticleFilter:
             -1 if p.strategy is None else self._kernel.STRATEGY[p.strategy],
             p.w_avg == "per_landmark",
             0.0 if p.ess_threshold is None else float(p.ess_threshold),
-            np.uint64(self.rng.integers(1 << 63)),
+            self._keys,
+            np.uint64(self._updates),
             self._kernel.QUANTILE,
             weights,
             self.injected,
@@ -504,6 +520,7 @@ class ParticleFilter:
             e.pan_std,
             e.tilt_std,
         )
+        self._updates += 1
         self._weights, self._estimate = weights, e
         kidnapped = np.flatnonzero(teleported)
         if len(kidnapped):
@@ -535,6 +552,7 @@ class ParticleFilter:
         """A filter of the agents `rows` on copies of their arrays, with this filter's random stream."""
         part = ParticleFilter.__new__(ParticleFilter)
         part.landmarks, part.params, part.motion, part.rng = self.landmarks[rows], self.params, self.motion, self.rng
+        part.streams = self.streams[rows]
         part.backend = "numpy"
         part.state, part.log_w = self.state[:, rows].copy(), self.log_w[rows].copy()
         part.log_w_slow, part.log_w_fast = self.log_w_slow[rows].copy(), self.log_w_fast[rows].copy()
@@ -562,23 +580,33 @@ class ParticleFilter:
         flat = new.reshape(STATE, -1)  # a view: `new` is a fresh array
         flat[X : Y + 1, rows[r] * self.params.particles + i] = xy
 
+    def relocate(self, agents, polar, seen) -> None:
+        """Start the clouds of `agents` (mask or indices) again from one percept's landmarks (polar (A, K, 3),
+        seen (A, K)), as after a teleport: at rest, around where the landmarks say they are (or anywhere),
+        seen through each cloud's camera; each drawn from its agent's stream."""
+        rows = np.arange(self.n_agents)[agents]
+        polar, seen, _, _ = self._percept(polar, seen, None, None)
+        angle, spread = _camera(self.state[:, rows], self.weights[rows])
+        self._kidnapped(rows, polar, seen, angle, spread)
+
     def _kidnapped(self, rows, polar, seen, angle, spread) -> None:
         """Teleported agents `rows` (R,), their cameras at `angle` (R, 2) known to `spread` (R, 2): at
-        rest, around where the landmarks say they are (or anywhere)."""
+        rest, around where the landmarks say they are (or anywhere); each drawn from its own stream."""
         n = self.params.particles
-        xy, mean, _ = sample_landmark_model(
-            "kfsf",
-            polar[rows],
-            seen[rows],
-            self.landmarks[rows],
-            angle[:, 0],
-            angle[:, 1],
-            spread,
-            np.repeat(np.arange(len(rows)), n),
-            self.params,
-            self.rng,
-        )
-        xy = xy.reshape(2, len(rows), n)
+        xy, mean = np.empty((2, len(rows), n)), np.empty((len(rows), 2))
+        for k, j in enumerate(rows):
+            xy[:, k], mean[k], _ = sample_landmark_model(
+                "kfsf",
+                polar[j : j + 1],
+                seen[j : j + 1],
+                self.landmarks[j : j + 1],
+                angle[k : k + 1, 0],
+                angle[k : k + 1, 1],
+                spread[k : k + 1],
+                np.zeros(n, dtype=np.int64),
+                self.params,
+                self.streams[j],
+            )
         found = np.isfinite(mean).all(axis=1)
         if found.any():
             self.state[X : Y + 1, rows[found]] = xy[:, found]

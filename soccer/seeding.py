@@ -26,3 +26,19 @@ def stream(seed: int, name: str, *index: int) -> np.random.Generator:
     """The generator of stream `name` (and `index`) of a seed."""
     key = (zlib.crc32(name.encode()),) + tuple(int(i) for i in index)
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(check_seed(seed), spawn_key=key)))
+
+
+def player_streams(rng, infos, name: str) -> list[np.random.Generator]:
+    """One generator per player of `infos` (each a GameInfo: side and unum), for purpose `name`: the child
+    of `rng`'s seed (or, for a pair, of the player's side's) keyed by the name, the side and the unum. A
+    player's stream depends on its team's seed and who it is only, not on the other agents a policy plays,
+    so that one agent alone (a `soccer agent` process) draws what it draws as one of a team of 11."""
+    rngs = (rng, rng) if isinstance(rng, np.random.Generator) else tuple(rng)
+    out = []
+    for g in infos:
+        seq = rngs[int(g.side)].bit_generator.seed_seq
+        if not isinstance(seq, np.random.SeedSequence):
+            raise ValueError(f"a policy's random stream must be made from a seed, got {rngs[int(g.side)]!r}")
+        key = (*seq.spawn_key, zlib.crc32(name.encode()), int(g.side), int(g.unum))
+        out.append(np.random.Generator(np.random.PCG64(np.random.SeedSequence(seq.entropy, spawn_key=key))))
+    return out

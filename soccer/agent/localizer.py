@@ -18,6 +18,7 @@ from localization.mcl import PAN, TILT, VX, VY, Estimate, FilterParams, Particle
 from ..protocol.actions import Actions, persistent_drive
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX, TILT_LIMIT, TILT_STEP_MAX, Coefficients, Noise
 from ..protocol.percepts import Percepts
+from ..seeding import player_streams
 from .landmarks import landmark_map
 from .motion import MotionModel
 
@@ -44,7 +45,8 @@ class Localizer:
     """Self-localization of the agents of `first` (the percepts that carry GameInfo). `start` (A, 2):
     where they are known to start (team frame, e.g. where they beamed), else the first percept's
     landmarks say it (or the whole field, for an agent that sees none); `start_pan_tilt` (A, 2): their
-    camera angles if known, else AgentState's (or 0)."""
+    camera angles if known, else AgentState's (or 0). `rng`: the team's random stream (or the left and
+    right teams', for agents of both), from which every agent gets its own (`seeding.player_streams`)."""
 
     def __init__(
         self,
@@ -62,7 +64,7 @@ class Localizer:
         self.params = params or filter_params(first)
         names, maps = landmark_map(first.info)
         self.rows = [first.objects.index(n) for n in names]
-        self.filter = ParticleFilter(maps, self.params, self.model, rng)
+        self.filter = ParticleFilter(maps, self.params, self.model, player_streams(rng, first.info, "localization"))
         n = len(first)
         self.drive = np.zeros((n, 2))  # the persistent drive command, percent
         self.pantilt = np.zeros((n, 2))
@@ -75,7 +77,7 @@ class Localizer:
             self.filter.initialise(np.arange(n), np.asarray(start, float), spread, pan_tilt=pan_tilt)
         else:
             self.filter.initialise(np.arange(n), np.zeros((n, 2)), 0.0, pan_tilt=pan_tilt)
-            self.filter.correct(*self._vision(first), teleported=np.ones(n, bool))  # as after a kidnap
+            self.filter.relocate(np.arange(n), *self._vision(first))  # as after a kidnap
 
     def _vision(self, percepts: Percepts):
         return percepts.vision[:, self.rows], percepts.seen[:, self.rows]

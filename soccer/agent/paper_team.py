@@ -39,6 +39,7 @@ from ..protocol.actions import Actions
 from ..protocol.constants import Noise
 from ..protocol.percepts import Percepts
 from ..protocol.playmodes import mode_kind
+from ..seeding import player_streams
 from .belief import Belief
 from .formation import formation_places
 from .localizer import Localizer, filter_params, variant
@@ -124,6 +125,7 @@ class PaperTeam:
             raise ValueError(f"pass_threshold must be in [0, 1], got {pass_threshold}")
         self.rng, self.classifier, self.strategy, self.pass_threshold = rng, classifier, strategy, pass_threshold
         self.passing = ((classifier, pass_threshold),) * 2  # (classifier, threshold) of the left and right agents
+        self.rngs = (rng, rng)  # the random streams of the left and right agents' teams
         self.wm: Belief | None = None
         self.intents: dict[int, str] = {}
         self.passes: dict[int, PassChoice] = {}
@@ -132,12 +134,14 @@ class PaperTeam:
 
     def join(self, right) -> PaperTeam | None:
         """One stack playing the agents of both teams: this team's on the left, `right`'s on the right,
-        each side passing as its team does, all 22 localized and decided together (on this team's
-        random stream). None if `right` is no PaperTeam or localizes with another strategy."""
+        each side passing as its team does, all 22 localized and decided together (each side on its
+        team's random stream, each agent on its own child of it). None if `right` is no PaperTeam or
+        localizes with another strategy."""
         if not isinstance(right, PaperTeam) or right.strategy != self.strategy:
             return None
         both = PaperTeam(self.rng, self.classifier, self.strategy, self.pass_threshold)
         both.passing = ((self.classifier, self.pass_threshold), (right.classifier, right.pass_threshold))
+        both.rngs = (self.rng, right.rng)
         return both
 
     @property
@@ -151,14 +155,15 @@ class PaperTeam:
 
     def act(self, percepts: Percepts) -> Actions:
         if percepts.info is not None:
-            self.wm = Belief(percepts, Localizer(percepts, self.rng, variant(filter_params(percepts), self.strategy)))
+            self.wm = Belief(percepts, Localizer(percepts, self.rngs, variant(filter_params(percepts), self.strategy)))
+            self.choosers = player_streams(self.rngs, percepts.info, "decisions")  # each agent's random choices
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
             self.places = formation_places(percepts)
             self.keepers = np.array([name.endswith("_1") for name in self.wm.names])  # of the players seen
             unum, side = self.wm.unum, self.wm.side
             for s in np.unique(side):  # beside the ball, ready for a kick-off of ours: each team's striker
-                mine = side == s
-                striker = mine & (unum == (10 if (unum[mine] == 10).any() else unum[mine].max())) & (unum > 1)
+                team = [int(n.split("_")[1]) for n in percepts.objects if n.startswith(("left_", "right_")[s])]
+                striker = (side == s) & (unum == (10 if 10 in team else max(team))) & (unum > 1)
                 self.places[striker] = (-1.0, 0.0)
             self.wm.update(percepts)
         elif self.wm is None:
@@ -338,7 +343,7 @@ class PaperTeam:
             return int(cand[k])
 
         if classifier is None:
-            return chosen(int(self.rng.choice(len(cand))))  # the draw of choice(cand): the same stream
+            return chosen(int(self.choosers[i].choice(len(cand))))  # the draw of choice(cand): the same stream
         if not len(opps):
             return chosen(0)  # no opponent in sight: every pass is safe
         x = f

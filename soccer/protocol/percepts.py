@@ -131,17 +131,22 @@ def object_sides(objects: tuple[str, ...]) -> np.ndarray:
 @dataclass(frozen=True)
 class Heard:
     """A heard message: game time it was said, direction of the speaker in the listener's team frame
-    (rad; None for the agent's own message) and the text."""
+    (rad; None for the agent's own message), the text, and whether a team-mate said it (`own`; the
+    agent's own message is its team's)."""
 
     time: float
     direction: float | None
     message: str
+    own: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "time", _number("hear time", self.time, 0.0, math.inf))
         if self.direction is not None:
             object.__setattr__(self, "direction", _number("hear direction", self.direction, -math.pi, math.pi))
         check_message(self.message)
+        _check_bool("own", self.own, ())
+        if self.direction is None and not self.own:
+            raise ValueError("the agent's own message (direction None) is its own team's: own must be True")
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,10 +174,10 @@ class Percept:
             raise ValueError(f"temperature must be NaN in a percept without AgentState, got {self.temperature!r}")
         if not isinstance(self.hear, tuple) or not all(isinstance(h, Heard) for h in self.hear):
             raise ValueError(f"hear must be a tuple of Heard, got {self.hear!r}")
-        if len(self.hear) > 2 or sum(h.direction is None for h in self.hear) > 1:
+        if len(self.hear) > 2 or sum(h.own for h in self.hear) > 1 or sum(not h.own for h in self.hear) > 1:
             raise ValueError(
-                f"a percept holds at most two heard messages (one per team), one of them the agent's "
-                f"own, got {len(self.hear)}"
+                f"a percept holds at most two heard messages, one per team (the agent's own is its team's), "
+                f"got {[(h.message, h.own) for h in self.hear]}"
             )
         if self.info is not None and not isinstance(self.info, GameInfo):
             raise ValueError(f"info must be a GameInfo or None, got {self.info!r}")
@@ -233,7 +238,12 @@ class Percepts:
     def __getitem__(self, i: int) -> Percept:
         heard = sorted((float(self.hear_time[i, s]), s) for s in (OWN, OPPONENTS) if self.hear_message[i, s])
         hear = tuple(
-            Heard(t, None if self.hear_self[i, s] else float(self.hear_direction[i, s]), str(self.hear_message[i, s]))
+            Heard(
+                t,
+                None if self.hear_self[i, s] else float(self.hear_direction[i, s]),
+                str(self.hear_message[i, s]),
+                own=s == OWN,
+            )
             for t, s in heard
         )
         return Percept(
@@ -253,6 +263,49 @@ class Percepts:
 
     def __iter__(self):
         return (self[i] for i in range(len(self)))
+
+    @classmethod
+    def of(cls, percepts) -> Percepts:
+        """The batch of some agents' `Percept`s of one cycle (same time, play mode, objects and AgentState
+        reporting; the first percepts' info with all or none): `Percepts.of(list(p)) == p`."""
+        ps = list(percepts)
+        if not ps or not all(isinstance(p, Percept) for p in ps):
+            raise ValueError(f"Percepts.of takes one or more Percept, got {percepts!r}")
+        first = ps[0]
+        for p in ps[1:]:
+            if (p.time, p.playmode, p.objects, p.agent_state) != (
+                first.time,
+                first.playmode,
+                first.objects,
+                first.agent_state,
+            ):
+                raise ValueError("the percepts of a batch share time, play mode, objects and AgentState reporting")
+        if len({p.info is None for p in ps}) > 1:
+            raise ValueError("either every percept of a batch carries GameInfo or none does")
+        n = len(ps)
+        h_time, h_dir = np.full((n, 2), np.nan), np.full((n, 2), np.nan)
+        h_self, h_msg = np.zeros((n, 2), dtype=bool), np.full((n, 2), "", dtype=object)
+        for i, p in enumerate(ps):
+            for h in p.hear:
+                s = OWN if h.own else OPPONENTS
+                h_time[i, s], h_msg[i, s], h_self[i, s] = h.time, h.message, h.direction is None
+                h_dir[i, s] = np.nan if h.direction is None else h.direction
+        return cls(
+            time=first.time,
+            playmode=first.playmode,
+            objects=first.objects,
+            vision=np.stack([p.vision for p in ps]),
+            seen=np.stack([p.seen for p in ps]),
+            agent_state=first.agent_state,
+            pan_tilt=np.stack([p.pan_tilt for p in ps]),
+            battery=np.array([p.battery for p in ps]),
+            hear_time=h_time,
+            hear_direction=h_dir,
+            hear_self=h_self,
+            hear_message=h_msg,
+            info=None if first.info is None else tuple(p.info for p in ps),
+            teleported=np.array([p.teleported for p in ps]),
+        )
 
     def take(self, agents) -> Percepts:
         """The percepts of some of the agents (an index array or mask), e.g. one team's."""

@@ -1,11 +1,13 @@
 """The server protocol's s-expression text (docs/protocol.md sections 4-5), as an encoding of `Percept`
 and `Action`: what `perception` produces and agents consume, written the way the 2006 server wrote
-it. Numbers are printed like C's %g with 6 significant digits, angles in degrees, so a round trip
-keeps 6 significant digits and text -> percept -> text is exact.
+it. Numbers are printed like C's %g with 6 significant digits, angles in degrees. The percepts a game
+delivers hold numbers of that precision already (`wire_round`, applied by `soccer.sim.perception`), so
+percept -> text -> percept is exact too: an agent reading the text sees what an agent in the process sees.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -13,6 +15,7 @@ import numpy as np
 
 from .actions import Action
 from .constants import MAX_TEAM_SIZE
+from .field import LANDMARK_NAMES
 from .percepts import GameInfo, Heard, Percept
 
 _INFO_KEYS = (
@@ -38,6 +41,42 @@ _INFO_KEYS = (
 
 def _g(x: float) -> str:
     return f"{x:.6g}"
+
+
+_POW10 = np.array([10.0**k for k in range(23)])  # exact in float64
+
+
+def wire_round(x) -> np.ndarray:
+    """`x` (any shape) rounded to 6 significant digits: for every finite value the float64 nearest to a
+    decimal of at most 6 significant digits, so that printing it with %.6g and reading it back gives it
+    again, bit for bit. NaN, infinities and zeros stay. (n / 10^k of an integer n and an exact power of
+    ten is correctly rounded; values below 1e-16 or from 1e17 in magnitude go through the text itself.)"""
+    x = np.asarray(x, dtype=np.float64)
+    out = x.copy()
+    mag = np.abs(x)
+    fast = (mag >= 1e-16) & (mag < 1e17)
+    k = 5 - np.floor(np.log10(np.where(fast, mag, 1.0))).astype(np.int64)  # decimals kept, -11 .. 21
+    up = fast & (k >= 0)
+    ku = np.minimum(np.maximum(k, 0), 22)
+    kd = np.minimum(np.maximum(-k, 0), 22)
+    np.copyto(out, np.rint(x * _POW10[ku]) / _POW10[ku], where=up)
+    np.copyto(out, np.rint(x / _POW10[kd]) * _POW10[kd], where=fast & (k < 0))
+    rest = np.flatnonzero(~fast & np.isfinite(x) & (x != 0))
+    if len(rest):
+        flat = out.reshape(-1)
+        flat[rest] = [float(_g(v)) for v in x.reshape(-1)[rest]]
+    return out
+
+
+def wire_info(info: GameInfo) -> GameInfo:
+    """GameInfo with its numbers as the first GameState's text carries them (`wire_round`)."""
+    values = {attr: float(wire_round(getattr(info, attr))) for _, attr in _INFO_KEYS}
+    return dataclasses.replace(info, **values)
+
+
+def wire_angle(x) -> np.ndarray:
+    """Angles (rad) as the text carries them: in degrees to 6 significant digits (`wire_round`)."""
+    return np.radians(wire_round(np.degrees(x)))
 
 
 def _deg(x: float) -> str:
@@ -175,13 +214,20 @@ def _object_sexp(name: str, polar: np.ndarray, teams: tuple[str, str]) -> str:
 
 
 def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
-    """One agent's percept as the server's text: Vision, GameState, AgentState, hear."""
+    """One agent's percept as the server's text: Vision, GameState, AgentState, hear. The first percept's
+    GameState also names the teams and their players' unums (`TeamLeft`, `UnumsLeft`, ...: what a client
+    needs to read the rest), and a teleported agent's says `(teleported 1)` (neither is in the 2006 text)."""
     seen = "".join(" " + _object_sexp(n, p.vision[k], teams) for k, n in enumerate(p.objects) if p.seen[k])
     parts = [f"(Vision{seen})"]
     game = f"(GameState (time {_g(p.time)}) (playmode {p.playmode})"
     if p.info is not None:
         game += f" (unum {p.info.unum}) (team {p.info.side.lower})"
         game += "".join(f" ({key} {_g(getattr(p.info, attr))})" for key, attr in _INFO_KEYS)
+        for k, side in enumerate(("left", "right")):
+            unums = "".join(f" {n.split('_')[1]}" for n in p.objects if n.startswith(side + "_"))
+            game += f" (Team{side.title()} {teams[k]}) (Unums{side.title()}{unums})"
+    if p.teleported:
+        game += " (teleported 1)"
     parts.append(game + ")")
     if p.agent_state:
         pan, tilt = np.degrees(p.pan_tilt)
@@ -190,7 +236,7 @@ def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
         )
     for h in p.hear:
         where = "self" if h.direction is None else _deg(h.direction)
-        parts.append(f"(hear {_g(h.time)} {where} {h.message})")
+        parts.append(f"(hear {_g(h.time)} {where} {h.message}{'' if h.own else ' opponent'})")
     return "".join(parts)
 
 
@@ -201,6 +247,25 @@ _STATE_KEYS = ("pan_tilt", "battery", "temp")
 _INFO_REQUIRED = tuple(
     key for key, attr in _INFO_KEYS if attr not in ("step", "percept_interval", "kick_margin", "catch_margin")
 )
+_ROSTER_KEYS = ("TeamLeft", "UnumsLeft", "TeamRight", "UnumsRight")
+_GAME_KEYS = ("time", "playmode", "unum", "team", *(key for key, _ in _INFO_KEYS), *_ROSTER_KEYS, "teleported")
+
+
+def _roster(game: Expr, f: dict[str, Expr]) -> tuple[tuple[str, ...], tuple[str, str]]:
+    """The vision rows and the team names that the first GameState's roster parts describe."""
+    teams, names = [], []
+    for side in ("Left", "Right"):
+        team = str(_one(f[f"Team{side}"]))
+        unums = f[f"Unums{side}"][1:]
+        if not all(isinstance(u, Atom) and _UNUM.fullmatch(u) and int(u) <= MAX_TEAM_SIZE for u in unums):
+            raise _bad(f[f"Unums{side}"], f"lists player numbers 1-{MAX_TEAM_SIZE}")
+        if len(set(unums)) != len(unums):
+            raise _bad(f[f"Unums{side}"], "lists a player twice")
+        teams.append(team)
+        names += [f"{side.lower()}_{u}" for u in unums]
+    if teams[0] == teams[1]:
+        raise _bad(game, f"the two teams have one name, {teams[0][:40]!r}")
+    return (*LANDMARK_NAMES, "ball", *names), (teams[0], teams[1])
 
 
 def _vision_object(obj: Expr, teams: tuple[str, str]) -> tuple[str, Expr]:
@@ -224,19 +289,29 @@ def _vision_object(obj: Expr, teams: tuple[str, str]) -> tuple[str, Expr]:
     return f"{obj[0][0]}{m.group(1)}{m.group(2).upper()}", f["pol"]
 
 
-def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -> Percept:
+def parse_percept(text: str, objects: tuple[str, ...] | None = None, teams: tuple[str, str] | None = None) -> Percept:
     """A percept from the server's text; `objects` fixes the rows of vision (the environment's
-    `perception.objects`), `teams` the names of the left and right teams. The text must hold one
-    Vision, one GameState, at most one AgentState and at most two hear messages, each well-formed,
-    naming only `objects`, and saying what a `Percept` accepts; ProtocolError otherwise."""
+    `perception.objects`), `teams` the names of the left and right teams; for the first percept, whose
+    GameState names them, they may be left out (given, they must agree). The text must hold one Vision,
+    one GameState, at most one AgentState and at most two hear messages, each well-formed, naming only
+    `objects`, and saying what a `Percept` accepts; ProtocolError otherwise. `percept_roster` gives the
+    objects and teams of a first percept."""
+    expressions = parse_sexp(text)
+    roster = _first_roster(expressions)
+    if roster is not None:
+        if (objects is not None and tuple(objects) != roster[0]) or (teams is not None and tuple(teams) != roster[1]):
+            raise ProtocolError("the first percept names other players or teams than this game's")
+        objects, teams = roster
+    if objects is None or teams is None:
+        raise ProtocolError("a percept after the first is read with the objects and teams of the first")
     index = {n: k for k, n in enumerate(objects)}
     vision = np.full((len(objects), 3), np.nan)
     seen = np.zeros(len(objects), dtype=bool)
-    time, playmode, info = math.nan, "", None
+    time, playmode, info, teleported = math.nan, "", None, False
     agent_state, pan_tilt, battery, temp = False, np.full(2, np.nan), math.nan, math.nan
     hear = []
     done: set[str] = set()
-    for expr in parse_sexp(text):
+    for expr in expressions:
         head = expr[0]
         if head in done and head != "hear":
             raise _bad(expr, "given twice")
@@ -255,10 +330,15 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
                 vision[k] = (d, math.radians(th), math.radians(ph))
                 seen[k] = True
         elif head == "GameState":
-            keys = ("time", "playmode", "unum", "team", *(key for key, _ in _INFO_KEYS))
-            f = _parts(expr, keys, ("time", "playmode"))
+            f = _parts(expr, _GAME_KEYS, ("time", "playmode"))
             (time,) = _numbers(f["time"], 1)
             playmode = str(_one(f["playmode"]))
+            if "teleported" in f:
+                if _one(f["teleported"]) != "1":
+                    raise _bad(f["teleported"], "is written (teleported 1) or left out")
+                teleported = True
+            if any(k in f for k in _ROSTER_KEYS) and "unum" not in f:
+                raise _bad(expr, "names the teams in the first percept only, with unum and team")
             if ("unum" in f) != ("team" in f):
                 raise _bad(expr, "unum and team come together")
             if "unum" in f:
@@ -279,11 +359,13 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
             pan_tilt = np.radians(_numbers(f["pan_tilt"], 2))
             (battery,), (temp,) = _numbers(f["battery"], 1), _numbers(f["temp"], 1)
         elif head == "hear":
-            if len(expr) != 4 or not all(isinstance(x, Atom) for x in expr[1:]):
-                raise _bad(expr, "takes a time, a direction or self, and one message")
+            if len(expr) not in (4, 5) or not all(isinstance(x, Atom) for x in expr[1:]):
+                raise _bad(expr, "takes a time, a direction or self, one message, and opponent for theirs")
+            if len(expr) == 5 and expr[4] != "opponent":
+                raise _bad(expr, f"ends in opponent (an opponent's message) or after the message, got {expr[4][:40]!r}")
             said, where = _number(expr, expr[1]), None if expr[2] == "self" else math.radians(_number(expr, expr[2]))
             try:
-                hear.append(Heard(said, where, str(expr[3])))
+                hear.append(Heard(said, where, str(expr[3]), own=len(expr) == 4))
             except ValueError as e:
                 raise _bad(expr, str(e)) from None
         else:
@@ -304,9 +386,26 @@ def parse_percept(text: str, objects: tuple[str, ...], teams: tuple[str, str]) -
             temperature=temp,
             hear=tuple(hear),
             info=info,
+            teleported=teleported,
         )
     except ValueError as e:
         raise ProtocolError(f"not a valid percept: {e}") from None
+
+
+def percept_roster(text: str) -> tuple[tuple[str, ...], tuple[str, str]]:
+    """The vision rows and the left and right team names that a first percept's GameState names;
+    ProtocolError for any other text."""
+    roster = _first_roster(parse_sexp(text))
+    if roster is None:
+        raise ProtocolError("not a first percept: its GameState does not name the teams (TeamLeft ...)")
+    return roster
+
+
+def _first_roster(expressions: list[Expr]) -> tuple[tuple[str, ...], tuple[str, str]] | None:
+    game = [e for e in expressions if e[0] == "GameState"]
+    if not game or not any(isinstance(x, Expr) and x and x[0] == "TeamLeft" for x in game[0][1:]):
+        return None
+    return _roster(game[0], _parts(game[0], _GAME_KEYS, _ROSTER_KEYS))
 
 
 # ---------------------------------------------------------------------- effector commands

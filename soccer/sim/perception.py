@@ -1,7 +1,9 @@
 """Percepts of every agent at once from the world's ground truth: Vision, GameState, AgentState and
 hear (docs/protocol.md section 5), with the paper's Table 1 noise. What they contain is described in
 `soccer.protocol.percepts`; this module is the only place that computes them, and the only place
-that handles `say` and hearing.
+that handles `say` and hearing. Their numbers have the precision of the server's text (6 significant
+digits, angles in degrees: `soccer.protocol.sexp.wire_round`), so that an agent reading them over the
+wire sees exactly what an agent in the process sees.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from localization.geometry import team_to_polar, wrap
 from ..protocol.actions import legal_message
 from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
 from ..protocol.percepts import OPPONENTS, OWN, Percepts
+from ..protocol.sexp import wire_angle, wire_info, wire_round
 from ..protocol.side import Side, signs
 from ..seeding import stream
 from .config import GameConfig
@@ -45,7 +48,7 @@ class Perception:
         # an agent never sees itself
         self._self_mask = np.zeros((self.n, len(self.objects)), dtype=bool)
         self._self_mask[np.arange(self.n), self._n_static + np.arange(self.n)] = True
-        self.info = tuple(config.game_info(int(u), Side(int(s))) for s, u in zip(self.side, unum))
+        self.info = tuple(wire_info(config.game_info(int(u), Side(int(s)))) for s, u in zip(self.side, unum))
         self.reset()
 
     def reseed(self, seed: int) -> None:
@@ -72,6 +75,8 @@ class Perception:
             polar[..., 1] = wrap(theta + s_theta * z[1])
             polar[..., 2] += s_phi * z[2]
         np.copyto(polar, np.nan, where=~seen[..., None])
+        polar[..., 0] = wire_round(polar[..., 0])
+        polar[..., 1:] = wire_angle(polar[..., 1:])
         return polar, seen
 
     # ------------------------------------------------------------------ say and hear
@@ -136,13 +141,14 @@ class Perception:
             pt = pan_tilt.copy()
             if self.config.noise.agent_state_rounding:
                 pt = np.radians(np.round(np.degrees(pt)))
-            batt = battery.copy()
+            pt = wire_angle(pt)
+            batt = wire_round(battery)
         else:
             pt = np.full((self.n, 2), np.nan)
             batt = np.full(self.n, np.nan)
         h_time, h_dir, h_self, h_msg = self._hear(player_pos)
         return Percepts(
-            time=time,
+            time=float(wire_round(time)),
             playmode=playmode,
             objects=self.objects,
             vision=vision,
@@ -150,8 +156,8 @@ class Perception:
             agent_state=agent_state,
             pan_tilt=pt,
             battery=batt,
-            hear_time=h_time,
-            hear_direction=h_dir,
+            hear_time=wire_round(h_time),
+            hear_direction=wire_angle(h_dir),
             hear_self=h_self,
             hear_message=h_msg,
             info=self.info if index == 0 else None,

@@ -41,13 +41,17 @@ def test_landmarks_seen_with_pan_and_tilt_give_the_true_position(side, pan_deg, 
     assert seen.sum() >= 2
     implied = positions_from_landmarks(p.vision[agent, k], seen, maps[agent], *pan_tilt)
     truth = w.player_pos[agent, :2] * w.team_sign[agent]
-    assert np.abs(implied[seen] - truth).max() < 1e-9
-    assert average_position(p.vision[agent, k], seen, maps[agent], *pan_tilt) == pytest.approx(truth, abs=1e-9)
+    # percepts carry 6 significant digits (the server's text): d, theta and phi each within 5e-6 of
+    # themselves, which moves a fix by at most d 5e-6 (1 + |theta| + |phi|)
+    d, theta, phi = p.vision[agent, k][seen].T
+    tol = 5e-6 * d * (1 + np.abs(theta) + np.abs(phi)) + 1e-9
+    assert np.all(np.linalg.norm(implied[seen] - truth, axis=1) <= tol)
+    assert average_position(p.vision[agent, k], seen, maps[agent], *pan_tilt) == pytest.approx(truth, abs=tol.max())
     if tilt_deg:
         # ignoring the tilt (d cos(phi)) misplaces the agent by d |cos(phi) - cos(phi + tilt)|: 0.8 m
         # for a landmark 50 m away at 10 degrees
         flat = positions_from_landmarks(p.vision[agent, k], seen, maps[agent], pan_tilt[0], 0.0)
         d, phi = p.vision[agent, k][seen, 0], p.vision[agent, k][seen, 2]
         error = np.linalg.norm(flat[seen] - truth, axis=1)
-        assert error == pytest.approx(d * np.abs(np.cos(phi) - np.cos(phi + pan_tilt[1])), abs=1e-9)
+        assert error == pytest.approx(d * np.abs(np.cos(phi) - np.cos(phi + pan_tilt[1])), abs=tol.max())
         assert error.max() > 0.2

@@ -49,8 +49,8 @@ def _exp_all(x, out):
 def _draws(key, uses, n, table, normals, uniforms):
     for u in range(uses):
         for i in range(n):
-            normals[u, i] = kernel.normal(key, 3, u, i, table)
-            uniforms[u, i] = kernel.uniform(key, 3, uses + u, i)  # one counter gives one draw
+            normals[u, i] = kernel.normal(key, u, i, table)
+            uniforms[u, i] = kernel.uniform(key, uses + u, i)  # one counter gives one draw
 
 
 @nb.njit

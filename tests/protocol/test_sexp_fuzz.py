@@ -66,8 +66,8 @@ def percepts(draw):
     hear = []
     if draw(st.booleans()):
         hear.append(Heard(draw(times), None, draw(messages)))
-    if draw(st.booleans()):
-        hear.append(Heard(draw(times), draw(angles), draw(messages)))
+    if draw(st.booleans()):  # a team-mate's (unless the agent heard itself) or an opponent's
+        hear.append(Heard(draw(times), draw(angles), draw(messages), own=not hear and draw(st.booleans())))
     return Percept(
         time=draw(times),
         playmode=draw(st.sampled_from(PLAY_MODES)),
@@ -281,7 +281,7 @@ VALID = serialize_percept(
         pan_tilt=np.array([0.2, 0.1]),
         battery=99.5,
         temperature=23.0,
-        hear=(Heard(12.2, None, "Pass_7"), Heard(12.0, 1.0, "go")),
+        hear=(Heard(12.2, None, "Pass_7"), Heard(12.0, 1.0, "go", own=False)),
         info=GameInfo(7, "left", 105, 68, 40, 7.32, 2, 2, 10, 75, 0.22, 10, 0.111, 0.43),
     ),
     TEAMS,

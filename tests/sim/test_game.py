@@ -105,8 +105,12 @@ def test_switching_one_noise_source_off_leaves_every_other_draw_unchanged():
             if source == "vision":  # compare where both runs saw the object
                 both = [np.isfinite(a) & np.isfinite(b) for a, b in zip(base[source], other[source])]
                 assert all(m.sum() > 10 for m in both)
+                # a distance carries 6 significant digits (within 5e-6 of itself): the normalised error of
+                # the same draw at another true distance moves by up to 2 5e-6 (1 + sigma |z|) / sigma
+                sigma = Noise().vision_distance
+                atol = 2 * 5e-6 * 1.01 / sigma
                 same = all(
-                    np.allclose(a[m], b[m], rtol=0, atol=1e-6) for a, b, m in zip(base[source], other[source], both)
+                    np.allclose(a[m], b[m], rtol=0, atol=atol) for a, b, m in zip(base[source], other[source], both)
                 )
             else:
                 same = all(np.array_equal(a, b) for a, b in zip(base[source], other[source]))

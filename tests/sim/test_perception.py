@@ -42,11 +42,12 @@ def test_noise_free_vision_is_the_geometry():
     w.set_ball((-7.0, 9.0, R_B))
     p = sense(env)[0]
     d, theta, phi = p.polar("ball")
-    assert d == pytest.approx(math.sqrt(3**2 + 4**2 + (R_A - R_B) ** 2))
-    assert theta == pytest.approx(math.atan2(4, 3))
-    assert phi == pytest.approx(math.atan2(R_B - R_A, 5.0))
+    digits = 5e-6  # percepts carry the text's 6 significant digits
+    assert d == pytest.approx(math.sqrt(3**2 + 4**2 + (R_A - R_B) ** 2), rel=digits)
+    assert theta == pytest.approx(math.atan2(4, 3), rel=digits)
+    assert phi == pytest.approx(math.atan2(R_B - R_A, 5.0), rel=digits)
     d, theta, _ = p.polar("G1R")  # (52.5, 3.66, 0): in front
-    assert theta == pytest.approx(math.atan2(3.66 - 5.0, 62.5))
+    assert theta == pytest.approx(math.atan2(3.66 - 5.0, 62.5), rel=digits)
     assert p.polar("F1L") is None and p.polar("G2L") is None  # behind: outside 180 degrees
 
 
