@@ -29,6 +29,7 @@ from .constants import (
     PAN_STEP_MAX,
     TILT_STEP_MAX,
 )
+from .precision import wire_angle, wire_round
 
 VECTORS = (("drive", 3), ("kick", 2), ("beam", 3), ("pantilt", 2))
 
@@ -253,6 +254,18 @@ class Actions:
         out["catch"] = other.catch | self.catch
         out["say"] = np.where(other.say != "", other.say, self.say)
         return Actions(**out)
+
+    def at_wire_precision(self) -> Actions:
+        """The same commands with the precision of the server's text (`precision`): every number to 6
+        significant digits, the angles (kick elevation, pantilt) in degrees. What `Game.step` carries out,
+        and what the server reads from an agent's text; rounding twice changes nothing."""
+        return dataclasses_replace(
+            self,
+            drive=wire_round(self.drive),
+            beam=wire_round(self.beam),
+            kick=np.stack([wire_angle(self.kick[:, 0]), wire_round(self.kick[:, 1])], axis=1),
+            pantilt=wire_angle(self.pantilt),
+        )
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f: getattr(self, f) for f in FIELDS}

@@ -1,8 +1,9 @@
 """The server protocol's s-expression text (docs/protocol.md sections 4-5), as an encoding of `Percept`
 and `Action`: what `perception` produces and agents consume, written the way the 2006 server wrote
 it. Numbers are printed like C's %g with 6 significant digits, angles in degrees. The percepts a game
-delivers hold numbers of that precision already (`wire_round`, applied by `soccer.sim.perception`), so
-percept -> text -> percept is exact too: an agent reading the text sees what an agent in the process sees.
+delivers, and the commands it carries out, hold numbers of that precision already (`soccer.protocol.
+precision`), so percept -> text -> percept and command -> text -> command are exact: an agent reading
+and writing the text plays what an agent in the process plays.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from .actions import Action
 from .constants import MAX_TEAM_SIZE
 from .field import LANDMARK_NAMES
 from .percepts import GameInfo, Heard, Percept
+from .precision import _g, wire_round
 
 _INFO_KEYS = (
     ("FieldLength", "field_length"),
@@ -39,44 +41,10 @@ _INFO_KEYS = (
 )
 
 
-def _g(x: float) -> str:
-    return f"{x:.6g}"
-
-
-_POW10 = np.array([10.0**k for k in range(23)])  # exact in float64
-
-
-def wire_round(x) -> np.ndarray:
-    """`x` (any shape) rounded to 6 significant digits: for every finite value the float64 nearest to a
-    decimal of at most 6 significant digits, so that printing it with %.6g and reading it back gives it
-    again, bit for bit. NaN, infinities and zeros stay. (n / 10^k of an integer n and an exact power of
-    ten is correctly rounded; values below 1e-16 or from 1e17 in magnitude go through the text itself.)"""
-    x = np.asarray(x, dtype=np.float64)
-    out = x.copy()
-    mag = np.abs(x)
-    fast = (mag >= 1e-16) & (mag < 1e17)
-    k = 5 - np.floor(np.log10(np.where(fast, mag, 1.0))).astype(np.int64)  # decimals kept, -11 .. 21
-    up = fast & (k >= 0)
-    ku = np.minimum(np.maximum(k, 0), 22)
-    kd = np.minimum(np.maximum(-k, 0), 22)
-    np.copyto(out, np.rint(x * _POW10[ku]) / _POW10[ku], where=up)
-    np.copyto(out, np.rint(x / _POW10[kd]) * _POW10[kd], where=fast & (k < 0))
-    rest = np.flatnonzero(~fast & np.isfinite(x) & (x != 0))
-    if len(rest):
-        flat = out.reshape(-1)
-        flat[rest] = [float(_g(v)) for v in x.reshape(-1)[rest]]
-    return out
-
-
 def wire_info(info: GameInfo) -> GameInfo:
     """GameInfo with its numbers as the first GameState's text carries them (`wire_round`)."""
     values = {attr: float(wire_round(getattr(info, attr))) for _, attr in _INFO_KEYS}
     return dataclasses.replace(info, **values)
-
-
-def wire_angle(x) -> np.ndarray:
-    """Angles (rad) as the text carries them: in degrees to 6 significant digits (`wire_round`)."""
-    return np.radians(wire_round(np.degrees(x)))
 
 
 def _deg(x: float) -> str:
@@ -411,16 +379,22 @@ def _first_roster(expressions: list[Expr]) -> tuple[tuple[str, ...], tuple[str, 
 # ---------------------------------------------------------------------- effector commands
 def serialize_action(a: Action) -> str:
     """An agent's commands of one cycle as the text it would send: one well-formed command per field
-    (an Action holds finite numbers and legal messages only, so nothing else can be written)."""
+    (an Action holds finite numbers and legal messages only, so nothing else can be written), each
+    number as the game rounds it (`precision.wire_round`; angles in degrees): the server reads back
+    exactly the command a game in the process would carry out."""
+
+    def g(*values) -> str:
+        return " ".join(_g(v) for v in wire_round(np.array(values, dtype=float)))
+
     parts = []
     if a.beam is not None:
-        parts.append("(beam {} {} {})".format(*map(_g, a.beam)))
+        parts.append(f"(beam {g(*a.beam)})")
     if a.drive is not None:
-        parts.append("(drive {} {} {})".format(*map(_g, a.drive)))
+        parts.append(f"(drive {g(*a.drive)})")
     if a.kick is not None:
-        parts.append(f"(kick {_deg(a.kick[0])} {_g(a.kick[1])})")
+        parts.append(f"(kick {g(math.degrees(a.kick[0]))} {g(a.kick[1])})")
     if a.pantilt is not None:
-        parts.append(f"(pantilt {_deg(a.pantilt[0])} {_deg(a.pantilt[1])})")
+        parts.append(f"(pantilt {g(*np.degrees(a.pantilt))})")
     if a.say is not None:
         parts.append(f"(say {a.say})")
     if a.catch:

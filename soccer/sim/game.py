@@ -150,10 +150,12 @@ class Game:
         return self.percepts
 
     def step(self, actions: Actions) -> Cycle:
-        """Run one percept cycle with these commands (they take effect after the action latency) and
-        return what it did, with the percepts delivered by its end."""
+        """Run one percept cycle with these commands (they take effect after the action latency, with the
+        precision of the server's text: `Actions.at_wire_precision`) and return what it did, with the
+        percepts delivered by its end."""
         if not isinstance(actions, Actions) or len(actions) != self.n_agents:
             raise ValueError(f"step takes the Actions of all {self.n_agents} agents, got {actions!r}")
+        actions = actions.at_wire_precision()
         w, timing, ref = self.world, self.config.timing, self.referee
         w.begin_cycle()
         ref.begin_cycle()

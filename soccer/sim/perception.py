@@ -2,7 +2,7 @@
 hear (docs/protocol.md section 5), with the paper's Table 1 noise. What they contain is described in
 `soccer.protocol.percepts`; this module is the only place that computes them, and the only place
 that handles `say` and hearing. Their numbers have the precision of the server's text (6 significant
-digits, angles in degrees: `soccer.protocol.sexp.wire_round`), so that an agent reading them over the
+digits, angles in degrees: `soccer.protocol.precision`), so that an agent reading them over the
 wire sees exactly what an agent in the process sees.
 """
 
@@ -15,7 +15,8 @@ from localization.geometry import team_to_polar, wrap
 from ..protocol.actions import legal_message
 from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
 from ..protocol.percepts import OPPONENTS, OWN, Percepts
-from ..protocol.sexp import wire_angle, wire_info, wire_round
+from ..protocol.precision import wire_angle, wire_round
+from ..protocol.sexp import wire_info
 from ..protocol.side import Side, signs
 from ..seeding import stream
 from .config import GameConfig
