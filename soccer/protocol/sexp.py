@@ -402,29 +402,36 @@ def serialize_action(a: Action) -> str:
     return "".join(parts)
 
 
+EFFECTORS = {"drive": 3, "beam": 3, "kick": 2, "pantilt": 2, "say": 1, "catch": 0}  # head: its arguments
+
+
+def parse_command(expr: Expr) -> tuple[str, object]:
+    """(the `Action` field, its value) of one effector command; ProtocolError, with its position and what
+    is wrong, for another head, a malformed command, or a value an `Action` refuses."""
+    head, args = expr[0], expr[1:]
+    if head not in EFFECTORS:
+        raise _bad(expr, f"not an effector command (one of {', '.join(EFFECTORS)})")
+    if len(args) != EFFECTORS[head] or not all(isinstance(a, Atom) for a in args):
+        raise _bad(expr, f"takes {EFFECTORS[head]} plain values, got {len(args)}")
+    if head == "say":
+        value = str(args[0])
+    elif head == "catch":
+        value = True
+    else:
+        value = [_number(expr, a) for a in args]
+        if head in ("kick", "pantilt"):
+            value = [math.radians(value[0]), value[1] if head == "kick" else math.radians(value[1])]
+        value = tuple(value)
+    try:
+        Action(**{head: value})
+    except ValueError as e:
+        raise _bad(expr, str(e)) from None
+    return head, value
+
+
 def parse_action(text: str) -> Action:
-    """An Action from an agent's message. Unknown heads (create, init, ...) are ignored, as the
+    """An Action from an agent's message. Unknown heads (create, init, syn, ...) are ignored, as the
     server ignored them in a cycle's commands; a malformed command, or one an `Action` refuses,
     raises ProtocolError with its position and what is wrong."""
-    arity = {"drive": 3, "beam": 3, "kick": 2, "pantilt": 2, "say": 1, "catch": 0}
-    fields: dict = {}
-    for expr in parse_sexp(text):
-        head, args = expr[0], expr[1:]
-        if head not in arity:
-            continue
-        if len(args) != arity[head] or not all(isinstance(a, Atom) for a in args):
-            raise _bad(expr, f"takes {arity[head]} plain values, got {len(args)}")
-        if head == "say":
-            fields["say"] = str(args[0])
-            continue
-        if head == "catch":
-            fields["catch"] = True
-            continue
-        values = [_number(expr, a) for a in args]
-        if head in ("kick", "pantilt"):
-            values = [math.radians(values[0]), values[1] if head == "kick" else math.radians(values[1])]
-        fields[head] = tuple(values)
-    try:
-        return Action(**fields)
-    except ValueError as e:
-        raise ProtocolError(f"bad command in {text[:80]!r}: {e}") from None
+    fields = dict(parse_command(expr) for expr in parse_sexp(text) if expr[0] in EFFECTORS)
+    return Action(**fields)

@@ -280,6 +280,21 @@ class GameConfig:
             catch_margin=b.catch_margin,
         )
 
+    def monitor_constants(self) -> dict[str, float]:
+        """The constants of the monitor's Init message (`soccer.protocol.monitor.INIT_KEYS`)."""
+        f, b = self.field, self.bodies
+        return {
+            "FieldLength": f.length,
+            "FieldWidth": f.width,
+            "FieldHeight": f.wall_height,
+            "GoalWidth": f.goal_width,
+            "GoalDepth": f.goal_depth,
+            "GoalHeight": f.goal_height,
+            "BorderSize": 2 * f.border,
+            "AgentRadius": b.agent_radius,
+            "BallRadius": b.ball_radius,
+        }
+
     def constants(self) -> dict:
         """The game's constants as plain JSON-able values (for logs and GameState)."""
         c = self.coefficients

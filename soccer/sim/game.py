@@ -255,16 +255,5 @@ class Game:
         return MonitorInfo(self.game_time, self.referee.half, self.score, self.playmode, players, w.ball_pos.copy())
 
     def monitor_constants(self) -> dict[str, float]:
-        """The constants of the monitor's Init message (`soccer.protocol.monitor.INIT_KEYS`)."""
-        f, b = self.config.field, self.config.bodies
-        return {
-            "FieldLength": f.length,
-            "FieldWidth": f.width,
-            "FieldHeight": f.wall_height,
-            "GoalWidth": f.goal_width,
-            "GoalDepth": f.goal_depth,
-            "GoalHeight": f.goal_height,
-            "BorderSize": 2 * f.border,
-            "AgentRadius": b.agent_radius,
-            "BallRadius": b.ball_radius,
-        }
+        """The constants of the monitor's Init message (`GameConfig.monitor_constants`)."""
+        return self.config.monitor_constants()

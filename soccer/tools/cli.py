@@ -66,6 +66,14 @@ def _players(text: str) -> int:
     return in_range("--players", _number(text), 1, 11, integer=True)
 
 
+def _port(text: str) -> int:
+    return in_range("port", _number(text), 0, 65535, integer=True)
+
+
+def _unum(text: str) -> int:
+    return in_range("--unum", _number(text), 0, 11, integer=True)
+
+
 def _backend_args(p: argparse.ArgumentParser, what: str) -> None:
     from .parallel import BACKENDS
 
@@ -208,12 +216,66 @@ def cmd_match(args) -> int:
         _json(result)
     else:
         print(match_summary(result))
+    return _exit_status(result, "match")
+
+
+def _exit_status(result: dict, command: str) -> int:
+    """The exit status of a played game's result (see the module's docstring)."""
     if result["complete"]:
         return 0
     if result["failed"] == "policy":
-        print(f"soccer match: error: {result['stopped']}; the log and recording keep what was played", file=sys.stderr)
+        print(
+            f"soccer {command}: error: {result['stopped']}; the log and recording keep what was played", file=sys.stderr
+        )
         return 3
     return {"terminated": 143, "interrupted": 130}.get(result["stopped"], 1)
+
+
+def cmd_serve(args) -> int:
+    from ..server.server import Server
+    from .match import match_config, match_summary
+
+    if args.log is not None and args.log == args.rrd:
+        raise ValueError(f"--log and --rrd name the same file {args.log}: give two files")
+    cfg = match_config(args.half, _config(args))
+    server = Server(
+        cfg,
+        args.players_per_team,
+        args.host,
+        args.port,
+        args.monitor_port,
+        sync=args.sync,
+        realtime=args.realtime,
+        deadline=args.deadline,
+        token=args.trainer_token,
+    )
+    agents, monitor = server.ports
+    server.say(
+        f"agents on {args.host}:{agents}, monitor on {args.host}:{monitor}; trainer token {server.token}; "
+        f"waiting for {args.players_per_team} a side"
+    )
+    result = server.run(args.log, args.rrd, progress=not args.quiet)
+    if args.json:
+        _json(result)
+    else:
+        print(match_summary(result))
+        print("  server: " + ", ".join(f"{k} {v}" for k, v in result["server"].items()))
+    return _exit_status(result, "serve")
+
+
+def cmd_agent(args) -> int:
+    from ..server.agent import run_agent
+
+    result = run_agent(args.policy, args.team, args.unum, args.host, args.port, args.seed)
+    if not args.quiet:
+        print(f"soccer agent: {args.team} {result['unum']} played {result['cycles']} cycles", file=sys.stderr)
+    return 0
+
+
+def cmd_team(args) -> int:
+    from ..server.agent import run_team
+
+    return run_team(args.policy, args.team, args.players, args.host, args.port, args.seed)
 
 
 def _results_only():
@@ -574,6 +636,65 @@ def parser() -> argparse.ArgumentParser:
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
+
+    sv = sub.add_parser("serve", help="serve a game over TCP to agent processes, viewers and a trainer")
+    _game_args(sv)
+    sv.add_argument("--host", default="127.0.0.1", help="the address to listen on (default 127.0.0.1, loopback)")
+    sv.add_argument("--port", type=_type(_port), default=3100, help="the agents' port (default 3100; 0: any free)")
+    sv.add_argument("--monitor-port", type=_type(_port), default=3200, help="viewers' and the trainer's (3200)")
+    sv.add_argument(
+        "--sync",
+        action="store_true",
+        help="step a cycle when every agent has answered it with commands ending in (syn), or at the deadline",
+    )
+    sv.add_argument("--realtime", action="store_true", help="step at wall-clock pace, 0.2 s a cycle")
+    sv.add_argument(
+        "--deadline",
+        type=_ranged("--deadline", 0.001, 60.0, "s"),
+        default=1.0,
+        help="wall seconds an agent has to answer a cycle, after which its player stands still for it "
+        "(0.001-60, default 1)",
+    )
+    sv.add_argument(
+        "--players-per-team",
+        type=_type(_players),
+        default=11,
+        help="the game starts when both "
+        "teams have this many agents, 1-11 (default 11), or at the trainer's (kickOff Left)",
+    )
+    sv.add_argument(
+        "--half",
+        type=_ranged("--half", 0.01, 3600.0, "s"),
+        default=300.0,
+        help="game time of each of the two halves, 0.01-3600 s (default 300)",
+    )
+    sv.add_argument("--log", type=_file("--log"), default=None, metavar="FILE", help="the game log (Parquet)")
+    sv.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE", help="the recording (rerun)")
+    sv.add_argument(
+        "--trainer-token",
+        default=None,
+        metavar="TOKEN",
+        help="the token a trainer sends as (auth TOKEN) on the monitor port (default: drawn, printed at start-up)",
+    )
+    sv.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    sv.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sv.set_defaults(func=cmd_serve)
+
+    for name, what in (("agent", "one agent process"), ("team", "a team of agent processes")):
+        ag = sub.add_parser(name, help=f"{what} playing the project's own stack on a server")
+        ag.add_argument("--team", required=True, help="the team name to join")
+        if name == "agent":
+            ag.add_argument("--unum", type=_type(_unum), default=0, help="the shirt number, 1-11 (0: the next free)")
+        else:
+            ag.add_argument("--players", type=_type(_players), default=11, help="agents to start, 1-11 (11)")
+        ag.add_argument("--policy", default="fnb", help="POLICY, as for soccer match (default fnb)")
+        ag.add_argument("--host", default="127.0.0.1", help="the server's address (default 127.0.0.1)")
+        ag.add_argument("--port", type=_type(_port), default=3100, help="the server's agent port (3100)")
+        ag.add_argument(
+            "--seed", type=_type(_seed), default=0, help="the team's random stream, as soccer match --seed (0)"
+        )
+        ag.add_argument("--quiet", action="store_true", help="no line at the end")
+        ag.set_defaults(func=cmd_agent if name == "agent" else cmd_team)
 
     t = sub.add_parser(
         "tournament",

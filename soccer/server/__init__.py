@@ -1,0 +1,1 @@
+"""The soccer server: one `Game` behind TCP ports, for agents in separate processes (`soccer serve`)."""
