@@ -22,7 +22,8 @@ policy (`Wire`), so that a served game has the log, recording, tally and stop ha
   command without the token or that the game cannot carry out) is refused, logged with the reason and
   counted; the connection stays, until its ABUSE-th refusal, when it is closed.
 - Bounds: a connection holds at most one frame being read (64 KiB) and QUEUE frames to send (the oldest is
-  dropped when a client does not read); the server never blocks on a send; at most MAX_CONNECTIONS are open.
+  dropped when a client does not read) in SEND_BUFFER bytes of the system's; the server never blocks on a
+  send; at most MAX_CONNECTIONS are open.
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ ABUSE = 50  # refusals after which a connection is closed
 QUEUE = 8  # frames waiting to be sent to one connection; beyond, the oldest is dropped
 MAX_CONNECTIONS = 256  # open at once; beyond, a new connection is closed at once
 READ = 65536  # bytes read from a connection at a time
+SEND_BUFFER = 65536  # bytes the system buffers for sending to one connection
 CYCLE = 0.2  # s of wall time per cycle in real time
 
 
@@ -221,6 +223,7 @@ class Server:
                 continue
             sock.setblocking(False)
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER)
             conn = Connection(sock, kind, f"{kind} {addr[0]}:{addr[1]}")
             self.connections.add(conn)
             self.accepted += 1
@@ -403,6 +406,7 @@ class Wire:
         if srv.realtime:
             self.tick = start + CYCLE if self.tick is None else max(self.tick + CYCLE, start)
         deadline = start + srv.deadline if not srv.realtime else min(start + srv.deadline, self.tick)
+        srv.poll(0.0)  # every cycle serves the connections, even with no agent to wait for
         while True:
             now = time.monotonic()
             waiting = [c for c in self.agents if c is not None and not c.closed and not c.answers]
