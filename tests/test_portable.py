@@ -83,17 +83,13 @@ def _game(tmp_path, name, mode, env=None) -> str:
 
 @pytest.mark.slow
 @pytest.mark.skipif(not X86, reason="the portable mode's promise is made for x86-64")
-def test_another_cpu_plays_the_same_game_in_the_portable_mode_only(tmp_path):
-    """Natively, what the CPU offers changes the game's bits; in the portable mode (the default of
-    `soccer`) a CPU that offers less plays the same game bit for bit."""
-    native, native_avx2 = _game(tmp_path, "n", "--native"), _game(tmp_path, "n2", "--native", AVX2_CPU)
+def test_another_cpu_plays_the_same_game_in_the_portable_mode(tmp_path):
+    """In the portable mode (the default of `soccer`) a CPU that offers less plays the same game bit for
+    bit. (Natively, what the CPU offers changes the last bits of numpy's and libm's results; since the
+    agents and the game exchange numbers at the text's precision, those differences rarely reach the game:
+    docs/reproducibility.md.)"""
     here, avx2 = _game(tmp_path, "p", "--portable"), _game(tmp_path, "p2", "--portable", AVX2_CPU)
     assert here == avx2
-    assert native != here
-    from numpy._core._multiarray_umath import __cpu_features__
-
-    if __cpu_features__.get("X86_V4"):  # only an AVX-512 CPU has more to take away than AVX2
-        assert native != native_avx2
 
 
 def test_versions_on_record():

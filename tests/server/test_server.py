@@ -91,11 +91,16 @@ class Served:
     def end(self) -> dict:
         """End the game by the trainer's (playMode GameOver) and return the match's result."""
         if self.thread.is_alive():
-            t = Raw(self.monitor)
-            t.send("(auth trainer0token)")
-            t.send("(playMode GameOver)")
+            try:
+                t = Raw(self.monitor)
+            except ConnectionRefusedError:  # it has just ended by itself, closing its ports
+                pass
+            else:  # kept open until the game is over: closing a socket with unread data resets it
+                t.send("(auth trainer0token)")
+                t.send("(playMode GameOver)")
+                self.thread.join(30)
+                t.close()
             self.thread.join(30)
-            t.close()
         assert not self.thread.is_alive() and self.error is None, (self.error, self.log.getvalue()[-3000:])
         return self.result
 
@@ -247,16 +252,12 @@ def test_half_frames_resets_and_a_thousand_dropped_connections_cost_nothing():
         for _ in range(200):
             c = socket.create_connection((HOST, s.monitor))
             c.close()
-        deadline = time.monotonic() + 10
-        while len(s.server.connections) > 2 and time.monotonic() < deadline:
-            attacker.send("(syn)")
-            attacker.read()
-        assert len(s.server.connections) == 2  # the two agents; every dropped one freed
         t0 = len(other.times)
-        for _ in range(5):
-            attacker.send("(syn)")
-            attacker.read()
-        assert len(other.times) >= t0 + 4
+        deadline = time.monotonic() + 10
+        while (len(s.server.connections) > 2 or len(other.times) < t0 + 5) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert len(s.server.connections) == 2  # the two agents; every dropped one freed
+        assert len(other.times) >= t0 + 5  # and the game steps on
 
 
 def test_a_viewer_that_never_reads_does_not_hold_up_the_game():
@@ -354,3 +355,23 @@ def test_a_served_game_ends_with_the_matchs_summary_and_counts():
     # every cycle's percept, up to the one the last cycle was played on (the game then closes the connections)
     assert a.times[-1] == pytest.approx(result["game_time"] - 0.2) and np.all(np.diff(a.times) >= 0)
     assert a.first.info.unum == 1 and int(a.first.info.side) == 0 and int(b.first.info.side) == 1
+
+
+def test_the_readmes_example_agent_plays_a_served_game():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[2] / "examples" / "client_agent.py"
+    spec = importlib.util.spec_from_file_location("client_agent", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    s = Served(players=1, half=2.0, sync=True)
+    played = {}
+    mine = threading.Thread(target=lambda: played.update(mine=example.play("Mine", port=s.port)))
+    mine.start()
+    assert s.said("as left_1")
+    theirs = Answering(s.port, "Theirs")
+    mine.join(60)
+    result = s.end()
+    assert result["complete"] and result["server"]["refusals"] == 0 and result["server"]["missed_answers"] == 0
+    assert played["mine"] == len(theirs.times) > 20
