@@ -179,6 +179,8 @@ class Percept:
                 f"a percept holds at most two heard messages, one per team (the agent's own is its team's), "
                 f"got {[(h.message, h.own) for h in self.hear]}"
             )
+        # in the order of a batch's slots: by the time said, the agent's own team first
+        object.__setattr__(self, "hear", tuple(sorted(self.hear, key=lambda h: (h.time, not h.own))))
         if self.info is not None and not isinstance(self.info, GameInfo):
             raise ValueError(f"info must be a GameInfo or None, got {self.info!r}")
         _check_bool("teleported", self.teleported, ())
@@ -267,7 +269,8 @@ class Percepts:
     @classmethod
     def of(cls, percepts) -> Percepts:
         """The batch of some agents' `Percept`s of one cycle (same time, play mode, objects and AgentState
-        reporting; the first percepts' info with all or none): `Percepts.of(list(p)) == p`."""
+        reporting; the first percepts' info with all or none): `Percepts.of(list(p)) == p`. (A batch holds no
+        temperature: the server's is a constant.)"""
         ps = list(percepts)
         if not ps or not all(isinstance(p, Percept) for p in ps):
             raise ValueError(f"Percepts.of takes one or more Percept, got {percepts!r}")

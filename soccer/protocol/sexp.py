@@ -9,15 +9,16 @@ and writing the text plays what an agent in the process plays.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import re
 
 import numpy as np
 
 from .actions import Action
-from .constants import MAX_TEAM_SIZE
+from .constants import MAX_TEAM_SIZE, TEMPERATURE
 from .field import LANDMARK_NAMES
-from .percepts import GameInfo, Heard, Percept
+from .percepts import OPPONENTS, OWN, GameInfo, Heard, Percept, Percepts
 from .precision import _g, wire_round
 
 _INFO_KEYS = (
@@ -54,6 +55,8 @@ def _deg(x: float) -> str:
 # ---------------------------------------------------------------------- reading s-expressions
 MAX_TEXT = 1 << 16  # characters: a longer message is refused (a percept of 22 agents is about 3,000)
 MAX_DEPTH = 8  # nesting of parentheses: the protocol's deepest is 3, (Vision (Player (pol ...)))
+_TOKEN = re.compile(r"[()]|[^()\s]+")  # within printable ASCII and " \t\n\r", the only whitespace allowed
+_BAD = re.compile(r"[^\x21-\x7e \t\n\r]")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")  # what %g writes; no nan, inf, 1_0
 
 
@@ -63,22 +66,17 @@ class ProtocolError(ValueError):
     contents the in-process types (`Percept`, `Action`) refuse. Says the position and what is wrong."""
 
 
-class Atom(str):
-    """A token of a message, with the position (character index) where it starts."""
-
-    pos: int = 0
+Atom = str  # a token of a message (the positions in messages are those of its expressions)
 
 
 class Expr(list):
     """A parenthesised expression: its atoms and sub-expressions, with the position of its '('."""
 
-    pos: int = 0
+    __slots__ = ("pos",)
 
-
-def _atom(text: str, pos: int) -> Atom:
-    a = Atom(text)
-    a.pos = pos
-    return a
+    def __init__(self, pos: int = 0) -> None:
+        super().__init__()
+        self.pos = pos
 
 
 def parse_sexp(text: str) -> list[Expr]:
@@ -90,35 +88,34 @@ def parse_sexp(text: str) -> list[Expr]:
         raise ProtocolError(f"a message must be text, got {type(text).__name__}")
     if len(text) > MAX_TEXT:
         raise ProtocolError(f"a message may have at most {MAX_TEXT} characters, got {len(text)}")
+    bad = _BAD.search(text)
+    end = bad.start() if bad is not None else len(text)
     out: list[Expr] = []
     stack: list[Expr] = []
-    start = None  # where the current token began
-    for i, c in enumerate(text + " "):
-        if c in "() \t\n\r":
-            if start is not None:
-                if not stack:
-                    raise ProtocolError(f"text outside an expression at position {start}: {text[start:i][:40]!r}")
-                stack[-1].append(_atom(text[start:i], start))
-                start = None
-            if c == "(":
-                if len(stack) == MAX_DEPTH:
-                    raise ProtocolError(f"parentheses nested deeper than {MAX_DEPTH} at position {i}")
-                e = Expr()
-                e.pos = i
-                (stack[-1] if stack else out).append(e)
-                stack.append(e)
-            elif c == ")":
-                if not stack:
-                    raise ProtocolError(f"unbalanced ')' at position {i}")
-                if not stack[-1]:
-                    raise ProtocolError(f"empty expression () at position {stack[-1].pos}")
-                if not isinstance(stack[-1][0], Atom):
-                    raise ProtocolError(f"an expression must start with a name, at position {stack[-1].pos}")
-                stack.pop()
-        elif not 33 <= ord(c) <= 126:
-            raise ProtocolError(f"character {c!r} at position {i} is not printable ASCII")
-        elif start is None:
-            start = i
+    for m in _TOKEN.finditer(text, 0, end):
+        token, i = m.group(), m.start()
+        if token == "(":
+            if len(stack) == MAX_DEPTH:
+                raise ProtocolError(f"parentheses nested deeper than {MAX_DEPTH} at position {i}")
+            e = Expr(i)
+            (stack[-1] if stack else out).append(e)
+            stack.append(e)
+        elif token == ")":
+            if not stack:
+                raise ProtocolError(f"unbalanced ')' at position {i}")
+            if not stack[-1]:
+                raise ProtocolError(f"empty expression () at position {stack[-1].pos}")
+            if not isinstance(stack[-1][0], Atom):
+                raise ProtocolError(f"an expression must start with a name, at position {stack[-1].pos}")
+            stack.pop()
+        elif bad is not None and m.end() == end:
+            break  # a token running into the bad character: that character is the error
+        elif not stack:
+            raise ProtocolError(f"text outside an expression at position {i}: {token[:40]!r}")
+        else:
+            stack[-1].append(token)
+    if bad is not None:
+        raise ProtocolError(f"character {bad.group()!r} at position {end} is not printable ASCII")
     if stack:
         raise ProtocolError(f"unbalanced '(' at position {stack[-1].pos}")
     return out
@@ -170,42 +167,65 @@ def _one(part: Expr) -> Atom:
 
 
 # ---------------------------------------------------------------------- percepts
-def _object_sexp(name: str, polar: np.ndarray, teams: tuple[str, str]) -> str:
-    pol = f"(pol {_g(polar[0])} {_deg(polar[1])} {_deg(polar[2])})"
-    if name == "ball":
-        return f"(Ball {pol})"
-    if name[0] in "FG" and len(name) == 3:
-        kind = "Flag" if name[0] == "F" else "Goal"
-        return f"({kind} (id {name[1]}_{name[2].lower()}) {pol})"
-    side, unum = name.split("_")
-    return f"(Player (team {teams[0 if side == 'left' else 1]}) (id {unum}) {pol})"
+@functools.lru_cache(maxsize=32)
+def _vision_heads(objects: tuple[str, ...], teams: tuple[str, str]) -> tuple[str, ...]:
+    """The text of each vision row up to its numbers: ` (Ball (pol `, ` (Flag (id 1_l) (pol `, ..."""
+    out = []
+    for name in objects:
+        if name == "ball":
+            out.append(" (Ball (pol ")
+        elif name[0] in "FG" and len(name) == 3:
+            out.append(f" ({'Flag' if name[0] == 'F' else 'Goal'} (id {name[1]}_{name[2].lower()}) (pol ")
+        else:
+            side, unum = name.split("_")
+            out.append(f" (Player (team {teams[0 if side == 'left' else 1]}) (id {unum}) (pol ")
+    return tuple(out)
 
 
 def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
-    """One agent's percept as the server's text: Vision, GameState, AgentState, hear. The first percept's
+    """One agent's percept as the server's text (`serialize_percepts`)."""
+    return serialize_percepts(Percepts.of([p]), teams, p.temperature)[0]
+
+
+def serialize_percepts(p: Percepts, teams: tuple[str, str], temperature: float = TEMPERATURE) -> list[str]:
+    """Every agent's percept as the server's text: Vision, GameState, AgentState, hear. The first percept's
     GameState also names the teams and their players' unums (`TeamLeft`, `UnumsLeft`, ...: what a client
-    needs to read the rest), and a teleported agent's says `(teleported 1)` (neither is in the 2006 text)."""
-    seen = "".join(" " + _object_sexp(n, p.vision[k], teams) for k, n in enumerate(p.objects) if p.seen[k])
-    parts = [f"(Vision{seen})"]
+    needs to read the rest), a teleported agent's says `(teleported 1)`, and an opponent's heard message
+    ends in `opponent` (none of which is in the 2006 text). AgentState reports `temperature` (a batch holds
+    none: the server's is constant)."""
+    heads = _vision_heads(tuple(p.objects), tuple(teams))
+    numbers = p.vision.copy()
+    numbers[..., 1:] = np.degrees(numbers[..., 1:])
     game = f"(GameState (time {_g(p.time)}) (playmode {p.playmode})"
-    if p.info is not None:
-        game += f" (unum {p.info.unum}) (team {p.info.side.lower})"
-        game += "".join(f" ({key} {_g(getattr(p.info, attr))})" for key, attr in _INFO_KEYS)
-        for k, side in enumerate(("left", "right")):
-            unums = "".join(f" {n.split('_')[1]}" for n in p.objects if n.startswith(side + "_"))
-            game += f" (Team{side.title()} {teams[k]}) (Unums{side.title()}{unums})"
-    if p.teleported:
-        game += " (teleported 1)"
-    parts.append(game + ")")
-    if p.agent_state:
-        pan, tilt = np.degrees(p.pan_tilt)
-        parts.append(
-            f"(AgentState (pan_tilt {_g(pan)} {_g(tilt)}) (battery {_g(p.battery)}) (temp {_g(p.temperature)}))"
-        )
-    for h in p.hear:
-        where = "self" if h.direction is None else _deg(h.direction)
-        parts.append(f"(hear {_g(h.time)} {where} {h.message}{'' if h.own else ' opponent'})")
-    return "".join(parts)
+    roster = ""
+    for k, side in enumerate(("left", "right")):
+        unums = "".join(f" {n.split('_')[1]}" for n in p.objects if n.startswith(side + "_"))
+        roster += f" (Team{side.title()} {teams[k]}) (Unums{side.title()}{unums})"
+    pan_tilt = np.degrees(p.pan_tilt).tolist()
+    out = []
+    for i in range(len(p)):
+        rows = np.flatnonzero(p.seen[i])
+        values = numbers[i, rows].tolist()
+        vision = "".join(f"{heads[k]}{_g(d)} {_g(th)} {_g(ph)}))" for k, (d, th, ph) in zip(rows.tolist(), values))
+        text = f"(Vision{vision}){game}"
+        if p.info is not None:
+            info = p.info[i]
+            text += f" (unum {info.unum}) (team {info.side.lower})"
+            text += "".join(f" ({key} {_g(getattr(info, attr))})" for key, attr in _INFO_KEYS) + roster
+        if p.teleported[i]:
+            text += " (teleported 1)"
+        text += ")"
+        if p.agent_state:
+            pan, tilt = pan_tilt[i]
+            text += (
+                f"(AgentState (pan_tilt {_g(pan)} {_g(tilt)}) (battery {_g(p.battery[i])}) (temp {_g(temperature)}))"
+            )
+        for _, slot in sorted((p.hear_time[i, s], s) for s in (OWN, OPPONENTS) if p.hear_message[i, s]):
+            where = "self" if p.hear_self[i, slot] else _deg(p.hear_direction[i, slot])
+            mark = "" if slot == OWN else " opponent"
+            text += f"(hear {_g(p.hear_time[i, slot])} {where} {p.hear_message[i, slot]}{mark})"
+        out.append(text)
+    return out
 
 
 _UNUM = re.compile(r"[1-9][0-9]?")

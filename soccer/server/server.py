@@ -40,7 +40,7 @@ from ..agent.teams import TwoTeams
 from ..protocol.actions import Action, Actions
 from ..protocol.framing import Deframer, Refused, frame
 from ..protocol.monitor import TEAMS, KickOff, info_text, init_text, parse_trainer
-from ..protocol.sexp import EFFECTORS, ProtocolError, parse_command, parse_sexp, serialize_percept
+from ..protocol.sexp import EFFECTORS, ProtocolError, parse_command, parse_sexp, serialize_percepts
 from ..sim.config import GameConfig
 from ..sim.game import Game
 from ..sim.handshake import Handshake, Refusal
@@ -143,16 +143,18 @@ class Server:
             self.wait_for_teams()
             roster = self.handshake.roster
             self.game = game = Game(self.config, roster)
-            wire = Wire(self, game)
+            self.wire = wire = Wire(self, game)
             result = play(game, TwoTeams(wire, wire, names=wire.teams), out, progress, rrd)
         finally:
             self.close()
+        waits = sorted(self.wire.waits) or [float("nan")]
         result["left"], result["right"] = self.game_teams()
         result["server"] = {
             "connections": self.accepted,
             "turned_away": self.rejected,
             "refusals": self.refusals,
             "missed_answers": self.misses,
+            "answer_wait_ms_median": 1e3 * waits[len(waits) // 2],
             "sync": self.sync,
             "realtime": self.realtime,
         }
@@ -390,6 +392,7 @@ class Wire:
         by_name = {c.slot.name: c for c in server.connections if c.slot is not None}
         self.agents = [by_name.get(name) for name in game.names]  # None: its connection closed before
         self.tick = None
+        self.waits: list[float] = []  # wall seconds from the percepts sent to the last answer, per cycle
 
     def join(self, right) -> Wire:
         return self
@@ -397,9 +400,10 @@ class Wire:
     def act(self, percepts) -> Actions:
         srv, game = self.server, self.game
         start = time.monotonic()
-        for i, conn in enumerate(self.agents):
+        texts = serialize_percepts(percepts, self.teams)  # all written first, then sent in one burst
+        for conn, text in zip(self.agents, texts):
             if conn is not None and not conn.closed:
-                srv.send(conn, serialize_percept(percepts[i], self.teams))
+                srv.send(conn, text)
         info = info_text(game.monitor())
         for conn in [c for c in srv.connections if c.kind == "monitor"]:
             srv.send(conn, info)
@@ -413,6 +417,7 @@ class Wire:
             if now >= deadline or (not waiting and not srv.realtime):
                 break
             srv.poll(deadline - now)
+        self.waits.append(time.monotonic() - start)
         if srv.realtime:
             time.sleep(max(0.0, self.tick - time.monotonic()))
         actions = []

@@ -595,3 +595,115 @@ def bench_rl(seconds: float = 60.0, seed: int = 0, counts=(1, 2, 4)) -> dict:
     out["units"] = "environment steps (0.2 s cycles) per wall second, over all envs of a vector env"
     out["machine"] = machine()
     return out
+
+
+def _served_match(config_args: list[str], seconds: float, left: str, right: str, players: int, out: Path) -> dict:
+    """A match of 2 x `players` `soccer agent` processes over TCP in --sync mode (`soccer serve`, two
+    `soccer team`), its log at `out`: the server's JSON summary."""
+    import json
+    import socket
+    import subprocess
+
+    def free() -> int:
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            return s.getsockname()[1]
+
+    port, monitor = free(), free()
+    soccer = [sys.executable, "-m", "soccer"]
+    serve = subprocess.Popen(
+        [*soccer, "serve", *config_args, "--half", f"{seconds / 2:g}", "--sync", "--players-per-team", str(players)]
+        + ["--port", str(port), "--monitor-port", str(monitor), "--log", str(out), "--quiet", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    teams = []
+    try:
+        for line in serve.stderr:  # the server says when it listens, and who joined
+            if "waiting for" in line:
+                break
+        team = [*soccer, "team", "--players", str(players), "--port", str(port), "--quiet", *config_args[:2]]
+        teams.append(subprocess.Popen([*team, "--team", "L", "--policy", left], stderr=subprocess.DEVNULL))
+        joined = 0
+        for line in serve.stderr:
+            joined += "joined team L" in line
+            if joined == players:
+                break
+        teams.append(subprocess.Popen([*team, "--team", "R", "--policy", right], stderr=subprocess.DEVNULL))
+        stdout, _ = serve.communicate(timeout=3600)
+    finally:
+        for p in (serve, *teams):
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+    if serve.returncode != 0:
+        raise RuntimeError(f"soccer serve ended with status {serve.returncode}")
+    return json.loads(stdout)
+
+
+def bench_server(seconds: float = 60.0, seed: int = 0, left: str = "fnb", right: str = "gnb") -> dict:
+    """The server: messages written and read per second (percepts of an 11 v 11 game, the agents'
+    commands), and an 11 v 11 match of 22 `soccer agent` processes over TCP in --sync mode beside the
+    same match in the process, in the same run: simulated seconds per wall second of both, the wait for
+    the agents' answers per cycle, and whether the two logs are the same."""
+    import tempfile
+
+    import pyarrow.parquet as pq
+
+    from ..protocol.sexp import parse_action, parse_percept, serialize_action, serialize_percepts
+    from ..sim.game import Game
+    from ..sim.roster import Roster
+    from .match import build_teams, match_config, run_match
+
+    config = match_config(seconds / 2, GameConfig.draw(seed))
+    print(f"  the text of an 11 v 11 game ({left} v {right}) ...", file=sys.stderr)
+    game, teams = Game(config, Roster.full()), build_teams(config, left, right)
+    p, percepts, actions = game.reset(), [], []
+    for _ in range(150):
+        percepts.append(p)
+        a = teams.act(p)
+        actions += [a[i] for i in range(len(a))]
+        p = game.step(a).percepts
+    names = ("L", "R")
+    start = time.perf_counter()
+    texts = [t for q in percepts for t in serialize_percepts(q, names)]
+    written = time.perf_counter() - start
+    start = time.perf_counter()
+    for t in texts[len(percepts[0]) :]:  # (the first cycle's carry the roster: read apart below)
+        parse_percept(t, game.objects, names)
+    read = time.perf_counter() - start
+    commands = [serialize_action(a) for a in actions]
+    start = time.perf_counter()
+    commands = [serialize_action(a) for a in actions]
+    commands_written = time.perf_counter() - start
+    start = time.perf_counter()
+    for c in commands:
+        parse_action(c)
+    commands_read = time.perf_counter() - start
+    with tempfile.TemporaryDirectory() as tmp:
+        print(f"  {left} v {right}, 2 x {seconds / 2:g} s, 22 agent processes over TCP (--sync) ...", file=sys.stderr)
+        served = _served_match(["--seed", str(seed)], seconds, left, right, 11, Path(tmp) / "tcp.parquet")
+        print("  the same match in the process ...", file=sys.stderr)
+        here = run_match(config, left, right, log=Path(tmp) / "here.parquet", progress=False)
+        a, b = pq.read_table(Path(tmp) / "tcp.parquet"), pq.read_table(Path(tmp) / "here.parquet")
+        same = a.equals(b) and a.schema.metadata == b.schema.metadata
+    tcp, local = served["sim_seconds_per_wall_second"], here["sim_seconds_per_wall_second"]
+    return {
+        "percepts_written_per_second": len(texts) / written,
+        "percepts_read_per_second": (len(texts) - len(percepts[0])) / read,
+        "percept_bytes_mean": float(np.mean([len(t) for t in texts])),
+        "commands_written_per_second": len(commands) / commands_written,
+        "commands_read_per_second": len(commands) / commands_read,
+        "tcp_match_sim_seconds_per_wall_second": tcp,
+        "in_process_sim_seconds_per_wall_second": local,
+        "tcp_over_in_process": tcp / local,
+        "tcp_over_real_time_target_10": tcp / 10.0,
+        "answer_wait_ms_median": served["server"]["answer_wait_ms_median"],
+        "missed_answers": served["server"]["missed_answers"],
+        "same_log": bool(same),
+        "score": served["score"],
+        "game_seconds": seconds,
+        "rcsssmj_11v11_real_time_factor_quoted": 0.89,  # from the issue; rcsssmj is not installed here
+        "machine": machine(),
+    }

@@ -378,10 +378,20 @@ def cmd_scenario(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import bench_decision, bench_localization, bench_match, bench_rl, bench_tournament, bench_world
+    from .bench import (
+        bench_decision,
+        bench_localization,
+        bench_match,
+        bench_rl,
+        bench_server,
+        bench_tournament,
+        bench_world,
+    )
 
-    if args.seconds is not None and args.what not in ("world", "match", "tournament", "rl"):
-        raise ValueError(f"--seconds applies to bench world, match, tournament and rl, not to bench {args.what}")
+    if args.seconds is not None and args.what not in ("world", "match", "tournament", "rl", "server"):
+        raise ValueError(
+            f"--seconds applies to bench world, match, tournament, rl and server, not to bench {args.what}"
+        )
     if args.workers is not None and args.what not in ("world", "tournament"):
         raise ValueError(f"--workers applies to bench world and tournament, not to bench {args.what}")
     if args.what == "world":
@@ -394,6 +404,8 @@ def cmd_bench(args) -> int:
             )
     if args.what == "match":
         _print(bench_match(half=(args.seconds or 600.0) / 2, seed=args.seed), args.json)
+    elif args.what == "server":
+        _print(bench_server(seconds=args.seconds or 60.0, seed=args.seed), args.json)
     elif args.what == "world":
         _print(bench_world(seconds=args.seconds or 20.0, seed=args.seed, workers=args.workers or 1), args.json)
     elif args.what == "tournament":
@@ -773,7 +785,7 @@ def parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks, measured against their peers in the same run")
     b.add_argument(
         "what",
-        choices=("world", "localization", "decision", "match", "tournament", "rl"),
+        choices=("world", "localization", "decision", "match", "tournament", "rl", "server"),
         help="world: the event-driven and pure-MuJoCo environments in random play and a scripted match, "
         "raw mj_step and dm_control; localization: one filter "
         "update for 22 agents of 100, 1,000 and 10,000 particles against a loop over the agents; "
@@ -782,7 +794,9 @@ def parser() -> argparse.ArgumentParser:
         "the world alone, and its cycle by layer; tournament: a round robin on one and on W local "
         "processes and on W Ray workers, matches per hour and Ray's cost per task; rl: steps per second of the "
         "single-agent Gymnasium env, alone and as 1, 2 and 4 envs in Gymnasium's sync and async vector envs, "
-        "against the raw world",
+        "against the raw world; server: percepts and commands written and read per second, and an 11 v 11 "
+        "match of 22 agent processes over TCP (--sync) beside the same match in the process, with its "
+        "wait per cycle and whether the two logs are the same",
     )
     b.add_argument(
         "--seconds",
@@ -790,7 +804,7 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="world: simulated seconds of random play per measurement (default 20); match: game time of "
         "the match, in two halves (default 600); tournament: of each match (default 60); rl: of each "
-        "measurement (default 60); 0.2-3600",
+        "measurement (default 60); server: of the match over TCP (default 60); 0.2-3600",
     )
     b.add_argument("--seed", type=_type(_seed), default=0, help="seed of the game and the random commands")
     b.add_argument(
