@@ -133,10 +133,10 @@ class Server:
             print(f"soccer serve: {text}", file=self.log, flush=True)
 
     # ------------------------------------------------------------------ the game
-    def run(self, out=None, rrd=None, progress: bool = False) -> dict:
+    def run(self, out=None, rrd=None, progress: bool = False, live: int | None = None) -> dict:
         """Wait for the teams, then play the game to its end (`soccer.tools.match.play`: `out` the log,
-        `rrd` the recording); the match's summary, with the server's counts under `server`. The
-        connections are closed at the end, whatever ends it."""
+        `rrd` the recording, `live` a port where rerun viewers watch it); the match's summary, with the
+        server's counts under `server`. The connections are closed at the end, whatever ends it."""
         from ..tools.match import play
 
         try:
@@ -144,7 +144,7 @@ class Server:
             roster = self.handshake.roster
             self.game = game = Game(self.config, roster)
             self.wire = wire = Wire(self, game)
-            result = play(game, TwoTeams(wire, wire, names=wire.teams), out, progress, rrd)
+            result = play(game, TwoTeams(wire, wire, names=wire.teams), out, progress, rrd, live=live)
         finally:
             self.close()
         waits = sorted(self.wire.waits) or [float("nan")]

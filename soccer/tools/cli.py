@@ -211,7 +211,9 @@ def cmd_match(args) -> int:
         teams = build_teams(cfg, args.left, args.right)
     except PolicyError as e:
         raise ValueError(str(e)) from e
-    result = run_match(cfg, args.left, args.right, args.players, args.log, args.rrd, not args.quiet, teams=teams)
+    result = run_match(
+        cfg, args.left, args.right, args.players, args.log, args.rrd, not args.quiet, teams=teams, live=args.live
+    )
     if args.json:
         _json(result)
     else:
@@ -254,7 +256,7 @@ def cmd_serve(args) -> int:
         f"agents on {args.host}:{agents}, monitor on {args.host}:{monitor}; trainer token {server.token}; "
         f"waiting for {args.players_per_team} a side"
     )
-    result = server.run(args.log, args.rrd, progress=not args.quiet)
+    result = server.run(args.log, args.rrd, progress=not args.quiet, live=args.live)
     if args.json:
         _json(result)
     else:
@@ -645,6 +647,16 @@ def parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)",
     )
+    m.add_argument(
+        "--live",
+        type=_type(_port),
+        nargs="?",
+        const=9876,
+        default=None,
+        metavar="PORT",
+        help="stream the recording to rerun viewers as it plays: watch with rerun --connect "
+        "rerun+http://127.0.0.1:PORT/proxy (PORT default 9876)",
+    )
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
@@ -682,6 +694,16 @@ def parser() -> argparse.ArgumentParser:
     )
     sv.add_argument("--log", type=_file("--log"), default=None, metavar="FILE", help="the game log (Parquet)")
     sv.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE", help="the recording (rerun)")
+    sv.add_argument(
+        "--live",
+        type=_type(_port),
+        nargs="?",
+        const=9876,
+        default=None,
+        metavar="PORT",
+        help="stream the recording to rerun viewers as it plays: watch with rerun --connect "
+        "rerun+http://127.0.0.1:PORT/proxy (PORT default 9876)",
+    )
     sv.add_argument(
         "--trainer-token",
         default=None,

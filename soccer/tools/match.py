@@ -147,13 +147,14 @@ def run_match(
     progress: bool = True,
     on_cycle: Callable[[Cycle], None] | None = None,
     teams: TwoTeams | None = None,
+    live: int | None = None,
 ) -> dict:
     """Play `left` against `right` (POLICY names), `players` a side, to GameOver; log every step to
     `log` and record the game and every agent's particle cloud to `rrd`, if given; `on_cycle` sees
-    every `Cycle`. `teams`: the two policies already built by `build_teams` (else built here). A
-    summary."""
+    every `Cycle`. `teams`: the two policies already built by `build_teams` (else built here); `live`: a
+    port where rerun viewers watch the recording as it is made (`recording.live_url`). A summary."""
     teams = teams if teams is not None else build_teams(config, left, right)
-    result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd, on_cycle)
+    result = play(Game(config, Roster.full(players, players)), teams, log, progress, rrd, on_cycle, live)
     result["left"], result["right"] = left, right
     return result
 
@@ -266,8 +267,10 @@ def play(
     progress: bool = True,
     rrd: str | Path | None = None,
     on_cycle: Callable[[Cycle], None] | None = None,
+    live: int | None = None,
 ) -> dict:
-    """Play `game` to GameOver with two team policies (`TwoTeams`); `on_cycle` sees every `Cycle`.
+    """Play `game` to GameOver with two team policies (`TwoTeams`); `on_cycle` sees every `Cycle`; the
+    recording goes to `rrd` and, with `live` (a port), to the rerun viewers that connect there.
     Ctrl-C, SIGTERM, a failure of the physics or of a policy (`PolicyError`) stops it with the log and
     the recording valid and marked incomplete (`stopped` says why, `failed` names physics or policy);
     any other error too, and is raised on."""
@@ -275,11 +278,13 @@ def play(
     start = time.perf_counter()
     log = TrajectoryWriter(out, game.world.body_names, config.constants()) if out is not None else None
     recording = None
-    if rrd is not None:
-        from .recording import Recording  # rerun loads only for a recorded match (0.8 s of a start)
+    if rrd is not None or live is not None:
+        from .recording import Recording, live_url  # rerun loads only for a recorded match (0.8 s of a start)
 
         try:
-            recording = Recording(rrd, config.field, *config.field.landmarks())
+            recording = Recording(rrd, config.field, *config.field.landmarks(), live=live)
+            if live is not None and progress:
+                print(f"live: rerun --connect {live_url(live)}", file=sys.stderr)
         except BaseException:
             if log is not None:
                 log.abort()
@@ -365,7 +370,7 @@ def play(
         "ball_final": w.ball_pos.tolist(),
         "log": None if out is None else str(out),
         "log_rows": 0 if log is None else log.rows,
-        "recording": None if recording is None else str(recording.path),
+        "recording": None if recording is None or recording.path is None else str(recording.path),
         "playmode": game.playmode,
         "events": len(game.referee.events),
         "seed": config.seed,

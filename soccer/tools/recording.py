@@ -208,20 +208,43 @@ class _Clouds:
         rr.send_columns(entity, indexes=indexes, columns=columns.partition(lengths), recording=self.rec)
 
 
+LIVE_PORT = 9876  # where a live game is served to rerun viewers (`rerun --connect`)
+
+
+def live_url(port: int = LIVE_PORT) -> str:
+    """The address a rerun viewer connects to for a live game: `rerun --connect URL`."""
+    return f"rerun+http://127.0.0.1:{port}/proxy"
+
+
 class Recording:
-    """A rerun recording written to `path` (checked like every output file)."""
+    """A rerun recording written to `path` (checked like every output file), and with `live` (a port)
+    streamed as it is made to the rerun viewers that connect to `live_url(live)` (rerun's relay, hosted
+    in this process, holds what was sent for viewers that connect late); `path` None: live only."""
 
     def __init__(
-        self, path, field: Field, landmark_names, landmarks, application: str = "soccer3d", flush_every=FLUSH_FRAMES
+        self,
+        path,
+        field: Field,
+        landmark_names,
+        landmarks,
+        application: str = "soccer3d",
+        flush_every=FLUSH_FRAMES,
+        live: int | None = None,
     ) -> None:
-        self.path = output_path(path, "recording")
-        self._tmp = partial_path(self.path)
+        if path is None and live is None:
+            raise ValueError("a recording goes to a file, to live viewers, or to both")
+        self.path = None if path is None else output_path(path, "recording")
+        self._tmp = None if path is None else partial_path(self.path)
         self.rec = rr.RecordingStream(application)
+        sinks = ([] if path is None else [rr.FileSink(str(self._tmp))]) + (
+            [] if live is None else [rr.RelayServerSink(port=int(live))]
+        )
         try:
-            self.rec.save(str(self._tmp), default_blueprint=blueprint())
+            self.rec.set_sinks(*sinks, default_blueprint=blueprint())
         except (RuntimeError, OSError) as e:  # rerun reports a file it cannot create as RuntimeError
-            self._tmp.unlink(missing_ok=True)
-            raise OSError(f"cannot write the recording {self.path}: {e}") from None
+            if self._tmp is not None:
+                self._tmp.unlink(missing_ok=True)
+            raise OSError(f"cannot write the recording {self.path or live_url(live)}: {e}") from None
         p = provenance()
         self.rec.send_property(
             "versions", rr.AnyValues(**{k: json.dumps(v) if isinstance(v, dict) else v for k, v in p.items()})
@@ -319,13 +342,15 @@ class Recording:
             for clouds in self._clouds.values():
                 clouds.send()
 
-    def close(self) -> os.PathLike:
+    def close(self) -> os.PathLike | None:
         """Send what is buffered, finish the file, check it and move it into place; OSError (the previous
         file kept) if rerun could not write it whole."""
         try:
             self.flush()
         finally:
             self.rec.disconnect()
+        if self.path is None:
+            return None
         problem = _unfinished(self._tmp)
         if problem is not None:
             self._tmp.unlink(missing_ok=True)

@@ -375,3 +375,25 @@ def test_the_readmes_example_agent_plays_a_served_game():
     result = s.end()
     assert result["complete"] and result["server"]["refusals"] == 0 and result["server"]["missed_answers"] == 0
     assert played["mine"] == len(theirs.times) > 20
+
+
+def test_a_live_match_serves_its_recording_to_viewers_while_it_plays(tmp_path):
+    """`--live PORT`: rerun's relay listens on PORT while the game plays, and the file recording is
+    written as without it."""
+    import subprocess
+    import sys
+
+    with socket.socket() as s:
+        s.bind((HOST, 0))
+        port = s.getsockname()[1]
+    args = ["match", "--players", "1", "--half", "20", "--live", str(port), "--rrd", "m.rrd", "--quiet"]
+    match = subprocess.Popen([sys.executable, "-m", "soccer", *args], cwd=tmp_path, stderr=subprocess.PIPE)
+    listening, end = False, time.monotonic() + 60
+    while not listening and match.poll() is None and time.monotonic() < end:
+        try:
+            socket.create_connection((HOST, port), timeout=1).close()
+            listening = True
+        except OSError:
+            time.sleep(0.05)
+    assert match.wait(120) == 0, match.stderr.read().decode()
+    assert listening and (tmp_path / "m.rrd").stat().st_size > 1000
