@@ -13,6 +13,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import time
 
 from ..client import Client
 from ..protocol.percepts import Percepts
@@ -27,7 +28,7 @@ def run_agent(policy: str, team: str, unum: int = 0, host: str = "127.0.0.1", po
     from ..tools.match import make_policy
 
     load_kernel()  # before joining: the game waits for no one's compiler
-    cycles = 0
+    cycles, cpu = 0, 0.0
     with Client(host, port) as client:
         percept = client.join(team, unum)
         if percept is None:
@@ -36,12 +37,14 @@ def run_agent(policy: str, team: str, unum: int = 0, host: str = "127.0.0.1", po
         me = make_policy(policy, stream(seed, "team", side))
         # the policy as a team of one, checked as matches check it (a PolicyError names it and the cycle)
         acting = TwoTeams(me, None, names=(policy, "-")) if side == 0 else TwoTeams(None, me, names=("-", policy))
+        start = time.process_time()
         while percept is not None:
             actions = acting.act(Percepts.of([percept]))
             client.send(actions[0])
             cycles += 1
             percept = client.receive()
-    return {"team": team, "unum": unum, "side": side, "cycles": cycles}
+        cpu = time.process_time() - start
+    return {"team": team, "unum": unum, "side": side, "cycles": cycles, "cpu_ms_per_cycle": 1e3 * cpu / max(cycles, 1)}
 
 
 def run_team(policy: str, team: str, players: int, host: str, port: int, seed: int) -> int:

@@ -270,7 +270,11 @@ def cmd_agent(args) -> int:
 
     result = run_agent(args.policy, args.team, args.unum, args.host, args.port, args.seed)
     if not args.quiet:
-        print(f"soccer agent: {args.team} {result['unum']} played {result['cycles']} cycles", file=sys.stderr)
+        print(
+            f"soccer agent: {args.team} {result['unum']} played {result['cycles']} cycles, "
+            f"{result['cpu_ms_per_cycle']:.2f} ms of CPU a cycle",
+            file=sys.stderr,
+        )
     return 0
 
 

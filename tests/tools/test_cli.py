@@ -110,11 +110,11 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
         (["bench", "world", "--seconds", "nan"], "--seconds must be finite, got nan"),
         (
             ["bench", "localization", "--seconds", "5"],
-            "--seconds applies to bench world, match, tournament and rl, not to bench localization",
+            "--seconds applies to bench world, match, tournament, rl and server, not to bench localization",
         ),
         (
             ["bench", "decision", "--seconds", "5"],
-            "--seconds applies to bench world, match, tournament and rl, not to bench decision",
+            "--seconds applies to bench world, match, tournament, rl and server, not to bench decision",
         ),
         (["bench", "match", "--workers", "2"], "--workers applies to bench world and tournament, not to bench match"),
         (
