@@ -642,6 +642,64 @@ def _served_match(config_args: list[str], seconds: float, left: str, right: str,
     return json.loads(stdout)
 
 
+def _rss_mib() -> float:
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmRSS")) / 1024
+
+
+def _server_memory(seed: int) -> dict:
+    """The server's resident memory (MiB) in a 1 v 1 game served in a thread, as clients abuse it: 1,000
+    connections opened and dropped, 200 connections each holding a 64 KiB frame but one byte, 50 viewers
+    that never read while 3,000 cycles play."""
+    import socket
+    import struct
+    import threading
+
+    from ..client import Client
+    from ..protocol.framing import frame
+    from ..server.server import Server
+    from .match import match_config
+
+    server = Server(match_config(3600.0, GameConfig.draw(seed)), 1, port=0, monitor_port=0, sync=True, log=None)
+    port, monitor = server.ports
+    threading.Thread(target=server.run, daemon=True).start()
+    calm = Client(port=port)
+    threading.Thread(
+        target=lambda: calm.join("Calm") and [calm.send() for _ in iter(calm.receive, None)], daemon=True
+    ).start()
+    me = Client(port=port)
+    me.join("Me")
+
+    def cycles(n: int) -> None:
+        for _ in range(n):
+            me.send()
+            me.receive()
+
+    cycles(200)
+    out = {"after_200_cycles": _rss_mib()}
+    for _ in range(1000):
+        socket.create_connection(("127.0.0.1", port)).close()
+    cycles(100)
+    out["after_1000_connections_dropped"] = _rss_mib()
+    holders = []
+    for _ in range(200):
+        h = socket.create_connection(("127.0.0.1", port))
+        h.sendall(struct.pack(">I", 65536) + b"x" * 65535)
+        holders.append(h)
+    cycles(100)
+    out["with_200_held_64kib_frames"] = _rss_mib()
+    viewers = [socket.create_connection(("127.0.0.1", monitor)) for _ in range(50)]
+    cycles(3000)
+    out["with_50_viewers_not_reading_3000_cycles"] = _rss_mib()
+    trainer = socket.create_connection(("127.0.0.1", monitor))
+    trainer.sendall(frame("(auth " + server.token + ")") + frame("(playMode GameOver)"))
+    cycles(2)
+    for h in (*holders, *viewers, trainer):
+        h.close()
+    me.close()
+    return out
+
+
 def bench_server(seconds: float = 60.0, seed: int = 0, left: str = "fnb", right: str = "gnb") -> dict:
     """The server: messages written and read per second (percepts of an 11 v 11 game, the agents'
     commands), and an 11 v 11 match of 22 `soccer agent` processes over TCP in --sync mode beside the
@@ -681,6 +739,8 @@ def bench_server(seconds: float = 60.0, seed: int = 0, left: str = "fnb", right:
     for c in commands:
         parse_action(c)
     commands_read = time.perf_counter() - start
+    print("  the server's memory under abusive clients ...", file=sys.stderr)
+    memory = _server_memory(seed)
     with tempfile.TemporaryDirectory() as tmp:
         print(f"  {left} v {right}, 2 x {seconds / 2:g} s, 22 agent processes over TCP (--sync) ...", file=sys.stderr)
         served = _served_match(["--seed", str(seed)], seconds, left, right, 11, Path(tmp) / "tcp.parquet")
@@ -702,6 +762,7 @@ def bench_server(seconds: float = 60.0, seed: int = 0, left: str = "fnb", right:
         "answer_wait_ms_median": served["server"]["answer_wait_ms_median"],
         "missed_answers": served["server"]["missed_answers"],
         "same_log": bool(same),
+        "server_memory_mib": memory,
         "score": served["score"],
         "game_seconds": seconds,
         "rcsssmj_11v11_real_time_factor_quoted": 0.89,  # from the issue; rcsssmj is not installed here

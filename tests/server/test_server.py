@@ -397,3 +397,63 @@ def test_a_live_match_serves_its_recording_to_viewers_while_it_plays(tmp_path):
             time.sleep(0.05)
     assert match.wait(120) == 0, match.stderr.read().decode()
     assert listening and (tmp_path / "m.rrd").stat().st_size > 1000
+
+
+def test_without_sync_a_frame_is_the_answer_and_in_real_time_a_cycle_takes_its_0_2_s():
+    s = Served(players=1, half=1.0, deadline=1.0)  # default mode: no (syn)
+    a = Raw(s.port)
+    a.send("(create)")
+    a.send("(init (teamname Plain))")
+    b = Answering(s.port, "Other")  # its (syn) frames are answers too
+    cycles, start = 0, time.monotonic()
+    while a.read() is not None:
+        a.send("(drive 50 0 0)")  # one frame, no (syn): the cycle's answer
+        cycles += 1
+    result = s.end()
+    assert result["complete"] and result["server"]["missed_answers"] == 0 and cycles > 10
+    assert time.monotonic() - start < cycles * 0.2  # as fast as the answers come, not at 0.2 s a cycle
+    a.close()
+    r = Served(players=1, half=0.6, realtime=True)
+    c, d = Answering(r.port, "One"), Answering(r.port, "Two")
+    r.thread.join(60)
+    result = r.end()
+    cycles = len(c.times)
+    assert result["complete"] and cycles > 5
+    assert result["wall_seconds"] >= 0.2 * (cycles - 1)  # every cycle waits for its 0.2 s of wall time
+
+
+@pytest.mark.slow
+def test_sigterm_stops_a_served_game_with_its_log_kept_and_marked_incomplete(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    from soccer.tools.trajectory import read_log
+
+    with socket.socket() as sock:
+        sock.bind((HOST, 0))
+        port = sock.getsockname()[1]
+    serve = subprocess.Popen(
+        [sys.executable, "-m", "soccer", "serve", "--players-per-team", "1", "--port", str(port)]
+        + ["--monitor-port", "0", "--log", "cut.parquet", "--quiet"],
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+    )
+    end = time.monotonic() + 60
+    while True:
+        try:
+            a = Answering(port, "One")
+            break
+        except OSError:
+            assert time.monotonic() < end and serve.poll() is None
+            time.sleep(0.1)
+    b = Answering(port, "Two")
+    while len(a.times) < 30:
+        time.sleep(0.05)
+    serve.send_signal(signal.SIGTERM)
+    _, err = serve.communicate(timeout=60)
+    assert serve.returncode == 143, err.decode()
+    table, consts = read_log(tmp_path / "cut.parquet")
+    assert consts["complete"] is False and table.num_rows > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.parquet"]
+    assert b.times  # both agents played until it stopped
