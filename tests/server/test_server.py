@@ -410,7 +410,7 @@ def test_without_sync_a_frame_is_the_answer_and_in_real_time_a_cycle_takes_its_0
         a.send("(drive 50 0 0)")  # one frame, no (syn): the cycle's answer
         cycles += 1
     result = s.end()
-    assert result["complete"] and result["server"]["missed_answers"] == 0 and cycles > 10
+    assert result["complete"] and result["server"]["missed_answers"] == 0 and cycles > 10 and b.times
     assert time.monotonic() - start < cycles * 0.2  # as fast as the answers come, not at 0.2 s a cycle
     a.close()
     r = Served(players=1, half=0.6, realtime=True)
@@ -418,7 +418,7 @@ def test_without_sync_a_frame_is_the_answer_and_in_real_time_a_cycle_takes_its_0
     r.thread.join(60)
     result = r.end()
     cycles = len(c.times)
-    assert result["complete"] and cycles > 5
+    assert result["complete"] and cycles > 5 and len(d.times) == cycles
     assert result["wall_seconds"] >= 0.2 * (cycles - 1)  # every cycle waits for its 0.2 s of wall time
 
 
