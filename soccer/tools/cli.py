@@ -74,6 +74,22 @@ def _unum(text: str) -> int:
     return in_range("--unum", _number(text), 0, 11, integer=True)
 
 
+LIVE_PORT = 9876  # rerun's own default port
+
+
+def _live_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--live",
+        type=_type(_port),
+        nargs="?",
+        const=LIVE_PORT,
+        default=None,
+        metavar="PORT",
+        help="stream the recording to rerun viewers as it plays: watch with rerun --connect "
+        f"rerun+http://127.0.0.1:PORT/proxy (PORT default {LIVE_PORT})",
+    )
+
+
 def _backend_args(p: argparse.ArgumentParser, what: str) -> None:
     from .parallel import BACKENDS
 
@@ -651,16 +667,7 @@ def parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="record the game and every agent's particle cloud here (rerun; open with `rerun FILE`)",
     )
-    m.add_argument(
-        "--live",
-        type=_type(_port),
-        nargs="?",
-        const=9876,
-        default=None,
-        metavar="PORT",
-        help="stream the recording to rerun viewers as it plays: watch with rerun --connect "
-        "rerun+http://127.0.0.1:PORT/proxy (PORT default 9876)",
-    )
+    _live_arg(m)
     m.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     m.add_argument("--json", action="store_true", help="print the summary as JSON")
     m.set_defaults(func=cmd_match)
@@ -698,16 +705,7 @@ def parser() -> argparse.ArgumentParser:
     )
     sv.add_argument("--log", type=_file("--log"), default=None, metavar="FILE", help="the game log (Parquet)")
     sv.add_argument("--rrd", type=_file("--rrd"), default=None, metavar="FILE", help="the recording (rerun)")
-    sv.add_argument(
-        "--live",
-        type=_type(_port),
-        nargs="?",
-        const=9876,
-        default=None,
-        metavar="PORT",
-        help="stream the recording to rerun viewers as it plays: watch with rerun --connect "
-        "rerun+http://127.0.0.1:PORT/proxy (PORT default 9876)",
-    )
+    _live_arg(sv)
     sv.add_argument(
         "--trainer-token",
         default=None,

@@ -208,10 +208,7 @@ class _Clouds:
         rr.send_columns(entity, indexes=indexes, columns=columns.partition(lengths), recording=self.rec)
 
 
-LIVE_PORT = 9876  # where a live game is served to rerun viewers (`rerun --connect`)
-
-
-def live_url(port: int = LIVE_PORT) -> str:
+def live_url(port: int) -> str:
     """The address a rerun viewer connects to for a live game: `rerun --connect URL`."""
     return f"rerun+http://127.0.0.1:{port}/proxy"
 
