@@ -377,6 +377,7 @@ def test_the_readmes_example_agent_plays_a_served_game():
     assert played["mine"] == len(theirs.times) > 20
 
 
+@pytest.mark.slow
 def test_a_live_match_serves_its_recording_to_viewers_while_it_plays(tmp_path):
     """`--live PORT`: rerun's relay listens on PORT while the game plays, and the file recording is
     written as without it."""

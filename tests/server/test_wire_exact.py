@@ -87,6 +87,7 @@ def alone_and_in_the_team() -> str | None:
     return None
 
 
+@pytest.mark.slow
 def test_an_agent_alone_acts_as_it_does_in_its_team():
     """In the portable mode (the default of every command), where numpy's and BLAS's results do not
     depend on how many agents an array holds."""
