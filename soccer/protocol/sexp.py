@@ -57,6 +57,7 @@ MAX_TEXT = 1 << 16  # characters: a longer message is refused (a percept of 22 a
 MAX_DEPTH = 8  # nesting of parentheses: the protocol's deepest is 3, (Vision (Player (pol ...)))
 _TOKEN = re.compile(r"[()]|[^()\s]+")  # within printable ASCII and " \t\n\r", the only whitespace allowed
 _BAD = re.compile(r"[^\x21-\x7e \t\n\r]")
+_OPEN = re.compile(r"\(")
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")  # what %g writes; no nan, inf, 1_0
 
 
@@ -72,11 +73,7 @@ Atom = str  # a token of a message (the positions in messages are those of its e
 class Expr(list):
     """A parenthesised expression: its atoms and sub-expressions, with the position of its '('."""
 
-    __slots__ = ("pos",)
-
-    def __init__(self, pos: int = 0) -> None:
-        super().__init__()
-        self.pos = pos
+    __slots__ = ("pos",)  # set by whoever makes one (no __init__ of its own: parsing makes thousands)
 
 
 def parse_sexp(text: str) -> list[Expr]:
@@ -90,28 +87,32 @@ def parse_sexp(text: str) -> list[Expr]:
         raise ProtocolError(f"a message may have at most {MAX_TEXT} characters, got {len(text)}")
     bad = _BAD.search(text)
     end = bad.start() if bad is not None else len(text)
+    tokens = _TOKEN.findall(text, 0, end)
+    if bad is not None and tokens and text[end - 1] not in "() \t\n\r":
+        tokens.pop()  # a token running into the bad character: that character is the error
+    opens = [m.start() for m in _OPEN.finditer(text, 0, end)]  # the positions of the expressions
     out: list[Expr] = []
     stack: list[Expr] = []
-    for m in _TOKEN.finditer(text, 0, end):
-        token, i = m.group(), m.start()
+    o = 0
+    for k, token in enumerate(tokens):
         if token == "(":
             if len(stack) == MAX_DEPTH:
-                raise ProtocolError(f"parentheses nested deeper than {MAX_DEPTH} at position {i}")
-            e = Expr(i)
+                raise ProtocolError(f"parentheses nested deeper than {MAX_DEPTH} at position {opens[o]}")
+            e = Expr()
+            e.pos = opens[o]
+            o += 1
             (stack[-1] if stack else out).append(e)
             stack.append(e)
         elif token == ")":
             if not stack:
-                raise ProtocolError(f"unbalanced ')' at position {i}")
+                raise ProtocolError(f"unbalanced ')' at position {_start(text, end, k)}")
             if not stack[-1]:
                 raise ProtocolError(f"empty expression () at position {stack[-1].pos}")
             if not isinstance(stack[-1][0], Atom):
                 raise ProtocolError(f"an expression must start with a name, at position {stack[-1].pos}")
             stack.pop()
-        elif bad is not None and m.end() == end:
-            break  # a token running into the bad character: that character is the error
         elif not stack:
-            raise ProtocolError(f"text outside an expression at position {i}: {token[:40]!r}")
+            raise ProtocolError(f"text outside an expression at position {_start(text, end, k)}: {token[:40]!r}")
         else:
             stack[-1].append(token)
     if bad is not None:
@@ -121,16 +122,30 @@ def parse_sexp(text: str) -> list[Expr]:
     return out
 
 
+def _start(text: str, end: int, k: int) -> int:
+    """Where the k-th token of text[:end] starts (for an error's message)."""
+    for j, m in enumerate(_TOKEN.finditer(text, 0, end)):
+        if j == k:
+            return m.start()
+    raise AssertionError(k)
+
+
 def _bad(expr: Expr, what: str) -> ProtocolError:
     return ProtocolError(f"bad ({expr[0]} ...) at position {expr.pos}: {what}")
 
 
 def _number(expr: Expr, atom) -> float:
-    """A finite number written as %g writes one (no nan, inf, hex or underscores)."""
-    if not isinstance(atom, Atom) or not _NUMBER.fullmatch(atom) or not math.isfinite(float(atom)):
-        shown = atom[:40] if isinstance(atom, Atom) else "(...)"
-        raise _bad(expr, f"expected a finite number, got {shown!r}")
-    return float(atom)
+    """A finite number written as %g writes one (no nan, inf, hex or underscores): within an atom's
+    printable ASCII, what Python's float reads, finite and without '_', is exactly what _NUMBER matches."""
+    if isinstance(atom, Atom) and "_" not in atom:
+        try:
+            value = float(atom)
+        except ValueError:
+            value = math.nan
+        if math.isfinite(value):
+            return value
+    shown = atom[:40] if isinstance(atom, Atom) else "(...)"
+    raise _bad(expr, f"expected a finite number, got {shown!r}")
 
 
 def _numbers(expr: Expr, n: int) -> list[float]:

@@ -474,3 +474,19 @@ def quiet_env_observation():
     env = SoccerEnv(GameConfig.draw(0), Roster.full(2, 1))
     ts = env.reset()
     return ts.observation, env.objects
+
+
+@given(st.text(alphabet="0123456789.eE+-_naifxINy ", min_size=1, max_size=12).filter(lambda t: " " not in t))
+def test_a_number_is_read_as_the_grammar_of_g_says(atom):
+    """What the reader takes for a number is exactly what C's %g can write (sexp._NUMBER), finite."""
+    from soccer.protocol.sexp import _NUMBER, Expr, _number
+
+    expected = _NUMBER.fullmatch(atom) is not None and math.isfinite(float(atom))
+    expr = Expr(["kick", atom])
+    expr.pos = 0
+    try:
+        value = _number(expr, atom)
+    except ProtocolError:
+        assert not expected
+    else:
+        assert expected and value == float(atom)
