@@ -73,6 +73,9 @@ class TwoTeams:
         self.cycle += 1
         if self.joint is not None:
             return self._checked(self._joint_name, self.joint, percepts, len(percepts))
+        for idx, policy, name in zip(self.members, self.policies, self.names):
+            if len(idx) == len(percepts):  # one team is every agent (a team alone: an agent process's)
+                return self._checked(name, policy, percepts, len(idx))
         parts = [
             (idx, self._checked(name, policy, percepts.take(idx), len(idx)))
             for idx, policy, name in zip(self.members, self.policies, self.names)
