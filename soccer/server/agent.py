@@ -29,7 +29,11 @@ def run_agent(policy: str, team: str, unum: int = 0, host: str = "127.0.0.1", po
 
     load_kernel()  # before joining: the game waits for no one's compiler
     cycles, cpu = 0, 0.0
-    with Client(host, port) as client:
+    try:
+        client = Client(host, port)
+    except OSError as e:
+        raise OSError(f"no soccer server at {host}:{port} ({e.strerror or e})") from e
+    with client:
         percept = client.join(team, unum)
         if percept is None:
             raise ConnectionError(f"the server at {host}:{port} closed the connection before the game started")

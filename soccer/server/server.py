@@ -115,7 +115,7 @@ class Server:
                 try:
                     sock = socket.create_server((host, p))
                 except OSError as e:
-                    raise OSError(e.errno, f"cannot listen on {host}:{p} for the {kind}s: {e.strerror}") from e
+                    raise OSError(f"cannot listen on {host}:{p} for the {kind}s: {e.strerror or e}") from e
                 sock.setblocking(False)
                 self.selector.register(sock, selectors.EVENT_READ, kind)
                 self._listeners.append(sock)

@@ -282,9 +282,14 @@ def cmd_serve(args) -> int:
 
 
 def cmd_agent(args) -> int:
+    from ..agent.teams import PolicyError
     from ..server.agent import run_agent
 
-    result = run_agent(args.policy, args.team, args.unum, args.host, args.port, args.seed)
+    try:
+        result = run_agent(args.policy, args.team, args.unum, args.host, args.port, args.seed)
+    except PolicyError as e:
+        print(f"soccer agent: error: {e}", file=sys.stderr)
+        return 3
     if not args.quiet:
         print(
             f"soccer agent: {args.team} {result['unum']} played {result['cycles']} cycles, "

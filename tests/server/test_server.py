@@ -458,3 +458,30 @@ def test_sigterm_stops_a_served_game_with_its_log_kept_and_marked_incomplete(tmp
     assert consts["complete"] is False and table.num_rows > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.parquet"]
     assert b.times  # both agents played until it stopped
+
+
+@pytest.mark.slow
+def test_an_agent_whose_policy_fails_says_so_in_one_line_and_the_game_goes_on(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "bad.py").write_text(
+        "class Bad:\n    def __init__(self, rng):\n        pass\n\n"
+        "    def act(self, percepts):\n        raise RuntimeError('boom')\n"
+    )
+    s = Served(players=1, sync=True, deadline=0.05)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "soccer", "agent", "--team", "Bad", "--port", str(s.port), "--policy", "bad.py:Bad"],
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert s.said("joined team Bad as left_1", timeout=60)
+    other = Answering(s.port, "Good")
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 3 and err.count("\n") == 1, err
+    assert "policy bad.py:Bad failed in cycle 1: act raised RuntimeError: boom" in err
+    n = len(other.times)
+    time.sleep(0.5)
+    assert len(other.times) > n  # the game goes on without it
+    s.end()
