@@ -29,7 +29,7 @@ from .constants import (
     PAN_STEP_MAX,
     TILT_STEP_MAX,
 )
-from .precision import wire_angle, wire_round
+from .precision import wire_many
 
 VECTORS = (("drive", 3), ("kick", 2), ("beam", 3), ("pantilt", 2))
 
@@ -258,14 +258,26 @@ class Actions:
     def at_wire_precision(self) -> Actions:
         """The same commands with the precision of the server's text (`precision`): every number to 6
         significant digits, the angles (kick elevation, pantilt) in degrees. What `Game.step` carries out,
-        and what the server reads from an agent's text; rounding twice changes nothing."""
-        return dataclasses_replace(
-            self,
-            drive=wire_round(self.drive),
-            beam=wire_round(self.beam),
-            kick=np.stack([wire_angle(self.kick[:, 0]), wire_round(self.kick[:, 1])], axis=1),
-            pantilt=wire_angle(self.pantilt),
+        and what the server reads from an agent's text; rounding twice changes nothing. (Rounded checked
+        values are valid ones: the copy is not checked again.)"""
+        drive, beam, elevation, power, pantilt = wire_many(
+            (self.drive, False),
+            (self.beam, False),
+            (self.kick[:, 0], True),
+            (self.kick[:, 1], False),
+            (self.pantilt, True),
         )
+        out = object.__new__(Actions)
+        for f in FIELDS:
+            object.__setattr__(out, f, getattr(self, f))
+        for f, v in (
+            ("drive", drive),
+            ("beam", beam),
+            ("kick", np.stack([elevation, power], axis=1)),
+            ("pantilt", pantilt),
+        ):
+            object.__setattr__(out, f, v)
+        return out
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f: getattr(self, f) for f in FIELDS}

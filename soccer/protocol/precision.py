@@ -23,23 +23,34 @@ def wire_round(x) -> np.ndarray:
     decimal of at most 6 significant digits, so that printing it with %.6g and reading it back gives it
     again, bit for bit. NaN, infinities and zeros stay. (n / 10^k of an integer n and an exact power of
     ten is correctly rounded; values below 1e-16 or from 1e17 in magnitude go through the text itself.)"""
-    x = np.asarray(x, dtype=np.float64)
-    out = x.copy()
+    shape = np.shape(x)
+    x = np.asarray(x, dtype=np.float64).reshape(-1)
     mag = np.abs(x)
-    fast = (mag >= 1e-16) & (mag < 1e17)
-    k = 5 - np.floor(np.log10(np.where(fast, mag, 1.0))).astype(np.int64)  # decimals kept, -11 .. 21
-    up = fast & (k >= 0)
-    ku = np.minimum(np.maximum(k, 0), 22)
-    kd = np.minimum(np.maximum(-k, 0), 22)
-    np.copyto(out, np.rint(x * _POW10[ku]) / _POW10[ku], where=up)
-    np.copyto(out, np.rint(x / _POW10[kd]) * _POW10[kd], where=fast & (k < 0))
-    rest = np.flatnonzero(~fast & np.isfinite(x) & (x != 0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = (5.0 - np.floor(np.log10(mag))).astype(np.int64)  # the decimals kept (garbage for 0, NaN, inf)
+    k = np.clip(k, -22, 22)
+    up, down = _POW10[np.maximum(k, 0)], _POW10[np.maximum(-k, 0)]  # one of them is 1
+    # rint(x 10^k) / 10^k, or rint(x / 10^-k) 10^-k: multiplying and dividing by 1 is exact
+    out = np.rint(x * up / down) * down / up
+    rest = np.flatnonzero(((mag < 1e-16) | (mag >= 1e17)) & np.isfinite(x) & (x != 0))
     if len(rest):
-        flat = out.reshape(-1)
-        flat[rest] = [float(_g(v)) for v in x.reshape(-1)[rest]]
-    return out
+        out[rest] = [float(_g(v)) for v in x[rest]]
+    return out.reshape(shape)
 
 
 def wire_angle(x) -> np.ndarray:
     """Angles (rad) as the text carries them: in degrees to 6 significant digits (`wire_round`)."""
     return np.radians(wire_round(np.degrees(x)))
+
+
+def wire_many(*parts: tuple) -> list[np.ndarray]:
+    """Several arrays at the text's precision in one pass: each part (array, is_angle), angles (rad) rounded
+    in degrees; the same numbers as `wire_round` and `wire_angle` one by one, for a fraction of the calls."""
+    flat = [(np.degrees(a) if angle else np.asarray(a, dtype=np.float64)).ravel() for a, angle in parts]
+    rounded = wire_round(np.concatenate(flat))
+    out, i = [], 0
+    for (a, angle), f in zip(parts, flat):
+        v = rounded[i : i + f.size].reshape(np.shape(a))
+        i += f.size
+        out.append(np.radians(v) if angle else v)
+    return out

@@ -15,7 +15,7 @@ from localization.geometry import team_to_polar, wrap
 from ..protocol.actions import legal_message
 from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
 from ..protocol.percepts import OPPONENTS, OWN, Percepts
-from ..protocol.precision import wire_angle, wire_round
+from ..protocol.precision import wire_many
 from ..protocol.sexp import wire_info
 from ..protocol.side import Side, signs
 from ..seeding import stream
@@ -76,8 +76,6 @@ class Perception:
             polar[..., 1] = wrap(theta + s_theta * z[1])
             polar[..., 2] += s_phi * z[2]
         np.copyto(polar, np.nan, where=~seen[..., None])
-        polar[..., 0] = wire_round(polar[..., 0])
-        polar[..., 1:] = wire_angle(polar[..., 1:])
         return polar, seen
 
     # ------------------------------------------------------------------ say and hear
@@ -142,14 +140,24 @@ class Perception:
             pt = pan_tilt.copy()
             if self.config.noise.agent_state_rounding:
                 pt = np.radians(np.round(np.degrees(pt)))
-            pt = wire_angle(pt)
-            batt = wire_round(battery)
+            batt = battery
         else:
             pt = np.full((self.n, 2), np.nan)
             batt = np.full(self.n, np.nan)
         h_time, h_dir, h_self, h_msg = self._hear(player_pos)
+        # every number at the text's precision, in one pass
+        d, angles, pt, batt, h_time, h_dir, time = wire_many(
+            (vision[..., 0], False),
+            (vision[..., 1:], True),
+            (pt, True),
+            (batt, False),
+            (h_time, False),
+            (h_dir, True),
+            (time, False),
+        )
+        vision = np.concatenate([d[..., None], angles], axis=-1)
         return Percepts(
-            time=float(wire_round(time)),
+            time=float(time),
             playmode=playmode,
             objects=self.objects,
             vision=vision,
@@ -157,8 +165,8 @@ class Perception:
             agent_state=agent_state,
             pan_tilt=pt,
             battery=batt,
-            hear_time=wire_round(h_time),
-            hear_direction=wire_angle(h_dir),
+            hear_time=h_time,
+            hear_direction=h_dir,
             hear_self=h_self,
             hear_message=h_msg,
             info=self.info if index == 0 else None,
