@@ -38,6 +38,7 @@ def test_an_installed_wheel_carries_the_models_and_builds_a_game(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     assert {"soccer/models/pitch.xml", "soccer/models/player.xml", "soccer/models/ball.xml"} <= set(names)
     assert {f"soccer/agent/data/{m}.json" for m in ("fnb", "gnb", "fnb_learned")} <= set(names)
+    assert {"soccer/server/server.py", "soccer/server/agent.py", "soccer/client.py"} <= set(names)
     site = tmp_path / "site"
     subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(site), str(wheel)],
