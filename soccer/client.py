@@ -54,9 +54,13 @@ class Client:
         return parse_percept(text, self.objects, self.teams)
 
     def receive_text(self) -> str | None:
-        """The next frame's text; None once the server has closed the connection."""
+        """The next frame's text; None once the server has closed the connection (a reset too: a server
+        that closes while the client's last answer is unread resets it)."""
         while not self._frames:
-            data = self.sock.recv(65536)
+            try:
+                data = self.sock.recv(65536)
+            except ConnectionResetError:
+                return None
             if not data:
                 return None
             for item in self._deframer.feed(data):

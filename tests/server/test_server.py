@@ -93,11 +93,11 @@ class Served:
         if self.thread.is_alive():
             try:
                 t = Raw(self.monitor)
-            except ConnectionRefusedError:  # it has just ended by itself, closing its ports
-                pass
-            else:  # kept open until the game is over: closing a socket with unread data resets it
                 t.send("(auth trainer0token)")
                 t.send("(playMode GameOver)")
+            except OSError:  # refused or reset: it has just ended by itself, closing its ports
+                pass
+            else:  # kept open until the game is over: closing a socket with unread data resets it
                 self.thread.join(30)
                 t.close()
             self.thread.join(30)
@@ -118,7 +118,10 @@ class Answering(threading.Thread):
         p = self.first = self.client.join(self.team, self.unum)
         while p is not None:
             self.times.append(p.time)
-            self.client.send("")
+            try:
+                self.client.send("")
+            except OSError:  # the game ended as it answered
+                return
             p = self.client.receive()
 
 
