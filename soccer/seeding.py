@@ -22,10 +22,15 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
+def _child(entropy, spawn_key: tuple, name: str, index) -> np.random.Generator:
+    """The generator of the child `name` (and `index`) of the seed sequence (entropy, spawn_key)."""
+    key = (*spawn_key, zlib.crc32(name.encode()), *(int(i) for i in index))
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(entropy, spawn_key=key)))
+
+
 def stream(seed: int, name: str, *index: int) -> np.random.Generator:
     """The generator of stream `name` (and `index`) of a seed."""
-    key = (zlib.crc32(name.encode()),) + tuple(int(i) for i in index)
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(check_seed(seed), spawn_key=key)))
+    return _child(check_seed(seed), (), name, index)
 
 
 def player_streams(rng, infos, name: str) -> list[np.random.Generator]:
@@ -39,6 +44,5 @@ def player_streams(rng, infos, name: str) -> list[np.random.Generator]:
         seq = rngs[int(g.side)].bit_generator.seed_seq
         if not isinstance(seq, np.random.SeedSequence):
             raise ValueError(f"a policy's random stream must be made from a seed, got {rngs[int(g.side)]!r}")
-        key = (*seq.spawn_key, zlib.crc32(name.encode()), int(g.side), int(g.unum))
-        out.append(np.random.Generator(np.random.PCG64(np.random.SeedSequence(seq.entropy, spawn_key=key))))
+        out.append(_child(seq.entropy, seq.spawn_key, name, (g.side, g.unum)))
     return out

@@ -267,16 +267,10 @@ class Actions:
             (self.kick[:, 1], False),
             (self.pantilt, True),
         )
+        rounded = {"drive": drive, "beam": beam, "kick": np.stack([elevation, power], axis=1), "pantilt": pantilt}
         out = object.__new__(Actions)
         for f in FIELDS:
-            object.__setattr__(out, f, getattr(self, f))
-        for f, v in (
-            ("drive", drive),
-            ("beam", beam),
-            ("kick", np.stack([elevation, power], axis=1)),
-            ("pantilt", pantilt),
-        ):
-            object.__setattr__(out, f, v)
+            object.__setattr__(out, f, rounded.get(f, getattr(self, f)))
         return out
 
     def as_dict(self) -> dict[str, np.ndarray]:

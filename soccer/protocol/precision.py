@@ -38,14 +38,9 @@ def wire_round(x) -> np.ndarray:
     return out.reshape(shape)
 
 
-def wire_angle(x) -> np.ndarray:
-    """Angles (rad) as the text carries them: in degrees to 6 significant digits (`wire_round`)."""
-    return np.radians(wire_round(np.degrees(x)))
-
-
 def wire_many(*parts: tuple) -> list[np.ndarray]:
     """Several arrays at the text's precision in one pass: each part (array, is_angle), angles (rad) rounded
-    in degrees; the same numbers as `wire_round` and `wire_angle` one by one, for a fraction of the calls."""
+    in degrees (`np.radians(wire_round(np.degrees(a)))`); the same numbers as one call per part, in one."""
     flat = [(np.degrees(a) if angle else np.asarray(a, dtype=np.float64)).ravel() for a, angle in parts]
     rounded = wire_round(np.concatenate(flat))
     out, i = [], 0

@@ -32,6 +32,7 @@ import hmac
 import secrets
 import selectors
 import socket
+import statistics
 import sys
 import time
 from collections import deque
@@ -147,14 +148,13 @@ class Server:
             result = play(game, TwoTeams(wire, wire, names=wire.teams), out, progress, rrd, live=live)
         finally:
             self.close()
-        waits = sorted(self.wire.waits) or [float("nan")]
         result["left"], result["right"] = self.game_teams()
         result["server"] = {
             "connections": self.accepted,
             "turned_away": self.rejected,
             "refusals": self.refusals,
             "missed_answers": self.misses,
-            "answer_wait_ms_median": 1e3 * waits[len(waits) // 2],
+            "answer_wait_ms_median": 1e3 * statistics.median(self.wire.waits) if self.wire.waits else None,
             "sync": self.sync,
             "realtime": self.realtime,
         }

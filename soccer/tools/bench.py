@@ -728,10 +728,9 @@ def bench_server(seconds: float = 60.0, seed: int = 0, left: str = "fnb", right:
     texts = [t for q in percepts for t in serialize_percepts(q, names)]
     written = time.perf_counter() - start
     start = time.perf_counter()
-    for t in texts[len(percepts[0]) :]:  # (the first cycle's carry the roster: read apart below)
+    for t in texts[len(percepts[0]) :]:  # (the first cycle's, which carry the roster, are left out)
         parse_percept(t, game.objects, names)
     read = time.perf_counter() - start
-    commands = [serialize_action(a) for a in actions]
     start = time.perf_counter()
     commands = [serialize_action(a) for a in actions]
     commands_written = time.perf_counter() - start

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from soccer.client import Client
-from soccer.protocol.framing import Deframer, frame
+from soccer.protocol.framing import frame
 from soccer.protocol.monitor import parse_info, parse_init
 from soccer.server.server import ABUSE, QUEUE, Server
 from soccer.sim.config import GameConfig
@@ -23,12 +23,11 @@ from soccer.tools.match import match_config
 HOST = "127.0.0.1"
 
 
-class Raw:
-    """A client that sends whatever bytes a test gives it and reads frames back."""
+class Raw(Client):
+    """A client that sends whatever frames and bytes a test gives it (no (syn) added) and reads frames back."""
 
     def __init__(self, port: int) -> None:
-        self.sock = socket.create_connection((HOST, port), timeout=10)
-        self.deframer, self.frames = Deframer(), []
+        super().__init__(HOST, port, timeout=10)
 
     def send(self, text: str) -> None:
         self.sock.sendall(frame(text))
@@ -36,20 +35,7 @@ class Raw:
     def raw(self, data: bytes) -> None:
         self.sock.sendall(data)
 
-    def read(self) -> str | None:
-        """The next frame's text, None once the server closed the connection."""
-        while not self.frames:
-            try:
-                data = self.sock.recv(65536)
-            except ConnectionResetError:
-                return None
-            if not data:
-                return None
-            self.frames += self.deframer.feed(data)
-        return self.frames.pop(0).decode()
-
-    def close(self) -> None:
-        self.sock.close()
+    read = Client.receive_text
 
 
 class Served:

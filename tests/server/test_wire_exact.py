@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from soccer.protocol.actions import FIELDS, Action, Actions
 from soccer.protocol.percepts import _PER_AGENT, Percepts
-from soccer.protocol.precision import wire_angle, wire_round
+from soccer.protocol.precision import wire_many, wire_round
 from soccer.protocol.sexp import parse_action, parse_percept, serialize_action, serialize_percept
 from soccer.seeding import stream
 from soccer.sim.config import GameConfig
@@ -35,7 +35,8 @@ def test_a_number_at_wire_precision_prints_and_reads_back_to_the_bit(x):
     assert float(f"{v:.6g}") == v
     assert abs(v - x) <= 5e-6 * abs(x)  # half a unit of the 6th significant digit, at most
     assert float(wire_round(v)) == v  # rounding twice changes nothing
-    a = float(wire_angle(math.radians(x % 360.0)))
+    (a,) = wire_many((math.radians(x % 360.0), True))
+    a = float(a)
     assert math.radians(float(f"{math.degrees(a):.6g}")) == a
 
 
