@@ -381,6 +381,15 @@ class Server:
             sock.close()
 
 
+def next_tick(tick: float | None, now: float) -> float:
+    """In real time, when the cycle that starts `now` ends: 0.2 s after the last one's end, or, when the
+    server has fallen behind that (a slow step), 0.2 s from now, so that the agents always get a cycle's
+    time to answer (it then keeps the pace from there instead of catching up)."""
+    if tick is None or tick + CYCLE <= now:
+        return now + CYCLE
+    return tick + CYCLE
+
+
 class Wire:
     """The served agents as one team policy of all the game's agents: `act` sends every agent its
     percept and every viewer the cycle's Info, waits for the answers (see the module's docstring), carries
@@ -408,7 +417,7 @@ class Wire:
         for conn in [c for c in srv.connections if c.kind == "monitor"]:
             srv.send(conn, info)
         if srv.realtime:
-            self.tick = start + CYCLE if self.tick is None else max(self.tick + CYCLE, start)
+            self.tick = next_tick(self.tick, start)
         deadline = start + srv.deadline if not srv.realtime else min(start + srv.deadline, self.tick)
         srv.poll(0.0)  # every cycle serves the connections, even with no agent to wait for
         while True:

@@ -474,3 +474,11 @@ def test_an_agent_whose_policy_fails_says_so_in_one_line_and_the_game_goes_on(tm
     time.sleep(0.5)
     assert len(other.times) > n  # the game goes on without it
     s.end()
+
+
+def test_in_real_time_a_cycle_ends_0_2_s_after_the_last_and_a_late_one_still_gets_its_0_2_s():
+    from soccer.server.server import CYCLE, next_tick
+
+    assert next_tick(None, 5.0) == 5.0 + CYCLE
+    assert next_tick(5.2, 5.21) == pytest.approx(5.4)  # on time: the pace of the wall clock
+    assert next_tick(5.2, 5.9) == pytest.approx(6.1)  # behind: the agents still get their 0.2 s
