@@ -299,7 +299,72 @@ def parse_percept(text: str, objects: tuple[str, ...] | None = None, teams: tupl
     one GameState, at most one AgentState and at most two hear messages, each well-formed, naming only
     `objects`, and saying what a `Percept` accepts; ProtocolError otherwise. `percept_roster` gives the
     objects and teams of a first percept."""
-    expressions = parse_sexp(text)
+    fast = _fast_vision(text, objects, teams)
+    if fast is not None:
+        try:
+            return _percept(parse_sexp(text[fast[0] :]), objects, teams, fast[1:])
+        except ProtocolError:
+            pass  # the strict reading of the whole text below says what is wrong, and where
+    return _percept(parse_sexp(text), objects, teams)
+
+
+# a Vision block exactly as `serialize_percepts` writes it; its rows, and the atoms of each row
+_ATOM = r"[\x21-\x27\x2a-\x7e]+"  # printable ASCII but parentheses
+_KIND = rf"(?:Ball|(?:Flag|Goal) \(id {_ATOM}\)|Player \(team {_ATOM}\) \(id {_ATOM}\))"
+_ROW = rf" \({_KIND} \(pol {_ATOM} {_ATOM} {_ATOM}\)\)"
+_FAST_VISION = re.compile(rf"\(Vision(?:{_ROW})*\)")
+_FAST_ROW = re.compile(
+    rf" \((Ball|Flag|Goal|Player)(?: \(team ({_ATOM})\))?(?: \(id ({_ATOM})\))? \(pol ({_ATOM}) ({_ATOM}) ({_ATOM})\)\)"
+)
+
+
+def _fast_vision(text, objects, teams) -> tuple[int, np.ndarray, np.ndarray] | None:
+    """The Vision of a percept after the first whose Vision is written as `serialize_percepts` writes it,
+    read without building its expressions: (where the rest of the text starts, vision, seen); None for any
+    other text, or for a Vision the strict reading refuses (which then says why). Reads what the strict
+    reading reads: the same names, the same numbers."""
+    if objects is None or teams is None or not isinstance(text, str) or len(text) > MAX_TEXT:
+        return None
+    m = _FAST_VISION.match(text)
+    if m is None:
+        return None
+    index = _row_index(tuple(objects), tuple(teams))
+    vision = np.full((len(objects), 3), np.nan)
+    seen = np.zeros(len(objects), dtype=bool)
+    for kind, team, ident, d, th, ph in _FAST_ROW.findall(text, 0, m.end()):
+        k = index.get((kind, team, ident))
+        if k is None or seen[k] or "_" in d + th + ph:
+            return None
+        try:
+            row = (float(d), math.radians(float(th)), math.radians(float(ph)))
+        except ValueError:
+            return None
+        if not all(map(math.isfinite, row)):
+            return None
+        vision[k] = row
+        seen[k] = True
+    return m.end(), vision, seen
+
+
+@functools.lru_cache(maxsize=32)
+def _row_index(objects: tuple[str, ...], teams: tuple[str, str]) -> dict[tuple[str, str, str], int]:
+    """{(kind, team, id) as a Vision row writes them: row of `objects`}, for the ids `_vision_object` reads
+    as written (`Player`'s without leading zeros)."""
+    out = {}
+    for k, name in enumerate(objects):
+        if name == "ball":
+            out[("Ball", "", "")] = k
+        elif name[0] in "FG" and len(name) == 3:
+            out[("Flag" if name[0] == "F" else "Goal", "", f"{name[1]}_{name[2].lower()}")] = k
+        elif "_" in name:
+            side, unum = name.split("_")
+            out[("Player", teams[0 if side == "left" else 1], unum)] = k
+    return out
+
+
+def _percept(expressions: list[Expr], objects, teams, vision_seen=None) -> Percept:
+    """The percept of `expressions` (parse_percept's); `vision_seen`, the Vision read already by
+    `_fast_vision` (and not among the expressions)."""
     roster = _first_roster(expressions)
     if roster is not None:
         if (objects is not None and tuple(objects) != roster[0]) or (teams is not None and tuple(teams) != roster[1]):
@@ -314,6 +379,9 @@ def parse_percept(text: str, objects: tuple[str, ...] | None = None, teams: tupl
     agent_state, pan_tilt, battery, temp = False, np.full(2, np.nan), math.nan, math.nan
     hear = []
     done: set[str] = set()
+    if vision_seen is not None:
+        vision, seen = vision_seen
+        done.add("Vision")
     for expr in expressions:
         head = expr[0]
         if head in done and head != "hear":

@@ -3,6 +3,7 @@ text and back; every text, however malformed, either reads as a valid percept or
 the one documented `ProtocolError`, never another exception; and the text's rules are the in-process
 types' rules (`Percept` and `Percepts` accept and refuse the same values)."""
 
+import dataclasses
 import math
 import string
 
@@ -12,6 +13,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from soccer.env import SoccerEnv
+from soccer.protocol import sexp
 from soccer.protocol.actions import MAX_MESSAGE, Action
 from soccer.protocol.constants import PAN_LIMIT, TILT_LIMIT, range_of
 from soccer.protocol.field import LANDMARK_NAMES
@@ -490,3 +492,50 @@ def test_a_number_is_read_as_the_grammar_of_g_says(atom):
         assert not expected
     else:
         assert expected and value == float(atom)
+
+
+def read_strictly(text):
+    """What the strict reading (every expression built and checked) makes of `text`: a percept or the error."""
+    try:
+        return sexp._percept(sexp.parse_sexp(text), OBJECTS, TEAMS)
+    except ProtocolError as e:
+        return str(e)
+
+
+def read(text):
+    try:
+        return parse_percept(text, OBJECTS, TEAMS)
+    except ProtocolError as e:
+        return str(e)
+
+
+def assert_same_reading(a, b) -> None:
+    if isinstance(a, str) or isinstance(b, str):
+        assert a == b
+        return
+    for field in dataclasses.fields(Percept):
+        x, y = getattr(a, field.name), getattr(b, field.name)
+        if isinstance(x, np.ndarray):
+            assert np.array_equal(x, y, equal_nan=True), field.name
+        else:
+            assert x == y or (x != x and y != y), field.name
+
+
+def test_a_percept_as_the_server_writes_it_is_read_by_the_fast_path():
+    assert sexp._fast_vision(VALID, OBJECTS, TEAMS) is not None
+    assert sexp._fast_vision(VALID.replace("(pol ", "(pol  "), OBJECTS, TEAMS) is None  # not as written
+    assert_same_reading(read(VALID), read_strictly(VALID))
+
+
+@settings(max_examples=400)
+@given(st.one_of(percepts().map(lambda p: serialize_percept(p, TEAMS)), mutations(VALID), protocol_like))
+@example(VALID.replace("(id 2_l)", "(id 2_L)"))
+@example(VALID.replace("(pol 5 ", "(pol 5_0 "))
+@example(VALID.replace("(pol 5 ", "(pol 1e999 "))
+@example(VALID.replace("(pol 5 ", "(pol nan "))
+@example(VALID.replace("(Vision", "(Vision (Ball (pol 1 2 3))"))
+@example(VALID.replace("(GameState", "(Vision)(GameState"))
+@example(VALID.replace("(time 12.4)", "(time x)"))
+def test_the_fast_path_reads_what_the_strict_reading_reads(text):
+    """Percept for percept and error for error, where the fast path applies and where it does not."""
+    assert_same_reading(read(text), read_strictly(text))
