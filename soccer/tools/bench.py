@@ -372,9 +372,9 @@ class _Timers:
 
 def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: str = "gnb", rounds: int = 3) -> dict:
     """Simulated seconds per wall second of a whole 11 v 11 match with every agent's stack, without
-    recording (the median of `rounds` plays of the same game: the same seed and commands give the
-    same game) and with it, and of the world alone replaying the same commands (median of `rounds`);
-    and the cost of one 0.2 s cycle by layer."""
+    recording and with it (each the median of `rounds` plays of the same game: the same seed and
+    commands give the same game), and of the world alone replaying the same commands (median of
+    `rounds`); and the cost of one 0.2 s cycle by layer, from one more recorded play with timers."""
     import tempfile
 
     from ..agent import paper_team
@@ -429,10 +429,17 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         if again["score"] != plain["score"] or again["sim_time"] != plain["sim_time"]:
             raise RuntimeError("the same match played twice differed: the game is not deterministic")
         speeds.append(again["sim_seconds_per_wall_second"])
+    from . import recording  # noqa: F401  rerun's import (about 1 s), before any timing
+
+    recorded_speeds = []
     with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            print(f"  the same match with its recording ({r + 1}/{rounds}) ...", file=sys.stderr)
+            recorded = run_match(config, left, right, rrd=Path(tmp) / f"bench{r}.rrd", progress=False)
+            recorded_speeds.append(recorded["sim_seconds_per_wall_second"])
         print("  the same match with its recording, timed by layer ...", file=sys.stderr)
-        with _Timers(layers) as timers:
-            recorded = run_match(config, left, right, rrd=Path(tmp) / "bench.rrd", progress=False)
+        with _Timers(layers) as timers:  # the timers' own cost is in this run only
+            run_match(config, left, right, rrd=Path(tmp) / "timed.rrd", progress=False)
     print("  the world alone, replaying the commands ...", file=sys.stderr)
     world = []
     for _ in range(rounds):
@@ -446,12 +453,14 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
     return {
         "sim_seconds_per_wall_second": float(np.median(speeds)),
         "sim_seconds_per_wall_second_rounds": speeds,
-        "with_recording_sim_seconds_per_wall_second": recorded["sim_seconds_per_wall_second"],
+        "with_recording_sim_seconds_per_wall_second": float(np.median(recorded_speeds)),
+        "with_recording_sim_seconds_per_wall_second_rounds": recorded_speeds,
         "world_alone_sim_seconds_per_wall_second": float(np.median(world)),
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_share": {layer: t / sum(timers.total.values()) for layer, t in timers.total.items()},
         "localization_backend": backend,
-        "cycle_us_note": "one 0.2 s cycle of the recorded run (timing itself adds a little); world excludes "
+        "cycle_us_note": "one 0.2 s cycle of a recorded run timed by layer (the timers add a little; the speeds "
+        "above are of runs without them); world excludes "
         "perception; checks: building Actions and Percepts; match loop: the driver's scoring and counting",
         "match": {
             "left": left,
