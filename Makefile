@@ -24,9 +24,10 @@ $(BIN)/.test: requirements.txt requirements/uv.txt pyproject.toml
 	rm -f $(BIN)/.bench $(BIN)/.notebooks $(BIN)/.train $(BIN)/.kernel
 	touch $@
 
-# the compiled localization kernel into numba's on-disk cache (about 30 s once; every later process loads it in 1 s)
-$(BIN)/.kernel: localization/kernel.py $(BIN)/.test
-	$(BIN)/python -c "from localization import kernel; kernel.warm()"
+# the compiled kernels (the localization's and soccer's) into numba's on-disk cache (about 30 s once; every later
+# process loads them in 1 s)
+$(BIN)/.kernel: localization/kernel.py soccer/kernels.py $(BIN)/.test
+	$(BIN)/python -c "from localization import kernel; kernel.warm(); from soccer import kernels; kernels.warm()"
 	touch $@
 
 # the extras beside it, from locks constrained to the same versions (added, nothing else changes)

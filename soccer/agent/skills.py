@@ -23,6 +23,7 @@ import numpy as np
 
 from localization.geometry import dot, nan_to_zero, norm, unit
 
+from ..compiled import kernels
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from .motion import MotionModel
@@ -112,8 +113,18 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     """The earliest point on the ball's predicted path (eq. 29) that the agent reaches no later than
     the ball, and when: (points (A, 2), times (A,)). Where no point is reached within the horizon,
     the ball's rest point and the time to reach it."""
-    pos, vel, ball, ball_vel = (np.asarray(a, float) for a in (pos, vel, ball, ball_vel))
+    pos, vel, ball, ball_vel = (np.ascontiguousarray(a, float) for a in (pos, vel, ball, ball_vel))
     times = np.arange(0.0, horizon + step / 2, step)  # (T,)
+    compiled = kernels()
+    if (
+        compiled is not None
+        and pos.ndim == 2
+        and pos.shape[1] == 2
+        and pos.shape == vel.shape == ball.shape == ball_vel.shape
+    ):
+        point, when = np.empty(pos.shape), np.empty(len(pos))  # the same numbers, by soccer.kernels
+        compiled.intercept(pos, vel, ball, ball_vel, times, model.tau_A, model.v_AT, model.tau_B, point, when)
+        return point, when
     path = model.rolling_ball(times.reshape((-1,) + (1,) * (ball.ndim - 1)), ball, ball_vel)  # (T, A, 2)
     ok = model.can_reach(pos[None], vel[None], path, times[:, None])  # (T, A)
     first = np.argmax(ok, axis=0)

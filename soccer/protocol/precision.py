@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..compiled import kernels
+
 
 def _g(x: float) -> str:
     return f"{x:.6g}"
@@ -24,18 +26,29 @@ def wire_round(x) -> np.ndarray:
     again, bit for bit. NaN, infinities and zeros stay. (n / 10^k of an integer n and an exact power of
     ten is correctly rounded; values below 1e-16 or from 1e17 in magnitude go through the text itself.)"""
     shape = np.shape(x)
-    x = np.asarray(x, dtype=np.float64).reshape(-1)
+    x = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+    compiled = kernels()
+    if compiled is not None:  # the same numbers in one pass (soccer.kernels)
+        out = np.empty_like(x)
+        rare = compiled.wire_round(x, out)
+    else:
+        out, rare = _wire_round(x), True
+    if rare:
+        mag = np.abs(x)
+        rest = np.flatnonzero(((mag < 1e-16) | (mag >= 1e17)) & np.isfinite(x) & (x != 0))
+        out[rest] = [float(_g(v)) for v in x[rest]]
+    return out.reshape(shape)
+
+
+def _wire_round(x: np.ndarray) -> np.ndarray:
+    """`wire_round` of a flat array, but for the values the text rounds (the numpy reference)."""
     mag = np.abs(x)
     with np.errstate(divide="ignore", invalid="ignore"):
         k = (5.0 - np.floor(np.log10(mag))).astype(np.int64)  # the decimals kept (garbage for 0, NaN, inf)
     k = np.clip(k, -22, 22)
     up, down = _POW10[np.maximum(k, 0)], _POW10[np.maximum(-k, 0)]  # one of them is 1
     # rint(x 10^k) / 10^k, or rint(x / 10^-k) 10^-k: multiplying and dividing by 1 is exact
-    out = np.rint(x * up / down) * down / up
-    rest = np.flatnonzero(((mag < 1e-16) | (mag >= 1e17)) & np.isfinite(x) & (x != 0))
-    if len(rest):
-        out[rest] = [float(_g(v)) for v in x[rest]]
-    return out.reshape(shape)
+    return np.rint(x * up / down) * down / up
 
 
 def wire_many(*parts: tuple) -> list[np.ndarray]:

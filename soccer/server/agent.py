@@ -16,18 +16,18 @@ import sys
 import time
 
 from ..client import Client
+from ..compiled import load
 from ..protocol.percepts import Percepts
 from ..seeding import stream
 
 
 def run_agent(policy: str, team: str, unum: int = 0, host: str = "127.0.0.1", port: int = 3100, seed: int = 0) -> dict:
     """Play one agent of `team` with POLICY `policy` to the end of the game; what it played."""
-    from localization.mcl import load_kernel
 
     from ..agent.teams import TwoTeams
     from ..tools.match import make_policy
 
-    load_kernel()  # before joining: the game waits for no one's compiler
+    load()  # the compiled kernels, before joining: the game waits for no one's compiler
     cycles, cpu = 0, 0.0
     try:
         client = Client(host, port)

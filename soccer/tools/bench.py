@@ -418,9 +418,9 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
             "look_at_ball",
         )
     ]
-    from localization.mcl import load_kernel
+    from ..compiled import load
 
-    backend = load_kernel()  # numba's import and the kernel's load, before any timing
+    backend = load()  # numba's import and the kernels' load, before any timing
     plain = run_match(config, left, right, progress=False, on_cycle=lambda cycle: commands.append(cycle.actions))
     speeds = [plain["sim_seconds_per_wall_second"]]
     for r in range(1, rounds):
@@ -564,9 +564,9 @@ def bench_rl(seconds: float = 60.0, seed: int = 0, counts=(1, 2, 4)) -> dict:
 
     steps = max(1, int(round(seconds / 0.2)))
 
-    from localization.mcl import load_kernel
+    from ..compiled import load
 
-    load_kernel()  # numba's import and the kernel's load (the chaser localizes), before any timing
+    load()  # numba's import and the kernels' load (the chaser localizes), before any timing
 
     def rate(env, vector: int) -> float:
         env.reset(seed=seed if vector == 0 else [seed + k for k in range(vector)])

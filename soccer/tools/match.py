@@ -27,12 +27,12 @@ from pathlib import Path
 import numpy as np
 
 from decision.naive_bayes import NaiveBayes
-from localization.mcl import load_kernel
 
 from ..agent.chaser import Chasers
 from ..agent.motion import MotionModel
 from ..agent.paper_team import PaperTeam
 from ..agent.teams import Policy, PolicyError, TwoTeams
+from ..compiled import load as load_kernels
 from ..protocol.side import Side
 from ..seeding import stream
 from ..sim.config import GameConfig
@@ -300,7 +300,7 @@ def play(
     )
     try:
         with stops_deferred():
-            load_kernel()
+            load_kernels()
         percepts = game.reset()
         next_report = 0.1
         while not game.game_over:

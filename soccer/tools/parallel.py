@@ -28,8 +28,7 @@ from multiprocessing.connection import wait
 
 import numpy as np
 
-from localization.mcl import load_kernel
-
+from ..compiled import load as load_kernels
 from .files import STOPS, stops_deferred
 
 POLICIES = ("random_commands", "chaser")  # what plays: random commands, or the scripted chasers
@@ -103,8 +102,8 @@ class Local:
         each of its attempts (the others go on), or without it WorkerLost is raised. In a process that
         runs a Ray driver the items run here, one after another: a fork copies Ray's threads mid-call,
         and the copy can crash (it did, with SIGSEGV)."""
-        with stops_deferred():  # loaded here once, not in each forked worker (see load_kernel)
-            load_kernel()
+        with stops_deferred():  # loaded here once, not in each forked worker (see soccer.compiled.load)
+            load_kernels()
         here = self.workers <= 1
         if not here and _ray_running():
             warnings.warn(

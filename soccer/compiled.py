@@ -1,0 +1,55 @@
+"""Which compiled loops a process uses, and loading them where a Ctrl-C can wait.
+
+Soccer's kernels (`soccer.kernels`: the text's rounding and the intercept skill) run where numba is
+installed (the `fast` extra), unless SOCCER3D_KERNELS is "numpy", which keeps their numpy references;
+the localization's kernel has its own switch (SOCCER3D_LOCALIZATION, `localization.mcl`). Either way a
+game in the portable mode plays the same.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+
+BACKENDS = ("numba", "numpy")
+
+
+def backend() -> str:
+    """The backend of soccer's kernels: SOCCER3D_KERNELS if set ("numba" or "numpy"), else "numba" where
+    numba is installed, else "numpy"."""
+    chosen = os.environ.get("SOCCER3D_KERNELS", "")
+    if chosen and chosen not in BACKENDS:
+        raise ValueError(f"SOCCER3D_KERNELS must be 'numpy' or 'numba', got {chosen!r}")
+    if chosen == "numpy":
+        return "numpy"
+    try:
+        _loaded()
+    except ImportError:
+        if chosen == "numba":
+            raise
+        return "numpy"
+    return "numba"
+
+
+def kernels():
+    """`soccer.kernels`, compiled or loaded from numba's cache, or None where the numpy references run."""
+    return _loaded() if backend() == "numba" else None
+
+
+@functools.cache
+def _loaded():
+    from . import kernels as module
+
+    module.warm()
+    return module
+
+
+def load() -> str:
+    """Load every compiled kernel a game uses now (the localization's and soccer's: numba's import and
+    its cached machine code), rather than in a game's first cycle: numba loads the code through ctypes
+    callbacks, which print and drop an exception raised in them, so a driver calls this where a Ctrl-C
+    can wait. The localization's backend."""
+    from localization.mcl import load_kernel
+
+    backend()
+    return load_kernel()

@@ -1,0 +1,90 @@
+"""Soccer's compiled kernels give their numpy references' numbers, and SOCCER3D_KERNELS picks between
+them: bit for bit in the portable mode (where a game must play the same with either), and for the
+rounding natively too."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from soccer import compiled
+from soccer.protocol.precision import wire_round
+
+pytest.importorskip("numba")
+
+EDGES = [0.0, -0.0, np.nan, np.inf, -np.inf, 1e-300, -5e-17, 5e17, 123456.5, 0.5, 99999.95, 999999.5, 1e-16, 1e17]
+
+
+def numbers(n: int, seed: int = 5) -> np.ndarray:
+    """Magnitudes from 1e-20 to 1e20, the powers of ten and their neighbours, and the edge cases."""
+    rng = np.random.default_rng(seed)
+    powers = 10.0 ** np.arange(-15, 16)
+    return np.concatenate(
+        [
+            rng.normal(size=n) * 10 ** rng.uniform(-20, 20, n),
+            powers,
+            np.nextafter(powers, 0),
+            np.nextafter(powers, np.inf),
+            EDGES,
+        ]
+    )
+
+
+def test_the_compiled_rounding_is_the_reference_bit_for_bit(monkeypatch):
+    x = numbers(100_000)
+    monkeypatch.setenv("SOCCER3D_KERNELS", "numpy")
+    assert compiled.kernels() is None
+    ref = wire_round(x)
+    monkeypatch.setenv("SOCCER3D_KERNELS", "numba")
+    assert compiled.kernels() is not None
+    got = wire_round(x)
+    assert np.array_equal(ref, got, equal_nan=True) and np.array_equal(np.signbit(ref), np.signbit(got))
+    view = x[::2]  # a strided view is rounded as its copy is
+    assert np.array_equal(wire_round(view), got[::2], equal_nan=True)
+
+
+# in a portable process: the intercept skill by both backends on 5,000 random agents, and the rounding
+INTERCEPT = """
+import os, numpy as np
+from soccer.agent.motion import MotionModel
+from soccer.agent.skills import intercept
+from soccer.sim.config import GameConfig
+cfg = GameConfig.draw(0)
+m = MotionModel(cfg.ball_mass, cfg.coefficients)
+rng = np.random.default_rng(7)
+n = 5000
+pos, vel = rng.uniform(-50, 50, (n, 2)), rng.normal(0, 1, (n, 2))
+ball, bvel = pos + rng.normal(0, 10, (n, 2)), rng.normal(0, 3, (n, 2))
+vel[:100], bvel[100:200], ball[200:300], ball[300:310] = 0.0, 0.0, pos[200:300], np.nan
+out = []
+for backend in ("numpy", "numba"):
+    os.environ["SOCCER3D_KERNELS"] = backend
+    out.append([intercept(m, pos, vel, ball, bvel, step=s) for s in (0.1, 0.05)])
+same = all(np.array_equal(a, b, equal_nan=True) for x, y in zip(*out) for a, b in zip(x, y))
+reached = np.isfinite(out[0][0][1]).mean()
+print(same, reached)
+"""
+
+
+def test_the_compiled_intercept_is_the_reference_bit_for_bit_in_the_portable_mode():
+    r = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", INTERCEPT],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    same, reached = r.stdout.split()
+    assert same == "True"
+    assert float(reached) > 0.9  # the agents' times are numbers (the NaN balls aside), not all refused
+
+
+def test_the_backend_is_chosen_by_its_variable(monkeypatch):
+    monkeypatch.setenv("SOCCER3D_KERNELS", "fortran")
+    with pytest.raises(ValueError, match="SOCCER3D_KERNELS must be 'numpy' or 'numba', got 'fortran'"):
+        compiled.backend()
+    monkeypatch.setenv("SOCCER3D_KERNELS", "numpy")
+    assert compiled.backend() == "numpy" and compiled.kernels() is None
+    monkeypatch.delenv("SOCCER3D_KERNELS")
+    assert compiled.backend() == "numba"
