@@ -80,6 +80,63 @@ def test_the_compiled_intercept_is_the_reference_bit_for_bit_in_the_portable_mod
     assert float(reached) > 0.9  # the agents' times are numbers (the NaN balls aside), not all refused
 
 
+# in a portable process: 40 cycles of an 11 v 11 game (noisy vision, everyone driving and turning) with
+# each backend, every agent's percepts compared
+VISION = """
+import dataclasses, os, numpy as np
+from soccer.protocol.actions import Actions
+from soccer.sim.config import GameConfig
+from soccer.sim.game import Game
+rng = np.random.default_rng(3)
+drives = [rng.uniform(-100, 100, (22, 3)) for _ in range(40)]
+out = []
+for backend in ("numpy", "numba"):
+    os.environ["SOCCER3D_KERNELS"] = backend
+    game = Game(GameConfig.draw(4))
+    p = game.reset()
+    seen = []
+    for d in drives:
+        turn = np.column_stack([d[:, 2] / 200, np.zeros(22)])  # up to a quarter radian a cycle
+        acts = dataclasses.replace(Actions.drives(d), pantilt=turn, pantilt_mask=np.ones(22, bool))
+        p = game.step(acts).percepts
+        seen.append((p.vision, p.seen))
+    out.append(seen)
+same = all(np.array_equal(a[0], b[0], equal_nan=True) and np.array_equal(a[1], b[1]) for a, b in zip(*out))
+print(same, sum(int(s.sum()) for _, s in out[0]))
+"""
+
+
+def test_the_compiled_vision_is_the_reference_bit_for_bit_in_the_portable_mode():
+    r = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", VISION],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    same, sightings = r.stdout.split()
+    assert same == "True" and int(sightings) > 10_000  # 40 cycles of 22 agents seeing about half the 41 objects
+
+
+def test_a_number_the_text_rounds_sends_vision_to_the_reference(monkeypatch):
+    """An angle below 1e-16 degrees is rounded through the text: the kernel leaves the cycle to the reference."""
+    from conftest import make_game
+
+    from soccer.protocol.constants import Noise
+
+    game = make_game(noise=Noise.off())
+    w = game.world
+    w.teleport([0], [[-10.0, 0.0]], "test")
+    ball = np.array([0.0, 1e-17, w.player_pos[0, 2]])  # 10 m ahead, 1e-18 rad to the side, at eye level
+    out = []
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("SOCCER3D_KERNELS", backend)
+        out.append(game.perception.vision(w.player_pos, ball, np.zeros((1, 2)), rounded=True))
+    k = game.perception.objects.index("ball")
+    assert 0 < abs(np.degrees(out[0][0][0, k, 1])) < 1e-16  # the case: an angle the text rounds
+    assert np.array_equal(out[0][0], out[1][0], equal_nan=True) and np.array_equal(out[0][1], out[1][1])
+
+
 def test_the_backend_is_chosen_by_its_variable(monkeypatch):
     monkeypatch.setenv("SOCCER3D_KERNELS", "fortran")
     with pytest.raises(ValueError, match="SOCCER3D_KERNELS must be 'numpy' or 'numba', got 'fortran'"):

@@ -12,6 +12,7 @@ import numpy as np
 
 from localization.geometry import team_to_polar, wrap
 
+from ..compiled import kernels
 from ..protocol.actions import legal_message
 from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
 from ..protocol.percepts import OPPONENTS, OWN, Percepts
@@ -49,6 +50,9 @@ class Perception:
         # an agent never sees itself
         self._self_mask = np.zeros((self.n, len(self.objects)), dtype=bool)
         self._self_mask[np.arange(self.n), self._n_static + np.arange(self.n)] = True
+        self._self_row = self._n_static + np.arange(self.n)
+        self._limits = np.array([MIN_DISTANCE, HALF_FOV_H, HALF_FOV_V])
+        self._no_noise = np.zeros((3, 1, 1))
         self.info = tuple(wire_info(config.game_info(int(u), Side(int(s)))) for s, u in zip(self.side, unum))
         self.reset()
 
@@ -60,22 +64,35 @@ class Perception:
         self._said: list[tuple[int, str, float, float]] = []  # speaker, text, game time, sim time
 
     def vision(
-        self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray
+        self, player_pos: np.ndarray, ball_pos: np.ndarray, pan_tilt: np.ndarray, rounded: bool = False
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Noisy polar vision (A, K, 3) and the seen mask (A, K) for every agent."""
+        """Noisy polar vision (A, K, 3) and the seen mask (A, K) for every agent; `rounded`: with its numbers
+        at the text's precision, as percepts carry them (by `soccer.kernels.vision` where it runs)."""
         obj = self._objects
         obj[self._n_static - 1], obj[self._n_static :] = ball_pos, player_pos
+        sigma = self.config.noise.vision_sigma
+        shape = (self.n, len(self.objects))
+        z = self.rng.standard_normal((3, *shape)) if max(sigma) > 0 else None  # all three drawn, whichever are on
+        compiled = kernels() if rounded else None
+        if compiled is not None:
+            polar, seen = np.empty((*shape, 3)), np.empty(shape, bool)
+            pan = pan_tilt[:, 0] + self._frame_turn[:, 0]
+            args = (self._self_row, self._no_noise if z is None else z, np.asarray(sigma, float), self._limits)
+            if compiled.vision(obj, player_pos, pan, pan_tilt[:, 1], *args, polar, seen) == 0:
+                return polar, seen
         rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3), global: the team frame turns by 0 or pi
         polar = team_to_polar(rel, pan_tilt[:, 0:1] + self._frame_turn, pan_tilt[:, 1:2])
         d, theta, phi = polar[..., 0], polar[..., 1].copy(), polar[..., 2]
         seen = (d >= MIN_DISTANCE) & (np.abs(theta) <= HALF_FOV_H) & (np.abs(phi) <= HALF_FOV_V) & ~self._self_mask
-        s_d, s_theta, s_phi = self.config.noise.vision_sigma
-        if s_d > 0 or s_theta > 0 or s_phi > 0:
-            z = self.rng.standard_normal((3, *seen.shape))  # all three drawn, whichever are on
+        if z is not None:
+            s_d, s_theta, s_phi = sigma
             polar[..., 0] *= 1.0 + s_d * z[0]
             polar[..., 1] = wrap(theta + s_theta * z[1])
             polar[..., 2] += s_phi * z[2]
         np.copyto(polar, np.nan, where=~seen[..., None])
+        if rounded:
+            d, angles = wire_many((polar[..., 0], False), (polar[..., 1:], True))
+            polar = np.concatenate([d[..., None], angles], axis=-1)
         return polar, seen
 
     # ------------------------------------------------------------------ say and hear
@@ -134,7 +151,7 @@ class Perception:
         teleported: np.ndarray,
     ) -> Percepts:
         """The percepts of the `index`-th percept cycle (0 = the first, carrying GameInfo)."""
-        vision, seen = self.vision(player_pos, ball_pos, pan_tilt)
+        vision, seen = self.vision(player_pos, ball_pos, pan_tilt, rounded=True)
         agent_state = index % self.config.timing.agent_state_every == 0
         if agent_state:
             pt = pan_tilt.copy()
@@ -145,17 +162,10 @@ class Perception:
             pt = np.full((self.n, 2), np.nan)
             batt = np.full(self.n, np.nan)
         h_time, h_dir, h_self, h_msg = self._hear(player_pos)
-        # every number at the text's precision, in one pass
-        d, angles, pt, batt, h_time, h_dir, time = wire_many(
-            (vision[..., 0], False),
-            (vision[..., 1:], True),
-            (pt, True),
-            (batt, False),
-            (h_time, False),
-            (h_dir, True),
-            (time, False),
+        # every number at the text's precision (vision's already)
+        pt, batt, h_time, h_dir, time = wire_many(
+            (pt, True), (batt, False), (h_time, False), (h_dir, True), (time, False)
         )
-        vision = np.concatenate([d[..., None], angles], axis=-1)
         return Percepts(
             time=float(time),
             playmode=playmode,
