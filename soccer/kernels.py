@@ -7,6 +7,8 @@ log10 may differ from libm's in the last bit.
   (the reference makes some twenty passes over the array, and a cycle rounds about 2,500 numbers);
 - `vision`: `soccer.sim.perception.Perception.vision` and the rounding of its numbers, in one pass over
   agents x objects;
+- `ball_predict`, `ball_sighting`, `ball_observe`: `soccer.agent.ball.BallTracker`'s Kalman filter of
+  every agent's ball, its prediction, its sightings and its update, one agent at a time;
 - `intercept`: `soccer.agent.skills.intercept` for arrays of agents (A, 2): the ball's path of eq. (29),
   the first point of it an agent reaches in time by eq. (11), else the rest point and the time to it by
   Newton's method (`MotionModel.can_reach`, `time_to_reach`), stopping at the first point reached.
@@ -157,6 +159,94 @@ def intercept(pos, vel, ball, ball_vel, times, tau_A, v_AT, tau_B, point, when):
             when[i] = _time_to_reach(px, py, vx, vy, rx, ry, tau_A, v_AT)
 
 
+@nb.njit(cache=True, error_model="numpy")
+def ball_predict(x, P, s, e, Q, x_out, P_out):
+    """`BallTracker.predict` for A agents: x (A, 4), P (A, 4, 4) through F = [[I, s I], [0, e I]] and the
+    process noise Q (4, 4), into x_out, P_out: x F^T and F P F^T + Q term by term (each sum has two terms
+    that are not zero: the reference's matrix products give the same numbers)."""
+    for a in range(x.shape[0]):
+        x_out[a, 0] = x[a, 0] + x[a, 2] * s
+        x_out[a, 1] = x[a, 1] + x[a, 3] * s
+        x_out[a, 2] = x[a, 2] * e
+        x_out[a, 3] = x[a, 3] * e
+        m = np.empty((4, 4))  # F P
+        for j in range(4):
+            m[0, j] = P[a, 0, j] + s * P[a, 2, j]
+            m[1, j] = P[a, 1, j] + s * P[a, 3, j]
+            m[2, j] = e * P[a, 2, j]
+            m[3, j] = e * P[a, 3, j]
+        for i in range(4):  # (F P) F^T + Q
+            P_out[a, i, 0] = (m[i, 0] + m[i, 2] * s) + Q[i, 0]
+            P_out[a, i, 1] = (m[i, 1] + m[i, 3] * s) + Q[i, 1]
+            P_out[a, i, 2] = m[i, 2] * e + Q[i, 2]
+            P_out[a, i, 3] = m[i, 3] * e + Q[i, 3]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def ball_sighting(polar, seen, own, pan, tilt, own_cov, s_pan, s_tilt, sigma2, z, R, rel):
+    """`BallTracker.observe`'s sightings for A agents: the ball seen at polar (A, 3) (zeros where not
+    seen) by agents at `own` (A, 2) with their camera at pan, tilt (A,); `landmarks.sighting`'s
+    linearised covariance (vision's variances sigma2 (3,), the camera's sigmas s_pan, s_tilt (A,))
+    plus own_cov (A, 2, 2) and 1e-6 I. Writes the ball's position z (A, 2), its covariance R (A, 2, 2)
+    and the relative vector rel (A, 2)."""
+    s_d2, s_theta2, s_phi2 = sigma2[0], sigma2[1], sigma2[2]
+    for a in range(polar.shape[0]):
+        d, th, ph = (polar[a, 0], polar[a, 1], polar[a, 2]) if seen[a] else (0.0, 0.0, 0.0)
+        azimuth, elevation = th + pan[a], ph + tilt[a]  # geometry.polar_to_team
+        h = d * math.cos(elevation)
+        rx, ry, rz = h * math.cos(azimuth), h * math.sin(azimuth), d * math.sin(elevation)
+        h2 = _maximum(rx * rx + ry * ry, 1e-12)
+        s_across = s_theta2 + s_pan[a] * s_pan[a]
+        across = h2 * s_across
+        k = s_d2 + rz * rz / h2 * (s_phi2 + s_tilt[a] * s_tilt[a]) - s_across
+        c01 = k * rx * ry
+        R[a, 0, 0] = ((across + k * rx * rx) + own_cov[a, 0, 0]) + 1e-6
+        R[a, 0, 1] = (c01 + own_cov[a, 0, 1]) + 0.0
+        R[a, 1, 0] = (c01 + own_cov[a, 1, 0]) + 0.0
+        R[a, 1, 1] = ((across + k * ry * ry) + own_cov[a, 1, 1]) + 1e-6
+        z[a, 0], z[a, 1] = own[a, 0] + rx, own[a, 1] + ry
+        rel[a, 0], rel[a, 1] = rx, ry
+
+
+@nb.njit(cache=True, error_model="numpy")
+def ball_observe(x, P, age, z, mask, R, chi2_limit, velocity_prior2):
+    """`BallTracker.observe_position` for A agents, in place: the ball at z (A, 2) with covariance R
+    (A, 2, 2) for the agents of `mask`; a fresh or a surprising sighting (chi-square above chi2_limit)
+    restarts the filter there (velocity variance velocity_prior2)."""
+    for a in range(x.shape[0]):
+        if not mask[a]:
+            continue
+        i0, i1 = z[a, 0] - x[a, 0], z[a, 1] - x[a, 1]
+        s00, s01, s10, s11 = (
+            P[a, 0, 0] + R[a, 0, 0],
+            P[a, 0, 1] + R[a, 0, 1],
+            P[a, 1, 0] + R[a, 1, 0],
+            P[a, 1, 1] + R[a, 1, 1],
+        )
+        det = s00 * s11 - s01 * s10  # kalman.inv2
+        n00, n01, n10, n11 = s11 / det, -s01 / det, -s10 / det, s00 / det
+        v0, v1 = (0.0 if i0 != i0 else i0), (0.0 if i1 != i1 else i1)
+        chi2 = v0 * (n00 * v0 + n01 * v1) + v1 * (n10 * v0 + n11 * v1)
+        age[a] = 0.0
+        if x[a, 0] != x[a, 0] or math.isinf(x[a, 0]) or chi2 > chi2_limit:  # unknown, or a kick: restart
+            x[a, 0], x[a, 1], x[a, 2], x[a, 3] = z[a, 0], z[a, 1], 0.0, 0.0
+            for i in range(4):
+                for j in range(4):
+                    P[a, i, j] = 0.0
+            P[a, 0, 0], P[a, 0, 1], P[a, 1, 0], P[a, 1, 1] = R[a, 0, 0], R[a, 0, 1], R[a, 1, 0], R[a, 1, 1]
+            P[a, 2, 2] = P[a, 3, 3] = velocity_prior2
+            continue
+        K = np.empty((4, 2))
+        for i in range(4):
+            K[i, 0] = P[a, i, 0] * n00 + P[a, i, 1] * n10
+            K[i, 1] = P[a, i, 0] * n01 + P[a, i, 1] * n11
+        top = P[a, :2, :].copy()
+        for i in range(4):
+            x[a, i] += K[i, 0] * i0 + K[i, 1] * i1
+            for j in range(4):
+                P[a, i, j] = P[a, i, j] - (K[i, 0] * top[0, j] + K[i, 1] * top[1, j])
+
+
 def warm() -> None:
     """Compile (or load from the cache) every kernel, on a small input."""
     wire_round(np.ones(2), np.empty(2))
@@ -175,3 +265,10 @@ def warm() -> None:
     )
     z = np.zeros((1, 2))
     intercept(z, z, z, z, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
+    x, P, R = np.zeros((1, 4)), np.tile(np.eye(4), (1, 1, 1)), np.tile(np.eye(2), (1, 1, 1))
+    ball_predict(x, P, 0.1, 0.9, np.eye(4), np.empty((1, 4)), np.empty((1, 4, 4)))
+    yes, pan = np.ones(1, bool), np.zeros(1)
+    ball_sighting(
+        np.ones((1, 3)), yes, z, pan, pan, R, pan, pan, np.ones(3), np.empty((1, 2)), np.empty((1, 2, 2)), z.copy()
+    )
+    ball_observe(x, P, np.zeros(1), z, yes, R, 11.8, 25.0)

@@ -118,6 +118,42 @@ def test_the_compiled_vision_is_the_reference_bit_for_bit_in_the_portable_mode()
     assert same == "True" and int(sightings) > 10_000  # 40 cycles of 22 agents seeing about half the 41 objects
 
 
+# in a portable process: 150 cycles of the paper's teams with each backend, every agent's ball filter
+# (state, covariance, age) and the ball relative to it compared after every cycle
+BALL = """
+import os, numpy as np
+from soccer.sim.config import GameConfig
+from soccer.sim.game import Game
+from soccer.tools.match import build_teams
+out = []
+for backend in ("numpy", "numba"):
+    os.environ["SOCCER3D_KERNELS"] = backend
+    config = GameConfig.draw(6)
+    game, teams = Game(config), build_teams(config, "fnb", "gnb")
+    p, beliefs = game.reset(), []
+    for _ in range(150):
+        acts = teams.act(p)
+        wm = (teams.joint or teams.policies[0]).wm
+        beliefs.append((wm.ball.x.copy(), wm.ball.P.copy(), wm.ball.age.copy(), wm.ball_rel.copy()))
+        p = game.step(acts).percepts
+    out.append(beliefs)
+same = all(np.array_equal(a, b, equal_nan=True) for x, y in zip(*out) for a, b in zip(x, y))
+print(same, int(np.isfinite(out[0][-1][0][:, 0]).sum()))
+"""
+
+
+def test_the_compiled_ball_filter_is_the_reference_bit_for_bit_in_the_portable_mode():
+    r = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", BALL],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    same, knowing = r.stdout.split()
+    assert same == "True" and int(knowing) >= 6  # most of the agents have seen the ball by then
+
+
 def test_a_number_the_text_rounds_sends_vision_to_the_reference(monkeypatch):
     """An angle below 1e-16 degrees is rounded through the text: the kernel leaves the cycle to the reference."""
     from conftest import make_game

@@ -17,6 +17,7 @@ from localization.geometry import nan_to_zero
 from localization.kalman import inv2
 from localization.landmarks import sighting
 
+from ..compiled import kernels
 from ..protocol.constants import Noise
 from .motion import MotionModel
 
@@ -63,8 +64,14 @@ class BallTracker:
                 [0, dt**3 / 2, 0, dt**2],
             ]
         )
-        self.x = self.x @ F.T
-        self.P = F @ self.P @ F.T + Q
+        compiled = kernels()
+        if compiled is not None:  # the same numbers (soccer.kernels)
+            x, P = np.empty_like(self.x), np.empty_like(self.P)
+            compiled.ball_predict(self.x, self.P, s, e, Q, x, P)
+            self.x, self.P = x, P
+        else:
+            self.x = self.x @ F.T
+            self.P = F @ self.P @ F.T + Q
         self.age = self.age + dt
 
     def observe(self, polar, seen, own_position, pan, tilt, own_cov=None, angle_sigma=(0.0, 0.0)) -> np.ndarray:
@@ -72,6 +79,17 @@ class BallTracker:
         camera at pan, tilt (A,); own_cov (A, 2, 2) is the uncertainty of own_position, angle_sigma
         (pan's, tilt's (A,)) that of the camera. Returns the ball relative to each agent (A, 2) as
         seen (zero where not)."""
+        compiled = kernels()
+        if compiled is not None and own_cov is not None:  # the same numbers (soccer.kernels)
+            n = len(seen)
+            s_d, s_theta, s_phi = self.sigma
+            squares = np.array([s_d**2, s_theta**2, s_phi**2])  # Python's powers, as sighting's
+            pan, tilt, s_pan, s_tilt = (np.broadcast_to(np.asarray(a, float), (n,)) for a in (pan, tilt, *angle_sigma))
+            args = [polar, seen, own_position, pan, tilt, own_cov, s_pan, s_tilt]
+            z, R, rel = np.empty((n, 2)), np.empty((n, 2, 2)), np.empty((n, 2))
+            compiled.ball_sighting(*(np.ascontiguousarray(a) for a in args), squares, z, R, rel)
+            self.observe_position(z, seen, R)
+            return rel
         rel, R = sighting(np.where(seen[:, None], polar, 0.0), pan, tilt, self.sigma, angle_sigma)
         if own_cov is not None:
             R = R + own_cov
@@ -83,6 +101,11 @@ class BallTracker:
         their own sightings, or what a team-mate said."""
         seen = np.asarray(mask, bool)
         if not seen.any():
+            return
+        compiled = kernels()
+        if compiled is not None:  # the same numbers (soccer.kernels)
+            z, seen, R = (np.ascontiguousarray(a, dtype) for a, dtype in ((z, float), (seen, bool), (R, float)))
+            compiled.ball_observe(self.x, self.P, self.age, z, seen, R, MANOEUVRE_CHI2, VELOCITY_PRIOR**2)
             return
         fresh = seen & ~self.known
         innov = z - self.x[:, :2]
