@@ -11,6 +11,8 @@ from __future__ import annotations
 import functools
 import os
 
+import numpy as np
+
 BACKENDS = ("numba", "numpy")
 
 
@@ -29,6 +31,12 @@ def backend() -> str:
             raise
         return "numpy"
     return "numba"
+
+
+def arg(a, dtype=float) -> np.ndarray:
+    """`a` as a kernel takes it: C-contiguous and writable, of `dtype` (a copy only where needed), so that a
+    kernel is compiled once, for the types `soccer.kernels.warm` gives it."""
+    return np.require(a, dtype, ("C", "W"))
 
 
 def kernels():

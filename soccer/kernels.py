@@ -7,6 +7,7 @@ log10 may differ from libm's in the last bit.
   (the reference makes some twenty passes over the array, and a cycle rounds about 2,500 numbers);
 - `vision`: `soccer.sim.perception.Perception.vision` and the rounding of its numbers, in one pass over
   agents x objects;
+- `hear`: which message each listener hears from each team (`soccer.sim.perception.Perception._hear`);
 - `ball_predict`, `ball_sighting`, `ball_observe`: `soccer.agent.ball.BallTracker`'s Kalman filter of
   every agent's ball, its prediction, its sightings and its update, one agent at a time;
 - `intercept`: `soccer.agent.skills.intercept` for arrays of agents (A, 2): the ball's path of eq. (29),
@@ -160,6 +161,28 @@ def intercept(pos, vel, ball, ball_vel, times, tau_A, v_AT, tau_B, point, when):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def hear(speakers, t_sim, side, last_heard, player_pos, team_sign, hear_range, interval, first, direction):
+    """`Perception._hear`'s choice for A listeners of the M messages said (speakers (M,), their sim
+    times t_sim (M,)): per listener and speaker team, the first message within `hear_range` whose time is
+    `interval` or more after the last one it took from that team (last_heard (A, 2), updated). Writes
+    first (A, 2), the message's index per hear slot (own team's, opponents'; -1 for none), and its
+    direction (A, 2) in the listener's team frame (NaN for its own message)."""
+    for team in range(2):
+        for i in range(side.shape[0]):
+            for m in range(speakers.shape[0]):
+                s = speakers[m]
+                if side[s] != team:
+                    continue
+                r0, r1 = player_pos[s, 0] - player_pos[i, 0], player_pos[s, 1] - player_pos[i, 1]
+                if math.sqrt(r0 * r0 + r1 * r1) <= hear_range and t_sim[m] - last_heard[i, team] >= interval:
+                    slot = 0 if side[i] == team else 1
+                    first[i, slot] = m
+                    direction[i, slot] = np.nan if s == i else math.atan2(r1 * team_sign[i], r0 * team_sign[i])
+                    last_heard[i, team] = t_sim[m]
+                    break
+
+
+@nb.njit(cache=True, error_model="numpy")
 def ball_predict(x, P, s, e, Q, x_out, P_out):
     """`BallTracker.predict` for A agents: x (A, 4), P (A, 4, 4) through F = [[I, s I], [0, e I]] and the
     process noise Q (4, 4), into x_out, P_out: x F^T and F P F^T + Q term by term (each sum has two terms
@@ -265,6 +288,18 @@ def warm() -> None:
     )
     z = np.zeros((1, 2))
     intercept(z, z, z, z, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
+    hear(
+        np.zeros(1, np.int64),
+        np.zeros(1),
+        np.zeros(1, np.int64),
+        np.zeros((1, 2)),
+        pos,
+        one,
+        50.0,
+        0.4,
+        np.empty((1, 2), np.int64),
+        np.empty((1, 2)),
+    )
     x, P, R = np.zeros((1, 4)), np.tile(np.eye(4), (1, 1, 1)), np.tile(np.eye(2), (1, 1, 1))
     ball_predict(x, P, 0.1, 0.9, np.eye(4), np.empty((1, 4)), np.empty((1, 4, 4)))
     yes, pan = np.ones(1, bool), np.zeros(1)

@@ -173,6 +173,22 @@ def test_a_number_the_text_rounds_sends_vision_to_the_reference(monkeypatch):
     assert np.array_equal(out[0][0], out[1][0], equal_nan=True) and np.array_equal(out[0][1], out[1][1])
 
 
+def test_a_game_compiles_nothing_beyond_what_warm_compiles(monkeypatch):
+    """Every kernel is called with the types `warm` gives it (`soccer.compiled.arg`), so that the cache
+    `make` fills is all a game needs: nothing compiles mid-game."""
+    from soccer import kernels
+    from soccer.sim.config import GameConfig
+    from soccer.tools.match import match_config, run_match
+
+    monkeypatch.delenv("SOCCER3D_KERNELS", raising=False)
+    kernels.warm()
+    names = [n for n in dir(kernels) if hasattr(getattr(kernels, n), "signatures") and not n.startswith("_")]
+    before = {n: len(getattr(kernels, n).signatures) for n in names}
+    assert len(before) >= 7 and all(v >= 1 for v in before.values())
+    run_match(match_config(10.0, GameConfig.draw(3)), progress=False)
+    assert {n: len(getattr(kernels, n).signatures) for n in names} == before
+
+
 def test_the_backend_is_chosen_by_its_variable(monkeypatch):
     monkeypatch.setenv("SOCCER3D_KERNELS", "fortran")
     with pytest.raises(ValueError, match="SOCCER3D_KERNELS must be 'numpy' or 'numba', got 'fortran'"):

@@ -17,7 +17,7 @@ from localization.geometry import nan_to_zero
 from localization.kalman import inv2
 from localization.landmarks import sighting
 
-from ..compiled import kernels
+from ..compiled import arg, kernels
 from ..protocol.constants import Noise
 from .motion import MotionModel
 
@@ -85,9 +85,9 @@ class BallTracker:
             s_d, s_theta, s_phi = self.sigma
             squares = np.array([s_d**2, s_theta**2, s_phi**2])  # Python's powers, as sighting's
             pan, tilt, s_pan, s_tilt = (np.broadcast_to(np.asarray(a, float), (n,)) for a in (pan, tilt, *angle_sigma))
-            args = [polar, seen, own_position, pan, tilt, own_cov, s_pan, s_tilt]
+            args = [arg(polar), arg(seen, bool), arg(own_position), arg(pan), arg(tilt), arg(own_cov), arg(s_pan)]
             z, R, rel = np.empty((n, 2)), np.empty((n, 2, 2)), np.empty((n, 2))
-            compiled.ball_sighting(*(np.ascontiguousarray(a) for a in args), squares, z, R, rel)
+            compiled.ball_sighting(*args, arg(s_tilt), squares, z, R, rel)
             self.observe_position(z, seen, R)
             return rel
         rel, R = sighting(np.where(seen[:, None], polar, 0.0), pan, tilt, self.sigma, angle_sigma)
@@ -104,7 +104,7 @@ class BallTracker:
             return
         compiled = kernels()
         if compiled is not None:  # the same numbers (soccer.kernels)
-            z, seen, R = (np.ascontiguousarray(a, dtype) for a, dtype in ((z, float), (seen, bool), (R, float)))
+            z, seen, R = arg(z), arg(seen, bool), arg(R)
             compiled.ball_observe(self.x, self.P, self.age, z, seen, R, MANOEUVRE_CHI2, VELOCITY_PRIOR**2)
             return
         fresh = seen & ~self.known

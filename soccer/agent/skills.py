@@ -23,7 +23,7 @@ import numpy as np
 
 from localization.geometry import dot, nan_to_zero, norm, unit
 
-from ..compiled import kernels
+from ..compiled import arg, kernels
 from ..protocol.actions import Actions
 from ..protocol.constants import PAN_LIMIT, PAN_STEP_MAX
 from .motion import MotionModel
@@ -113,7 +113,7 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     """The earliest point on the ball's predicted path (eq. 29) that the agent reaches no later than
     the ball, and when: (points (A, 2), times (A,)). Where no point is reached within the horizon,
     the ball's rest point and the time to reach it."""
-    pos, vel, ball, ball_vel = (np.ascontiguousarray(a, float) for a in (pos, vel, ball, ball_vel))
+    pos, vel, ball, ball_vel = (arg(a) for a in (pos, vel, ball, ball_vel))
     times = np.arange(0.0, horizon + step / 2, step)  # (T,)
     compiled = kernels()
     if (

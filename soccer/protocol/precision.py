@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..compiled import kernels
+from ..compiled import arg, kernels
 
 
 def _g(x: float) -> str:
@@ -26,7 +26,7 @@ def wire_round(x) -> np.ndarray:
     again, bit for bit. NaN, infinities and zeros stay. (n / 10^k of an integer n and an exact power of
     ten is correctly rounded; values below 1e-16 or from 1e17 in magnitude go through the text itself.)"""
     shape = np.shape(x)
-    x = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+    x = arg(x).reshape(-1)
     compiled = kernels()
     if compiled is not None:  # the same numbers in one pass (soccer.kernels)
         out = np.empty_like(x)

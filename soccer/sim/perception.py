@@ -12,7 +12,7 @@ import numpy as np
 
 from localization.geometry import team_to_polar, wrap
 
-from ..compiled import kernels
+from ..compiled import arg, kernels
 from ..protocol.actions import legal_message
 from ..protocol.constants import HALF_FOV_H, HALF_FOV_V, HEAR_INTERVAL, HEAR_RANGE, MIN_DISTANCE
 from ..protocol.percepts import OPPONENTS, OWN, Percepts
@@ -76,9 +76,9 @@ class Perception:
         compiled = kernels() if rounded else None
         if compiled is not None:
             polar, seen = np.empty((*shape, 3)), np.empty(shape, bool)
-            pan = pan_tilt[:, 0] + self._frame_turn[:, 0]
-            args = (self._self_row, self._no_noise if z is None else z, np.asarray(sigma, float), self._limits)
-            if compiled.vision(obj, player_pos, pan, pan_tilt[:, 1], *args, polar, seen) == 0:
+            pan, tilt = pan_tilt[:, 0] + self._frame_turn[:, 0], arg(pan_tilt[:, 1])
+            args = (self._self_row, self._no_noise if z is None else z, arg(sigma), self._limits)
+            if compiled.vision(obj, arg(player_pos), pan, tilt, *args, polar, seen) == 0:
                 return polar, seen
         rel = obj[None, :, :] - player_pos[:, None, :]  # (A, K, 3), global: the team frame turns by 0 or pi
         polar = team_to_polar(rel, pan_tilt[:, 0:1] + self._frame_turn, pan_tilt[:, 1:2])
@@ -117,6 +117,16 @@ class Perception:
             t_game = np.array([t for _, _, t, _ in self._said])
             t_sim = np.array([t for *_, t in self._said])
             texts = np.array([m for _, m, _, _ in self._said], dtype=object)
+            compiled = kernels()
+            if compiled is not None:  # the same choice and numbers (soccer.kernels)
+                first = np.full((n, 2), -1)
+                args = (self.side, self._last_heard, arg(player_pos), self.team_sign, HEAR_RANGE, HEAR_INTERVAL - 1e-9)
+                compiled.hear(speakers, t_sim, *args, first, direction)
+                i, slot = np.nonzero(first >= 0)
+                m = first[i, slot]
+                time[i, slot], me[i, slot], message[i, slot] = t_game[m], speakers[m] == i, texts[m]
+                self._said = []
+                return time, direction, me, message
             rel = player_pos[speakers, None, :2] - player_pos[None, :, :2]  # (M, A, 2) speaker - listener
             dist = np.sqrt(np.sum(rel * rel, axis=2))
             for team in (0, 1):
