@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -60,6 +61,46 @@ def _rise(x, a, b):
     return np.minimum(np.maximum((x - a) / (b - a), 0.0), 1.0)  # np.clip, without its overhead on small arrays
 
 
+class Edges(NamedTuple):
+    """The sets of one or more partitions as the rising edges of their membership functions (a set is
+    the lesser of its rising edge and one minus its falling one, a missing edge counting as 1 and 0):
+    for each of the 2 S edges (the S rising ones, then the S falling ones) the variable it reads (its
+    column), its start a, its width b - a (0: a step at a), and whether the set has it."""
+
+    column: np.ndarray
+    a: np.ndarray
+    width: np.ndarray
+    step: np.ndarray
+    present: np.ndarray
+
+
+def edges(partitions) -> Edges:
+    """The `Edges` of the sets of `partitions`, in order; partition k reads column k."""
+    rising, falling = [], []
+    for k, p in enumerate(partitions):
+        for s in p.sets:
+            q = s.points
+            rising.append((k, None if s.kind == "left" else q[:2]))
+            falling.append((k, None if s.kind == "right" else q[-2:] if s.kind != "left" else q))
+    rows = [(k, *(e if e is not None else (0.0, 1.0)), e is not None) for k, e in rising + falling]
+    column, a, b, present = (np.array(c) for c in zip(*rows))
+    width = b - a
+    return Edges(column.astype(int), a.astype(float), width, width == 0, present.astype(bool))
+
+
+def degrees(x: np.ndarray, e: Edges) -> np.ndarray:
+    """Membership degrees (n..., S) of the values x (n..., V) in the sets of `e`: each set's `FuzzySet`
+    degrees, the same numbers, for all its sets at once."""
+    v = x[..., e.column]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rise = np.minimum(np.maximum((v - e.a) / e.width, 0.0), 1.0)  # _rise
+    rise = np.where(e.step, v >= e.a, rise)
+    half = len(e.column) // 2
+    up = np.where(e.present[:half], rise[..., :half], 1.0)
+    down = np.where(e.present[half:], rise[..., half:], 0.0)
+    return np.ascontiguousarray(np.minimum(up, 1.0 - down))  # C order: sums over its rows as before
+
+
 @dataclass(frozen=True)
 class Partition:
     """A fuzzy variable: its fuzzy sets, whose degrees sum to 1 for every value."""
@@ -89,8 +130,7 @@ class Partition:
 
     def memberships(self, x) -> np.ndarray:
         """Degrees (..., S) of values x (...) in each set."""
-        x = np.asarray(x, float)
-        return np.stack([s(x) for s in self.sets], axis=-1)
+        return degrees(np.asarray(x, float)[..., None], edges([self]))
 
     @classmethod
     def three(cls, name: str, labels: tuple[str, str, str], breakpoints) -> Partition:

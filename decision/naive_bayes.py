@@ -24,7 +24,7 @@ import numpy as np
 
 from localization.mcl import logsumexp
 
-from .fuzzy import Partition
+from .fuzzy import Edges, Partition, degrees, edges
 
 MIN_VARIANCE = 1e-12  # where every value of an attribute was the same
 
@@ -59,7 +59,20 @@ class NaiveBayes:
         X = self._check_X(X)
         Y = self._memberships(y, len(X))
         self._count(X, Y)
+        self._changed()
         return self
+
+    def _changed(self) -> None:
+        """Forget what prediction derived from the counts (`_derived`): they changed."""
+        self.__dict__.pop("_derived_cache", None)
+
+    def _derived(self):
+        """What prediction needs of the counts (the model's `_derive`), computed once after they last
+        changed (`fit`, `partial_fit`: not on every prediction)."""
+        d = self.__dict__.get("_derived_cache")
+        if d is None:
+            d = self._derived_cache = self._derive()
+        return d
 
     def _memberships(self, y, n: int) -> np.ndarray:
         """Labels (n,) or memberships (n, C) as a membership matrix (n, C)."""
@@ -139,6 +152,7 @@ class FuzzyNaiveBayes(NaiveBayes):
     def _clear(self) -> None:
         for name in ("classes_", "n_examples_", "class_count_", "set_count_", "joint_count_"):
             self.__dict__.pop(name, None)
+        self._changed()
 
     def _start(self) -> None:
         C = len(self.classes_)
@@ -167,6 +181,7 @@ class FuzzyNaiveBayes(NaiveBayes):
         self.classes_ = np.unique(y)
         self._start()
         self._count_sets(list(mus), self._memberships(y, len(mus[0])))
+        self._changed()
         return self
 
     def predict_log_proba_sets(self, mus: Sequence[np.ndarray]) -> np.ndarray:
@@ -191,12 +206,28 @@ class FuzzyNaiveBayes(NaiveBayes):
 
     def _joint_log_likelihood(self, X) -> np.ndarray:
         """Eq. (47) in logs: log P(c) + sum_i log sum_j P(x_ij | c) / P(x_ij) mu_ij(x)."""
-        return self._sets_log_likelihood([p.memberships(X[:, i]) for i, p in enumerate(self.partitions)])
+        mu = degrees(X, self._edges())  # every attribute's memberships at once: (n, S_1 + ... + S_F)
+        bounds = np.cumsum([0] + [len(p.sets) for p in self.partitions])
+        return self._sets_log_likelihood([np.ascontiguousarray(mu[:, a:b]) for a, b in zip(bounds, bounds[1:])])
+
+    def _edges(self) -> Edges:
+        """The partitions' `Edges` (column i: attribute i), kept while the partitions are these."""
+        cached = self.__dict__.get("_edges_cache")
+        if cached is None or cached[0] is not self.partitions:
+            cached = self._edges_cache = (self.partitions, edges(self.partitions))
+        return cached[1]
+
+    def _derive(self):
+        """log P(c) (C,) and, per attribute, P(x_ij | c) / P(x_ij) as (S, C): eq. (47)'s terms."""
+        return np.log(self.class_prior_), [
+            (cond / prob).T for cond, prob in zip(self.conditional_prob_, self.set_prob_)
+        ]
 
     def _sets_log_likelihood(self, mus: list[np.ndarray]) -> np.ndarray:
-        out = np.tile(np.log(self.class_prior_), (len(mus[0]), 1))
-        for mu, cond, prob in zip(mus, self.conditional_prob_, self.set_prob_):
-            out += np.log(mu @ (cond / prob).T)  # (n, S) @ (S, C)
+        log_prior, ratios = self._derived()
+        out = np.tile(log_prior, (len(mus[0]), 1))
+        for mu, ratio in zip(mus, ratios):
+            out += np.log(mu @ ratio)  # (n, S) @ (S, C)
         return out
 
     def _state(self) -> dict:
@@ -232,6 +263,7 @@ class GaussianNaiveBayes(NaiveBayes):
     def _clear(self) -> None:
         for name in ("classes_", "class_count_", "sum_", "sum_sq_"):
             self.__dict__.pop(name, None)
+        self._changed()
 
     def _start(self) -> None:
         C, F = len(self.classes_), self.n_features
@@ -264,13 +296,18 @@ class GaussianNaiveBayes(NaiveBayes):
         """Eq. (55): N_c / N."""
         return self.class_count_ / self.class_count_.sum()
 
-    def _joint_log_likelihood(self, X) -> np.ndarray:
-        """log P(c) + sum_i log N(x_i; mu_ic, var_ic) (eq. 52)."""
+    def _derive(self):
+        """The variances, the means and log P(c) - 1/2 sum_i log(2 pi var_ic) (C,): eq. (52)'s terms."""
         var, theta = self.var_, self.theta_
         with np.errstate(divide="ignore"):  # a class never seen has prior 0: log 0 = -inf
             prior = np.log(self.class_prior_)
+        return var, theta, prior - 0.5 * np.sum(np.log(2 * np.pi * var), axis=1)
+
+    def _joint_log_likelihood(self, X) -> np.ndarray:
+        """log P(c) + sum_i log N(x_i; mu_ic, var_ic) (eq. 52)."""
+        var, theta, base = self._derived()
         d = X[:, None, :] - theta[None]  # (n, C, F)
-        return prior - 0.5 * np.sum(np.log(2 * np.pi * var), axis=1) - 0.5 * np.sum(d * d / var, axis=2)
+        return base - 0.5 * np.sum(d * d / var, axis=2)
 
     def _state(self) -> dict:
         return {

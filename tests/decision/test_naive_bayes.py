@@ -140,3 +140,46 @@ def test_bad_inputs_are_refused(call, message):
             call(m)
     with pytest.raises(ValueError, match="not a saved naive Bayes model"):
         NaiveBayes.load('{"model": "Other"}')
+
+
+def test_a_partition_gives_its_sets_degrees_bit_for_bit():
+    """`Partition.memberships` (all sets at once, from their edges) is each `FuzzySet`'s own degree, at the
+    breakpoints, between and beyond them, for steps (a set whose edge has no width) and NaN too."""
+    partitions = [
+        Partition.three("d", ("near", "mid", "far"), (0.6, 0.9, 1.4, 1.8)),
+        Partition.three("s", ("a", "b", "c"), (1.0, 1.0, 2.0, 2.0)),  # steps
+        Partition(
+            "t",
+            (
+                FuzzySet("low", "left", (0.0, 1.0)),
+                FuzzySet("peak", "triangle", (0.0, 1.0, 2.5)),
+                FuzzySet("high", "right", (1.0, 2.5)),
+            ),
+        ),
+    ]
+    x = np.concatenate([np.random.default_rng(2).uniform(-1, 4, 500), [0.0, 0.6, 0.9, 1.0, 1.4, 1.8, 2.0, 2.5, np.nan]])
+    for p in partitions:
+        ref = np.stack([s(x) for s in p.sets], axis=-1)
+        got = p.memberships(x)
+        assert np.array_equal(got, ref, equal_nan=True)
+        # laid out as the stack is, so that what is summed over them (training's counts) sums the same
+        assert got.strides == ref.strides and np.array_equal(got.sum(axis=0), ref.sum(axis=0), equal_nan=True)
+        assert p.memberships(x.reshape(-1, 1)).shape == (len(x), 1, len(p.sets))
+
+
+def test_predictions_follow_the_counts_after_every_fit():
+    """What prediction derives from the counts is kept between predictions and redone when they change."""
+    rng = np.random.default_rng(4)
+    X, y = rng.uniform(0, 3, (200, 2)), rng.integers(0, 2, 200)
+    for make in (
+        lambda: FuzzyNaiveBayes([Partition.three(f"x{i}", ("l", "m", "h"), (0.5, 1.0, 2.0, 2.5)) for i in range(2)]),
+        lambda: GaussianNaiveBayes(2),
+    ):
+        grown, whole = make().fit(X[:100], y[:100]), make().fit(X, y)
+        first = grown.predict_proba(X)
+        grown.partial_fit(X[100:], y[100:])
+        # the counts of two chunks are those of all, but for the order of their sums
+        assert np.allclose(grown.predict_proba(X), whole.predict_proba(X), rtol=1e-12, atol=0)
+        assert not np.allclose(first, whole.predict_proba(X), rtol=1e-6, atol=0)
+        again = grown.fit(X[:100], y[:100]).predict_proba(X)  # a refit forgets the rest
+        assert np.array_equal(again, first)
