@@ -10,6 +10,8 @@ log10 may differ from libm's in the last bit.
 - `hear`: which message each listener hears from each team (`soccer.sim.perception.Perception._hear`);
 - `ball_predict`, `ball_sighting`, `ball_observe`: `soccer.agent.ball.BallTracker`'s Kalman filter of
   every agent's ball, its prediction, its sightings and its update, one agent at a time;
+- `support`: the part of `soccer.agent.paper_team.PaperTeam._decide` before anyone decides on the ball:
+  who has a team-mate sooner at the ball, and every agent's drive to its place and to the ball;
 - `intercept`: `soccer.agent.skills.intercept` for arrays of agents (A, 2): the ball's path of eq. (29),
   the first point of it an agent reaches in time by eq. (11), else the rest point and the time to it by
   Newton's method (`MotionModel.can_reach`, `time_to_reach`), stopping at the first point reached.
@@ -270,6 +272,112 @@ def ball_observe(x, P, age, z, mask, R, chi2_limit, velocity_prior2):
                 P[a, i, j] = P[a, i, j] - (K[i, 0] * top[0, j] + K[i, 1] * top[1, j])
 
 
+@nb.njit(inline="always", error_model="numpy")
+def _goto(px, py, vx, vy, tx, ty, tau_A, xi_A, F_dmax, cycle, out, a):
+    """`skills.goto_drive` of one agent into out[a] (percent; the z component 0)."""
+    fx = xi_A * (tx - (px + tau_A * vx)) / cycle
+    fy = xi_A * (ty - (py + tau_A * vy)) / cycle
+    scale = _minimum(1.0, F_dmax / _maximum(math.sqrt(fx * fx + fy * fy), 1e-300))
+    out[a, 0] = fx * scale / F_dmax * 100.0
+    out[a, 1] = fy * scale / F_dmax * 100.0
+    out[a, 2] = 0.0
+
+
+@nb.njit(inline="always", error_model="numpy")
+def _unit(x, y):
+    """`geometry.unit` of one vector."""
+    n = math.sqrt(x * x + y * y)
+    if n > 1e-12:
+        m = _maximum(n, 1e-300)
+        return x / m, y / m
+    return 0.0, 0.0
+
+
+@nb.njit(inline="always", error_model="numpy")
+def _clip(x, lo, hi):
+    """np.clip of one float."""
+    return _minimum(_maximum(x, lo), hi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def support(
+    pos,
+    vel,
+    ball,
+    known,
+    unum,
+    places,
+    mates_rel,
+    mates_seen,
+    opps_rel,
+    opps_seen,
+    point,
+    when,
+    shape,
+    field,
+    motion,
+    place_drive,
+    point_drive,
+    sooner,
+):
+    """What `PaperTeam._decide` makes of the team's beliefs for A agents before anyone decides on the
+    ball: whether a team-mate each agent sees reaches the ball's interception point (point (A, 2) at
+    when (A,)) at least field[3] s sooner from rest (`MotionModel.can_reach`), into sooner (A,); the
+    drive to its place in the team's shape (by unum: `shape` (10, 2) around the ball, defenders marking
+    the nearest opponent they see goal side, the keeper guarding its goal; `places` where the ball is
+    unknown) into place_drive (A, 3), and to `point` into point_drive (A, 3), both `skills.goto_drive`.
+    field: half length, half width, goal width, first margin, mark gap; motion: tau_A, v_AT, xi_A,
+    F_dmax, the cycle."""
+    hl, hw, gw, margin, gap = field[0], field[1], field[2], field[3], field[4]
+    tau_A, v_AT, xi_A, F_dmax, cycle = motion[0], motion[1], motion[2], motion[3], motion[4]
+    for a in range(pos.shape[0]):
+        px, py, vx, vy = pos[a, 0], pos[a, 1], vel[a, 0], vel[a, 1]
+        # a team-mate sooner at the point (can_reach from rest, by when - margin)
+        t = when[a] - margin
+        decay = 1 - math.exp(-t / tau_A)
+        found = False
+        for j in range(mates_rel.shape[1]):
+            if mates_seen[a, j]:
+                mx, my = px + mates_rel[a, j, 0], py + mates_rel[a, j, 1]
+            else:
+                mx, my = px + 1e6, py + 1e6
+            dx, dy = point[a, 0] - mx, point[a, 1] - my
+            dist = math.sqrt(dx * dx + dy * dy)
+            v = _minimum((0.0 * dx + 0.0 * dy) / _maximum(dist, 1e-12), v_AT)
+            if v_AT * t + tau_A * (v - v_AT) * decay >= dist:
+                found = True
+        sooner[a] = found
+        # the place in the shape
+        u = unum[a]
+        defender, forward = u >= 2 and u <= 5, u >= 9
+        s = min(max(u - 2, 0), 9)
+        bx, by = ball[a, 0], ball[a, 1]
+        low = -hl + 2.0 if defender else (-0.4 * hl if forward else -0.6 * hl)
+        high = -5.0 if defender else (_maximum(bx, 0.0) if forward else 0.6 * hl)
+        tx, ty = _clip(bx + shape[s, 0], low, _maximum(high, low)), shape[s, 1]
+        if not known[a]:
+            tx, ty = places[a, 0], places[a, 1]
+        if defender and known[a] and bx < 0:  # mark the nearest opponent it sees, goal side
+            best, k = math.inf, 0
+            for j in range(opps_rel.shape[1]):
+                if opps_seen[a, j]:
+                    ox, oy = px + opps_rel[a, j, 0], py + opps_rel[a, j, 1]
+                    ox, oy = (0.0 if ox != ox else ox) - places[a, 0], (0.0 if oy != oy else oy) - places[a, 1]
+                    near = math.sqrt(ox * ox + oy * oy)
+                    if near < best:
+                        best, k = near, j
+            if best < 15.0:
+                mx, my = px + opps_rel[a, k, 0], py + opps_rel[a, k, 1]
+                ux, uy = _unit(-hl - mx, 0.0 - my)
+                tx, ty = mx + gap * ux, my + gap * uy
+        if u == 1:  # the keeper between the ball and the middle of its goal
+            ux, uy = _unit((0.0 if bx != bx else bx) - -hl, (0.0 if by != by else by) - 0.0)
+            tx, ty = -hl + 1.0 * ux, _clip(0.0 + 1.0 * uy, -gw / 2, gw / 2)
+        tx, ty = _clip(tx, -hl + 0.5, hl - 0.5), _clip(ty, -hw + 0.5, hw - 0.5)
+        _goto(px, py, vx, vy, tx, ty, tau_A, xi_A, F_dmax, cycle, place_drive, a)
+        _goto(px, py, vx, vy, point[a, 0], point[a, 1], tau_A, xi_A, F_dmax, cycle, point_drive, a)
+
+
 def warm() -> None:
     """Compile (or load from the cache) every kernel, on a small input."""
     wire_round(np.ones(2), np.empty(2))
@@ -307,3 +415,24 @@ def warm() -> None:
         np.ones((1, 3)), yes, z, pan, pan, R, pan, pan, np.ones(3), np.empty((1, 2)), np.empty((1, 2, 2)), z.copy()
     )
     ball_observe(x, P, np.zeros(1), z, yes, R, 11.8, 25.0)
+    rel, unum, out = np.zeros((1, 1, 2)), np.ones(1, np.int64), np.empty((1, 3))
+    support(
+        z,
+        z,
+        z,
+        yes,
+        unum,
+        z,
+        rel,
+        yes[:, None],
+        rel,
+        yes[:, None],
+        z,
+        pan,
+        np.zeros((10, 2)),
+        np.ones(5),
+        np.ones(5),
+        out,
+        out.copy(),
+        yes.copy(),
+    )

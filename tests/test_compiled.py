@@ -119,7 +119,7 @@ def test_the_compiled_vision_is_the_reference_bit_for_bit_in_the_portable_mode()
 
 
 # in a portable process: 150 cycles of the paper's teams with each backend, every agent's ball filter
-# (state, covariance, age) and the ball relative to it compared after every cycle
+# (state, covariance, age), the ball relative to it and its commands compared after every cycle
 BALL = """
 import os, numpy as np
 from soccer.sim.config import GameConfig
@@ -134,7 +134,8 @@ for backend in ("numpy", "numba"):
     for _ in range(150):
         acts = teams.act(p)
         wm = (teams.joint or teams.policies[0]).wm
-        beliefs.append((wm.ball.x.copy(), wm.ball.P.copy(), wm.ball.age.copy(), wm.ball_rel.copy()))
+        ball = wm.ball
+        beliefs.append((ball.x.copy(), ball.P.copy(), ball.age.copy(), wm.ball_rel.copy(), acts.drive, acts.kick))
         p = game.step(acts).percepts
     out.append(beliefs)
 same = all(np.array_equal(a, b, equal_nan=True) for x, y in zip(*out) for a, b in zip(x, y))
@@ -142,7 +143,7 @@ print(same, int(np.isfinite(out[0][-1][0][:, 0]).sum()))
 """
 
 
-def test_the_compiled_ball_filter_is_the_reference_bit_for_bit_in_the_portable_mode():
+def test_the_compiled_ball_filter_and_decisions_are_the_reference_bit_for_bit_in_the_portable_mode():
     r = subprocess.run(
         [sys.executable, "-m", "soccer.portable", sys.executable, "-c", BALL],
         capture_output=True,

@@ -35,6 +35,7 @@ import numpy as np
 from decision.naive_bayes import NaiveBayes
 from localization.geometry import nan_to_zero, norm, unit
 
+from ..compiled import arg, kernels
 from ..protocol.actions import Actions
 from ..protocol.constants import Noise
 from ..protocol.percepts import Percepts
@@ -189,41 +190,16 @@ class PaperTeam:
         ball = np.where(known[:, None], pos + wm.ball_rel, 0.0)  # team frame
         bvel = nan_to_zero(wm.ball.velocity)
         keeper = wm.unum == 1
-        hl, _ = wm.half
-        own_goal = np.array([-hl, 0.0])
         # who goes for the ball: the one who reaches it first among the team-mates it sees (from rest)
         point, when = intercept(m, pos, vel, ball, bvel, step=INTERCEPT_STEP)
-        mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
-        sooner = m.can_reach(mates, np.zeros_like(mates), point[:, None], (when - FIRST_MARGIN)[:, None])
-        first = known & (~sooner.any(axis=1) | (norm(wm.ball_rel) < DECIDE))
+        sooner, drive, to_point = self._support(ball, point, when)
+        first = known & (~sooner | (norm(wm.ball_rel) < DECIDE))
         first &= ~keeper | wm.field.in_own_penalty_area(point)
         _, side = mode_kind(p.playmode)
         if side is not None:
             first &= wm.side == int(side)  # their set piece: keep away (the referee clears the circle)
-        # the shape around the ball; defenders mark in their own half; the keeper guards the goal
-        defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
-        shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
-        target = np.column_stack([ball[:, 0] + shape[:, 0], shape[:, 1]])
-        # defenders in their half, before the goal; forwards not beyond the ball in the opponent half
-        low = np.where(defender, -hl + 2.0, np.where(forward, -0.4 * hl, -0.6 * hl))
-        high = np.where(defender, -5.0, np.where(forward, np.maximum(ball[:, 0], 0.0), 0.6 * hl))
-        target[:, 0] = np.clip(target[:, 0], low, np.maximum(high, low))
-        target = np.where(known[:, None], target, self.places)
-        defender &= known & (ball[:, 0] < 0)
-        opp = pos[:, None] + wm.opps_rel
-        near = np.where(wm.opps_seen, norm(nan_to_zero(opp) - self.places[:, None]), np.inf)
-        k = near.argmin(axis=1)
-        marked = opp[np.arange(n), k]
-        mark = defender & np.isfinite(near.min(axis=1)) & (near.min(axis=1) < 15.0)
-        goal_side = marked + MARK_GAP * unit(own_goal - marked)
-        target = np.where(mark[:, None], goal_side, target)
-        guard = own_goal + 1.0 * unit(nan_to_zero(ball) - own_goal)
-        guard[:, 1] = np.clip(guard[:, 1], -wm.field.goal_width / 2, wm.field.goal_width / 2)
-        target = np.where(keeper[:, None], guard, target)
-        target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
-        drive = goto_drive(m, pos, vel, target)
         # the first to the ball runs to where it can meet it; near it, decides what to do with it
-        drive = np.where(first[:, None], goto_drive(m, pos, vel, point), drive)
+        drive = np.where(first[:, None], to_point, drive)
         kick = np.zeros((n, 2))
         kick_mask = np.zeros(n, bool)
         close = first & (norm(wm.ball_rel) < DECIDE)
@@ -260,6 +236,50 @@ class PaperTeam:
             catch=catch,
             say=wm.say(self.cycle),
         )
+
+    def _support(self, ball: np.ndarray, point: np.ndarray, when: np.ndarray):
+        """Before anyone decides on the ball: whether each agent sees a team-mate who reaches the ball's
+        interception point (`point` at `when`) FIRST_MARGIN sooner from rest (A,); its drive to its place
+        (A, 3): the shape around the ball (`ball`, team frame), defenders marking in their own half,
+        the keeper guarding the goal; and its drive to `point` (A, 3). By `soccer.kernels.support`
+        where it runs (the same numbers)."""
+        wm, m = self.wm, self.wm.model
+        n, pos, vel, known = len(ball), wm.pos, wm.vel, wm.ball.known
+        compiled = kernels()
+        if compiled is not None:
+            sooner, drive, to_point = np.empty(n, bool), np.empty((n, 3)), np.empty((n, 3))
+            beliefs = (wm.mates_rel, wm.mates_seen, wm.opps_rel, wm.opps_seen)
+            args = [arg(pos), arg(vel), arg(ball), arg(known, bool), arg(wm.unum, np.int64), arg(self.places)]
+            args += [arg(b, bool if b.dtype == bool else float) for b in beliefs] + [arg(point), arg(when)]
+            field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP])
+            motion = np.array([m.tau_A, m.v_AT, m.coefficients.xi_A, m.coefficients.F_dmax, m.cycle])
+            compiled.support(*args, SHAPE, field, motion, drive, to_point, sooner)
+            return sooner, drive, to_point
+        mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
+        sooner = m.can_reach(mates, np.zeros_like(mates), point[:, None], (when - FIRST_MARGIN)[:, None])
+        keeper, hl = wm.unum == 1, wm.half[0]
+        own_goal = np.array([-hl, 0.0])
+        defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
+        shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
+        target = np.column_stack([ball[:, 0] + shape[:, 0], shape[:, 1]])
+        # defenders in their half, before the goal; forwards not beyond the ball in the opponent half
+        low = np.where(defender, -hl + 2.0, np.where(forward, -0.4 * hl, -0.6 * hl))
+        high = np.where(defender, -5.0, np.where(forward, np.maximum(ball[:, 0], 0.0), 0.6 * hl))
+        target[:, 0] = np.clip(target[:, 0], low, np.maximum(high, low))
+        target = np.where(known[:, None], target, self.places)
+        defender &= known & (ball[:, 0] < 0)
+        opp = pos[:, None] + wm.opps_rel
+        near = np.where(wm.opps_seen, norm(nan_to_zero(opp) - self.places[:, None]), np.inf)
+        k = near.argmin(axis=1)
+        marked = opp[np.arange(n), k]
+        mark = defender & np.isfinite(near.min(axis=1)) & (near.min(axis=1) < 15.0)
+        goal_side = marked + MARK_GAP * unit(own_goal - marked)
+        target = np.where(mark[:, None], goal_side, target)
+        guard = own_goal + 1.0 * unit(nan_to_zero(ball) - own_goal)
+        guard[:, 1] = np.clip(guard[:, 1], -wm.field.goal_width / 2, wm.field.goal_width / 2)
+        target = np.where(keeper[:, None], guard, target)
+        target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
+        return sooner.any(axis=1), goto_drive(m, pos, vel, target), goto_drive(m, pos, vel, point)
 
     def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as
