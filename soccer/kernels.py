@@ -12,6 +12,7 @@ log10 may differ from libm's in the last bit.
   every agent's ball, its prediction, its sightings and its update, one agent at a time;
 - `support`: the part of `soccer.agent.paper_team.PaperTeam._decide` before anyone decides on the ball:
   who has a team-mate sooner at the ball, and every agent's drive to its place and to the ball;
+- `kick_to`: `soccer.agent.skills.kick_to_commands`'s drives and kicks;
 - `intercept`: `soccer.agent.skills.intercept` for arrays of agents (A, 2): the ball's path of eq. (29),
   the first point of it an agent reaches in time by eq. (11), else the rest point and the time to it by
   Newton's method (`MotionModel.can_reach`, `time_to_reach`), stopping at the first point reached.
@@ -378,61 +379,75 @@ def support(
         _goto(px, py, vx, vy, point[a, 0], point[a, 1], tau_A, xi_A, F_dmax, cycle, point_drive, a)
 
 
+@nb.njit(cache=True, error_model="numpy")
+def kick_to(pos, vel, ball, target, cos_tolerance, radii, motion, drive, kick):
+    """`skills.kick_to_commands`'s drives (A, 3) and kick mask (A,) for A agents at pos, moving at vel,
+    kicking the ball at `ball` towards `target` (A, 2): kick when in reach and aligned within the
+    tolerance (its cosine), else run behind the ball (round it when in front). radii: the agent's
+    radius minus the ball's, the kick reach, the spot's distance behind the ball; motion: tau_A, v_AT
+    (unused), xi_A, F_dmax, the cycle."""
+    tau_A, xi_A, F_dmax, cycle = motion[0], motion[2], motion[3], motion[4]
+    for a in range(pos.shape[0]):
+        px, py, bx, by = pos[a, 0], pos[a, 1], ball[a, 0], ball[a, 1]
+        ux, uy = _unit(target[a, 0] - bx, target[a, 1] - by)
+        tx, ty = bx - px, by - py
+        dist = math.sqrt(tx * tx + ty * ty)
+        wx, wy = _unit(tx, ty)
+        k = math.hypot(dist, radii[0]) <= radii[1] and wx * ux + wy * uy >= cos_tolerance
+        kick[a] = k
+        if k:
+            drive[a, 0] = drive[a, 1] = drive[a, 2] = 0.0
+            continue
+        qx, qy = px - bx, py - by
+        if qx * ux + qy * uy > -0.1:  # in front of the ball: round it, on the side it stands
+            sx, sy = -uy, ux
+            if not qx * sx + qy * sy >= 0:
+                sx, sy = -sx, -sy
+            gx, gy = bx + sx * 0.6 - ux * 0.3, by + sy * 0.6 - uy * 0.3
+        else:  # behind_ball
+            gx, gy = bx - ux * radii[2], by - uy * radii[2]
+        _goto(px, py, vel[a, 0], vel[a, 1], gx, gy, tau_A, xi_A, F_dmax, cycle, drive, a)
+
+
 def warm() -> None:
-    """Compile (or load from the cache) every kernel, on a small input."""
+    """Compile (or load from the cache) every kernel, on one agent of the types a game gives it
+    (`soccer.compiled.arg`: C-contiguous, writable; float64, int64 and bool)."""
+    f1, f2, f3, yes, i1 = np.zeros(1), np.zeros((1, 2)), np.zeros((1, 3)), np.ones(1, bool), np.ones(1, np.int64)
+    rel, cov, x, P = np.zeros((1, 1, 2)), np.tile(np.eye(2), (1, 1, 1)), np.zeros((1, 4)), np.tile(np.eye(4), (1, 1, 1))
     wire_round(np.ones(2), np.empty(2))
-    one, pos = np.zeros(1), np.zeros((1, 3))
     vision(
-        pos,
-        pos,
-        one,
-        one,
-        np.zeros(1, np.int64),
+        f3,
+        f3,
+        f1,
+        f1,
+        i1 - 1,
         np.zeros((3, 1, 1)),
         np.zeros(3),
         np.ones(3),
         np.empty((1, 1, 3)),
         np.empty((1, 1), bool),
     )
-    z = np.zeros((1, 2))
-    intercept(z, z, z, z, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
-    hear(
-        np.zeros(1, np.int64),
-        np.zeros(1),
-        np.zeros(1, np.int64),
-        np.zeros((1, 2)),
-        pos,
-        one,
-        50.0,
-        0.4,
-        np.empty((1, 2), np.int64),
-        np.empty((1, 2)),
-    )
-    x, P, R = np.zeros((1, 4)), np.tile(np.eye(4), (1, 1, 1)), np.tile(np.eye(2), (1, 1, 1))
+    hear(i1 - 1, f1, i1 - 1, np.zeros((1, 2)), f3, f1 + 1, 50.0, 0.4, np.empty((1, 2), np.int64), np.empty((1, 2)))
     ball_predict(x, P, 0.1, 0.9, np.eye(4), np.empty((1, 4)), np.empty((1, 4, 4)))
-    yes, pan = np.ones(1, bool), np.zeros(1)
-    ball_sighting(
-        np.ones((1, 3)), yes, z, pan, pan, R, pan, pan, np.ones(3), np.empty((1, 2)), np.empty((1, 2, 2)), z.copy()
-    )
-    ball_observe(x, P, np.zeros(1), z, yes, R, 11.8, 25.0)
-    rel, unum, out = np.zeros((1, 1, 2)), np.ones(1, np.int64), np.empty((1, 3))
+    ball_sighting(np.ones((1, 3)), yes, f2, f1, f1, cov, f1, f1, np.ones(3), np.empty((1, 2)), cov.copy(), f2.copy())
+    ball_observe(x, P, f1.copy(), f2, yes, cov, 11.8, 25.0)
+    intercept(f2, f2, f2, f2, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
+    kick_to(f2, f2, f2, f2, 0.9, np.ones(3), np.ones(5), np.empty((1, 3)), yes.copy())
+    beliefs = (rel, yes[:, None], rel, yes[:, None])
     support(
-        z,
-        z,
-        z,
+        f2,
+        f2,
+        f2,
         yes,
-        unum,
-        z,
-        rel,
-        yes[:, None],
-        rel,
-        yes[:, None],
-        z,
-        pan,
+        i1,
+        f2,
+        *beliefs,
+        f2,
+        f1,
         np.zeros((10, 2)),
         np.ones(5),
         np.ones(5),
-        out,
-        out.copy(),
+        f3.copy(),
+        f3.copy(),
         yes.copy(),
     )

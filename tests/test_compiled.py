@@ -44,7 +44,7 @@ def test_the_compiled_rounding_is_the_reference_bit_for_bit(monkeypatch):
     assert np.array_equal(wire_round(view), got[::2], equal_nan=True)
 
 
-# in a portable process: the intercept skill by both backends on 5,000 random agents, and the rounding
+# in a portable process: the intercept and kick_to skills by both backends on 5,000 random agents
 INTERCEPT = """
 import os, numpy as np
 from soccer.agent.motion import MotionModel
@@ -61,13 +61,23 @@ out = []
 for backend in ("numpy", "numba"):
     os.environ["SOCCER3D_KERNELS"] = backend
     out.append([intercept(m, pos, vel, ball, bvel, step=s) for s in (0.1, 0.05)])
+# and kick_to's commands for agents around the ball (some on it, some aiming at the ball itself)
+from soccer.agent.skills import kick_to_commands
+near, ball = rng.normal(0, 0.5, (n, 2)), rng.normal(0, 0.5, (n, 2))
+target, power = rng.normal(0, 20, (n, 2)), rng.uniform(1, 100, n)
+ball[:50], target[50:100] = near[:50], ball[50:100]
+kicks = []
+for backend in ("numpy", "numba"):
+    os.environ["SOCCER3D_KERNELS"] = backend
+    kicks.append(kick_to_commands(m, near, vel, ball, target, power, 0.05))
 same = all(np.array_equal(a, b, equal_nan=True) for x, y in zip(*out) for a, b in zip(x, y))
+same &= all(np.array_equal(a, b, equal_nan=True) for a, b in zip(*kicks))
 reached = np.isfinite(out[0][0][1]).mean()
 print(same, reached)
 """
 
 
-def test_the_compiled_intercept_is_the_reference_bit_for_bit_in_the_portable_mode():
+def test_the_compiled_skills_are_the_reference_bit_for_bit_in_the_portable_mode():
     r = subprocess.run(
         [sys.executable, "-m", "soccer.portable", sys.executable, "-c", INTERCEPT],
         capture_output=True,

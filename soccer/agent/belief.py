@@ -70,7 +70,8 @@ class Belief:
         )
         heard = self._heard(p)
         take = ~self.ball_seen & (self.ball.age > HEARD_AFTER) & np.isfinite(heard[:, 0])
-        self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
+        if take.any():
+            self.ball.observe_position(heard, take, np.tile(HEARD_SIGMA**2 * np.eye(2), (len(p), 1, 1)))
         # the ball as seen (more precise than a difference of two estimates), else as believed
         self.ball_rel = np.where(self.ball_seen[:, None], seen_rel, self.ball.position - self.pos)
         # every player it sees (A, P, 2), as team-mates and as opponents (NaN for the others)
@@ -84,15 +85,13 @@ class Belief:
         """The ball's position (A, 2) a team-mate said, NaN where none did."""
         out = np.full((len(p), 2), np.nan)
         texts = p.hear_message[:, OWN]
+        said: dict[str, tuple[float, float] | None] = {}  # a message is heard by many: read each once
         for i in np.flatnonzero((texts != "") & ~p.hear_self[:, OWN]):
             text = texts[i]
-            if text.startswith("b"):
-                try:
-                    x, y = (float(v) for v in text[1:].split(","))
-                except ValueError:
-                    continue
-                if math.isfinite(x) and math.isfinite(y):
-                    out[i] = (x, y)
+            if text not in said:
+                said[text] = _ball_said(text)
+            if said[text] is not None:
+                out[i] = said[text]
         return out
 
     def say(self, cycle: int) -> np.ndarray:
@@ -103,3 +102,14 @@ class Belief:
             for i in np.flatnonzero(self.ball_seen):
                 out[i] = f"b{b[i, 0]:.1f},{b[i, 1]:.1f}"
         return out
+
+
+def _ball_said(text: str) -> tuple[float, float] | None:
+    """The ball's position a message "b<x>,<y>" says, or None for any other text."""
+    if not text.startswith("b"):
+        return None
+    try:
+        x, y = (float(v) for v in text[1:].split(","))
+    except ValueError:
+        return None
+    return (x, y) if math.isfinite(x) and math.isfinite(y) else None

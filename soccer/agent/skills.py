@@ -76,7 +76,12 @@ def kick_power_for(model: MotionModel, distance, arrive_speed=0.0):
 def behind_ball(model: MotionModel, ball, target, gap: float = 0.02):
     """Where to stand to kick the ball towards `target`: on the line, just out of contact."""
     ball, target = np.asarray(ball, float), np.asarray(target, float)
-    return ball - unit(target - ball) * (model.agent_radius + model.ball_radius + gap)
+    return ball - unit(target - ball) * _behind(model, gap)
+
+
+def _behind(model: MotionModel, gap: float = 0.02) -> float:
+    """How far behind the ball's centre `behind_ball` stands the agent's."""
+    return model.agent_radius + model.ball_radius + gap
 
 
 def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)) -> Actions:
@@ -91,6 +96,18 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float 
 def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
     """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
+    compiled = kernels()
+    if (
+        compiled is not None
+        and pos.ndim == 2
+        and pos.shape[1] == 2
+        and pos.shape == vel.shape == ball.shape == target.shape
+    ):
+        drive, kick = np.empty((len(pos), 3)), np.empty(len(pos), bool)  # the same numbers, by soccer.kernels
+        radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model)])
+        motion = np.array([model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle])
+        compiled.kick_to(arg(pos), arg(vel), arg(ball), arg(target), math.cos(tolerance), radii, motion, drive, kick)
+        return drive, _kicks(power, kick.shape), kick
     u = unit(target - ball)
     to_ball = ball - pos
     dist = norm(to_ball)
@@ -105,8 +122,13 @@ def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, toleranc
     detour = ball + side * 0.6 - u * 0.3
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
     drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))
-    power = np.broadcast_to(np.asarray(power, float), kick.shape)
-    return drive, np.stack([np.zeros_like(power), power], axis=-1), kick
+    return drive, _kicks(power, kick.shape), kick
+
+
+def _kicks(power, shape) -> np.ndarray:
+    """Flat kicks (..., 2) of `power` for agents of `shape`."""
+    power = np.broadcast_to(np.asarray(power, float), shape)
+    return np.stack([np.zeros_like(power), power], axis=-1)
 
 
 def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0, step: float = 0.05):

@@ -23,7 +23,9 @@ from soccer.tools.tournament import Settings, run_tournament
 pytestmark = pytest.mark.slow
 
 # matches of a few seconds each, so that a worker can be killed in the middle of one
-POLICIES, SEEDS, LONGER = ["fnb", "chaser"], [0, 1], Settings(half=20.0, players=2)
+# matches long enough to be killed mid-match: 2 v 2, 2 x 60 s, about 0.7 s each on a fast core (0.24 s at 2 x 20 s:
+# over before the killer's 0.3 s)
+POLICIES, SEEDS, LONGER = ["fnb", "chaser"], [0, 1], Settings(half=60.0, players=2)
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +59,8 @@ def _processes(match) -> list[int]:
 
 
 def _kill_one_mid_match(workers, within: float = 120.0) -> bool:
-    """SIGKILL one of the processes `workers()` lists once it has played for 0.3 s (a match takes
-    seconds); whether one was killed."""
+    """SIGKILL one of the processes `workers()` lists once it has played for 0.3 s (a match of LONGER
+    takes longer); whether one was killed."""
     deadline = time.monotonic() + within
     while time.monotonic() < deadline:
         for pid in workers():
@@ -111,7 +113,7 @@ def test_a_killed_ray_worker_is_played_again_and_counted_once(tmp_path, calm, ra
     `calm` table are): Ray plays the killed worker's match again, its note of the loss goes to stderr, the
     JSON to stdout."""
     address = ray.ray.get_runtime_context().gcs_address
-    args = ["--native", "tournament", "--policies", ",".join(POLICIES), "--seeds", "2", "--half", "20"]
+    args = ["--native", "tournament", "--policies", ",".join(POLICIES), "--seeds", "2", "--half", f"{LONGER.half:g}"]
     args += ["--players", "2", "--backend", "ray", "--address", address, "--out", tmp_path, "--json"]
     proc = soccer_process(args, tmp_path)
     busy = lambda: _processes(lambda pid, parent, cmd: cmd.startswith(b"ray::play_match"))  # noqa: E731
