@@ -13,6 +13,19 @@ from soccer.protocol.precision import wire_round
 
 pytest.importorskip("numba")
 
+
+def portable(script: str) -> list[str]:
+    """What `script` prints, run in a portable process, split into words."""
+    r = subprocess.run(
+        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    return r.stdout.split()
+
+
 EDGES = [0.0, -0.0, np.nan, np.inf, -np.inf, 1e-300, -5e-17, 5e17, 123456.5, 0.5, 99999.95, 999999.5, 1e-16, 1e17]
 
 
@@ -78,14 +91,7 @@ print(same, reached)
 
 
 def test_the_compiled_skills_are_the_reference_bit_for_bit_in_the_portable_mode():
-    r = subprocess.run(
-        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", INTERCEPT],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=True,
-    )
-    same, reached = r.stdout.split()
+    same, reached = portable(INTERCEPT)
     assert same == "True"
     assert float(reached) > 0.9  # the agents' times are numbers (the NaN balls aside), not all refused
 
@@ -117,14 +123,7 @@ print(same, sum(int(s.sum()) for _, s in out[0]))
 
 
 def test_the_compiled_vision_is_the_reference_bit_for_bit_in_the_portable_mode():
-    r = subprocess.run(
-        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", VISION],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=True,
-    )
-    same, sightings = r.stdout.split()
+    same, sightings = portable(VISION)
     assert same == "True" and int(sightings) > 10_000  # 40 cycles of 22 agents seeing about half the 41 objects
 
 
@@ -154,14 +153,7 @@ print(same, int(np.isfinite(out[0][-1][0][:, 0]).sum()))
 
 
 def test_the_compiled_ball_filter_and_decisions_are_the_reference_bit_for_bit_in_the_portable_mode():
-    r = subprocess.run(
-        [sys.executable, "-m", "soccer.portable", sys.executable, "-c", BALL],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=True,
-    )
-    same, knowing = r.stdout.split()
+    same, knowing = portable(BALL)
     assert same == "True" and int(knowing) >= 6  # most of the agents have seen the ball by then
 
 

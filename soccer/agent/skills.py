@@ -96,13 +96,8 @@ def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float 
 def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
     """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
-    compiled = kernels()
-    if (
-        compiled is not None
-        and pos.ndim == 2
-        and pos.shape[1] == 2
-        and pos.shape == vel.shape == ball.shape == target.shape
-    ):
+    compiled = kernels() if _agents(pos, vel, ball, target) else None
+    if compiled is not None:
         drive, kick = np.empty((len(pos), 3)), np.empty(len(pos), bool)  # the same numbers, by soccer.kernels
         radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model)])
         motion = np.array([model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle])
@@ -125,6 +120,12 @@ def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, toleranc
     return drive, _kicks(power, kick.shape), kick
 
 
+def _agents(*arrays) -> bool:
+    """Whether `arrays` are all (A, 2), one row per agent: what the compiled skills take."""
+    shape = arrays[0].shape
+    return len(shape) == 2 and shape[1] == 2 and all(a.shape == shape for a in arrays)
+
+
 def _kicks(power, shape) -> np.ndarray:
     """Flat kicks (..., 2) of `power` for agents of `shape`."""
     power = np.broadcast_to(np.asarray(power, float), shape)
@@ -137,13 +138,8 @@ def intercept(model: MotionModel, pos, vel, ball, ball_vel, horizon: float = 6.0
     the ball's rest point and the time to reach it."""
     pos, vel, ball, ball_vel = (arg(a) for a in (pos, vel, ball, ball_vel))
     times = np.arange(0.0, horizon + step / 2, step)  # (T,)
-    compiled = kernels()
-    if (
-        compiled is not None
-        and pos.ndim == 2
-        and pos.shape[1] == 2
-        and pos.shape == vel.shape == ball.shape == ball_vel.shape
-    ):
+    compiled = kernels() if _agents(pos, vel, ball, ball_vel) else None
+    if compiled is not None:
         point, when = np.empty(pos.shape), np.empty(len(pos))  # the same numbers, by soccer.kernels
         compiled.intercept(pos, vel, ball, ball_vel, times, model.tau_A, model.v_AT, model.tau_B, point, when)
         return point, when
