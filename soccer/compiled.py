@@ -24,11 +24,9 @@ def backend() -> str:
         raise ValueError(f"SOCCER3D_KERNELS must be 'numpy' or 'numba', got {chosen!r}")
     if chosen == "numpy":
         return "numpy"
-    try:
-        _loaded()
-    except ImportError:
+    if _loaded() is None:
         if chosen == "numba":
-            raise
+            raise ImportError("SOCCER3D_KERNELS is 'numba', but numba is not installed (the fast extra)")
         return "numpy"
     return "numba"
 
@@ -46,8 +44,11 @@ def kernels():
 
 @functools.cache
 def _loaded():
-    from . import kernels as module
-
+    """`soccer.kernels`, warmed, once per process; None where numba is not installed (asked once)."""
+    try:
+        from . import kernels as module
+    except ImportError:
+        return None
     module.warm()
     return module
 

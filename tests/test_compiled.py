@@ -2,6 +2,7 @@
 them: bit for bit in the portable mode (where a game must play the same with either), and for the
 rounding natively too."""
 
+import os
 import subprocess
 import sys
 
@@ -190,6 +191,27 @@ def test_a_game_compiles_nothing_beyond_what_warm_compiles(monkeypatch):
     assert len(before) >= 7 and all(v >= 1 for v in before.values())
     run_match(match_config(10.0, GameConfig.draw(3)), progress=False)
     assert {n: len(getattr(kernels, n).signatures) for n in names} == before
+
+
+def test_without_numba_the_references_play():
+    """Where numba is missing a game plays on the numpy references (numba looked for once); asking for
+    the kernels then says what is missing."""
+    script = (
+        "import sys; sys.modules['numba'] = None\n"  # import numba raises ImportError
+        "from soccer import compiled\n"
+        "from soccer.sim.config import GameConfig\n"
+        "from soccer.tools.match import match_config, run_match\n"
+        "r = run_match(match_config(2.0, GameConfig.draw(1)), progress=False)\n"
+        "import os; os.environ['SOCCER3D_KERNELS'] = 'numba'\n"
+        "try:\n    compiled.backend()\nexcept ImportError as e:\n    print(str(e).replace(' ', '_'))\n"
+        "del os.environ['SOCCER3D_KERNELS']\n"
+        "print(compiled.load(), r['complete'])\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("SOCCER3D_KERNELS", "SOCCER3D_LOCALIZATION")}
+    run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    why, backend, complete = run.stdout.split()
+    assert "numba_is_not_installed" in why and backend == "numpy" and complete == "True"
 
 
 def test_the_backend_is_chosen_by_its_variable(monkeypatch):
