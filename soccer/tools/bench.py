@@ -418,6 +418,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
             "look_at_ball",
         )
     ]
+    from ..compiled import backend as compiled_backend
     from ..compiled import load
 
     backend = load()  # numba's import and the kernels' load, before any timing
@@ -459,6 +460,7 @@ def bench_match(half: float = 300.0, seed: int = 0, left: str = "fnb", right: st
         "cycle_us": {layer: t / cycles * 1e6 for layer, t in timers.total.items()},
         "cycle_share": {layer: t / sum(timers.total.values()) for layer, t in timers.total.items()},
         "localization_backend": backend,
+        "kernels_backend": compiled_backend(),  # soccer's kernels (soccer.compiled), or their numpy references
         "cycle_us_note": "one 0.2 s cycle of a recorded run timed by layer (the timers add a little; the speeds "
         "above are of runs without them); world excludes "
         "perception; checks: building Actions and Percepts; match loop: the driver's scoring and counting",

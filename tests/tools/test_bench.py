@@ -14,6 +14,7 @@ def test_the_match_benchmark_times_every_layer_of_a_short_match():
     assert all(v > 0 for v in r["cycle_us"].values())
     assert sum(r["cycle_share"].values()) == pytest.approx(1.0)
     assert r["sim_seconds_per_wall_second"] > 0 and r["world_alone_sim_seconds_per_wall_second"] > 0
+    assert r["kernels_backend"] in ("numba", "numpy") and r["localization_backend"] in ("numba", "numpy")
     # the recorded speed is the median of its own untimed plays, as the unrecorded one is
     assert len(r["with_recording_sim_seconds_per_wall_second_rounds"]) == 2
     assert r["with_recording_sim_seconds_per_wall_second"] == pytest.approx(
