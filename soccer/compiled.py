@@ -1,7 +1,8 @@
 """Which compiled loops a process uses, and loading them where a Ctrl-C can wait.
 
-Soccer's kernels (`soccer.kernels`: the text's rounding and the intercept skill) run where numba is
-installed (the `fast` extra), unless SOCCER3D_KERNELS is "numpy", which keeps their numpy references;
+Soccer's kernels (`soccer.kernels`: perception and hearing, the ball's filter, the team's positioning,
+the intercept and kick skills, the text's rounding) run where numba is installed (the `fast` extra),
+unless SOCCER3D_KERNELS is "numpy", which keeps their numpy references;
 the localization's kernel has its own switch (SOCCER3D_LOCALIZATION, `localization.mcl`). Either way a
 game in the portable mode plays the same.
 """

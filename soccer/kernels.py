@@ -32,13 +32,13 @@ RAD_TO_DEG, DEG_TO_RAD = 180.0 / math.pi, math.pi / 180.0  # np.degrees and np.r
 
 @nb.njit(inline="always", error_model="numpy")
 def _maximum(a, b):
-    """np.maximum of two floats (NaN if a is NaN; b is never NaN here)."""
+    """np.maximum of two floats (NaN if either is)."""
     return a if (a >= b or a != a) else b
 
 
 @nb.njit(inline="always", error_model="numpy")
 def _minimum(a, b):
-    """np.minimum of two floats (NaN if a is NaN; b is never NaN here)."""
+    """np.minimum of two floats (NaN if either is)."""
     return a if (a <= b or a != a) else b
 
 
@@ -136,11 +136,20 @@ def _time_to_reach(px, py, vx, vy, tx, ty, tau_A, v_AT):
     return _maximum(t, 0.0)
 
 
+@nb.njit(inline="always", error_model="numpy")
+def _reaches(px, py, vx, vy, tx, ty, t, decay, tau_A, v_AT):
+    """`MotionModel.can_reach` of one agent at (px, py) moving at (vx, vy): at (tx, ty) by time t, decay
+    being 1 - exp(-t / tau_A)."""
+    dx, dy = tx - px, ty - py
+    dist = math.sqrt(dx * dx + dy * dy)
+    v = _minimum((vx * dx + vy * dy) / _maximum(dist, 1e-12), v_AT)
+    return v_AT * t + tau_A * (v - v_AT) * decay >= dist
+
+
 @nb.njit(cache=True, error_model="numpy")
 def intercept(pos, vel, ball, ball_vel, times, tau_A, v_AT, tau_B, point, when):
     """`skills.intercept` for A agents: pos, vel, ball, ball_vel (A, 2), the path's times (T,); writes
     the points (A, 2) and the times (A,)."""
-    a_, tau = v_AT, tau_A
     for i in range(pos.shape[0]):
         px, py, vx, vy = pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1]
         bx, by = ball[i, 0], ball[i, 1]
@@ -150,10 +159,7 @@ def intercept(pos, vel, ball, ball_vel, times, tau_A, v_AT, tau_B, point, when):
             t = times[j]
             roll = 1 - math.exp(-t / tau_B)
             qx, qy = bx + sx * roll, by + sy * roll
-            dx, dy = qx - px, qy - py
-            dist = math.sqrt(dx * dx + dy * dy)
-            v = _minimum((vx * dx + vy * dy) / _maximum(dist, 1e-12), v_AT)
-            if a_ * t + tau * (v - a_) * (1 - math.exp(-t / tau)) >= dist:
+            if _reaches(px, py, vx, vy, qx, qy, t, 1 - math.exp(-t / tau_A), tau_A, v_AT):
                 point[i, 0], point[i, 1], when[i] = qx, qy, t
                 found = True
                 break
@@ -342,11 +348,7 @@ def support(
                 mx, my = px + mates_rel[a, j, 0], py + mates_rel[a, j, 1]
             else:
                 mx, my = px + 1e6, py + 1e6
-            dx, dy = point[a, 0] - mx, point[a, 1] - my
-            dist = math.sqrt(dx * dx + dy * dy)
-            v = _minimum((0.0 * dx + 0.0 * dy) / _maximum(dist, 1e-12), v_AT)
-            if v_AT * t + tau_A * (v - v_AT) * decay >= dist:
-                found = True
+            found |= _reaches(mx, my, 0.0, 0.0, point[a, 0], point[a, 1], t, decay, tau_A, v_AT)
         sooner[a] = found
         # the place in the shape
         u = unum[a]

@@ -54,6 +54,7 @@ from .skills import (
     kick_power_for,
     kick_to_commands,
     look_at_ball,
+    motion_terms,
 )
 
 SHOT_CHANCE = 0.3  # the estimated P(goal) of the best aim that makes a shot
@@ -252,8 +253,7 @@ class PaperTeam:
             args = [arg(pos), arg(vel), arg(ball), arg(known, bool), arg(wm.unum, np.int64), arg(self.places)]
             args += [arg(b, bool if b.dtype == bool else float) for b in beliefs] + [arg(point), arg(when)]
             field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP])
-            motion = np.array([m.tau_A, m.v_AT, m.coefficients.xi_A, m.coefficients.F_dmax, m.cycle])
-            compiled.support(*args, SHAPE, field, motion, drive, to_point, sooner)
+            compiled.support(*args, SHAPE, field, motion_terms(m), drive, to_point, sooner)
             return sooner, drive, to_point
         mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
         sooner = m.can_reach(mates, np.zeros_like(mates), point[:, None], (when - FIRST_MARGIN)[:, None])

@@ -100,8 +100,8 @@ def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, toleranc
     if compiled is not None:
         drive, kick = np.empty((len(pos), 3)), np.empty(len(pos), bool)  # the same numbers, by soccer.kernels
         radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model)])
-        motion = np.array([model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle])
-        compiled.kick_to(arg(pos), arg(vel), arg(ball), arg(target), math.cos(tolerance), radii, motion, drive, kick)
+        args = (arg(pos), arg(vel), arg(ball), arg(target), math.cos(tolerance), radii, motion_terms(model))
+        compiled.kick_to(*args, drive, kick)
         return drive, _kicks(power, kick.shape), kick
     u = unit(target - ball)
     to_ball = ball - pos
@@ -118,6 +118,11 @@ def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, toleranc
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
     drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))
     return drive, _kicks(power, kick.shape), kick
+
+
+def motion_terms(model: MotionModel) -> np.ndarray:
+    """What the compiled skills take of the motion model: tau_A, v_AT, xi_A, F_dmax and the cycle."""
+    return np.array([model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle])
 
 
 def _agents(*arrays) -> bool:

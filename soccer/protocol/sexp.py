@@ -187,14 +187,21 @@ def _vision_heads(objects: tuple[str, ...], teams: tuple[str, str]) -> tuple[str
     """The text of each vision row up to its numbers: ` (Ball (pol `, ` (Flag (id 1_l) (pol `, ..."""
     out = []
     for name in objects:
-        if name == "ball":
-            out.append(" (Ball (pol ")
-        elif name[0] in "FG" and len(name) == 3:
-            out.append(f" ({'Flag' if name[0] == 'F' else 'Goal'} (id {name[1]}_{name[2].lower()}) (pol ")
-        else:
-            side, unum = name.split("_")
-            out.append(f" (Player (team {teams[0 if side == 'left' else 1]}) (id {unum}) (pol ")
+        kind, team, ident = _row_key(name, teams)
+        parts = (f"(team {team}) " if team else "") + (f"(id {ident}) " if ident else "")
+        out.append(f" ({kind} {parts}(pol ")
     return tuple(out)
+
+
+def _row_key(name: str, teams: tuple[str, str]) -> tuple[str, str, str]:
+    """How a Vision row names the object `name` of the vision rows ("ball", "F1L", "left_7"): its kind, its
+    team's name and its id ("" where the row has none)."""
+    if name == "ball":
+        return "Ball", "", ""
+    if name[0] in "FG" and len(name) == 3:
+        return ("Flag" if name[0] == "F" else "Goal"), "", f"{name[1]}_{name[2].lower()}"
+    side, unum = name.split("_")
+    return "Player", teams[0 if side == "left" else 1], unum
 
 
 def serialize_percept(p: Percept, teams: tuple[str, str]) -> str:
@@ -348,18 +355,9 @@ def _fast_vision(text, objects, teams) -> tuple[int, np.ndarray, np.ndarray] | N
 
 @functools.lru_cache(maxsize=32)
 def _row_index(objects: tuple[str, ...], teams: tuple[str, str]) -> dict[tuple[str, str, str], int]:
-    """{(kind, team, id) as a Vision row writes them: row of `objects`}, for the ids `_vision_object` reads
-    as written (`Player`'s without leading zeros)."""
-    out = {}
-    for k, name in enumerate(objects):
-        if name == "ball":
-            out[("Ball", "", "")] = k
-        elif name[0] in "FG" and len(name) == 3:
-            out[("Flag" if name[0] == "F" else "Goal", "", f"{name[1]}_{name[2].lower()}")] = k
-        elif "_" in name:
-            side, unum = name.split("_")
-            out[("Player", teams[0 if side == "left" else 1], unum)] = k
-    return out
+    """{(kind, team, id) as a Vision row writes them (`_row_key`): row of `objects`}; ids as written, so a
+    Player's with a leading zero is not among them (the strict reader refuses it)."""
+    return {_row_key(name, teams): k for k, name in enumerate(objects)}
 
 
 def _percept(expressions: list[Expr], objects, teams, vision_seen=None) -> Percept:

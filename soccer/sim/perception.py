@@ -117,37 +117,40 @@ class Perception:
             t_game = np.array([t for _, _, t, _ in self._said])
             t_sim = np.array([t for *_, t in self._said])
             texts = np.array([m for _, m, _, _ in self._said], dtype=object)
+            first = np.full((n, 2), -1)  # the message each listener takes, per hear slot
             compiled = kernels()
             if compiled is not None:  # the same choice and numbers (soccer.kernels)
-                first = np.full((n, 2), -1)
                 args = (self.side, self._last_heard, arg(player_pos), self.team_sign, HEAR_RANGE, HEAR_INTERVAL - 1e-9)
                 compiled.hear(speakers, t_sim, *args, first, direction)
-                i, slot = np.nonzero(first >= 0)
-                m = first[i, slot]
-                time[i, slot], me[i, slot], message[i, slot] = t_game[m], speakers[m] == i, texts[m]
-                self._said = []
-                return time, direction, me, message
-            rel = player_pos[speakers, None, :2] - player_pos[None, :, :2]  # (M, A, 2) speaker - listener
-            dist = np.sqrt(np.sum(rel * rel, axis=2))
-            for team in (0, 1):
-                said = np.flatnonzero(self.side[speakers] == team)
-                if not len(said):
-                    continue
-                ok = (dist[said] <= HEAR_RANGE) & (
-                    t_sim[said, None] - self._last_heard[None, :, team] >= HEAR_INTERVAL - 1e-9
-                )
-                heard = ok.any(axis=0)
-                first = said[np.argmax(ok, axis=0)][heard]  # the first message each listener can take
-                i = np.flatnonzero(heard)
-                slot = np.where(self.side[i] == team, OWN, OPPONENTS)
-                time[i, slot] = t_game[first]
-                me[i, slot] = speakers[first] == i
-                r = rel[first, i] * self.team_sign[i, None]
-                direction[i, slot] = np.where(me[i, slot], np.nan, np.arctan2(r[:, 1], r[:, 0]))
-                message[i, slot] = texts[first]
-                self._last_heard[i, team] = t_sim[first]
+            else:
+                self._choose(speakers, t_sim, player_pos, first, direction)
+            i, slot = np.nonzero(first >= 0)
+            m = first[i, slot]
+            time[i, slot], me[i, slot], message[i, slot] = t_game[m], speakers[m] == i, texts[m]
         self._said = []
         return time, direction, me, message
+
+    def _choose(self, speakers, t_sim, player_pos, first, direction) -> None:
+        """`_hear`'s choice (the numpy reference of `soccer.kernels.hear`): per listener and speaker team
+        the first message said within range and 0.4 s after the last it took from that team, into
+        first (A, 2) (its index; -1 for none) and direction (A, 2); the listeners' last times updated."""
+        rel = player_pos[speakers, None, :2] - player_pos[None, :, :2]  # (M, A, 2) speaker - listener
+        dist = np.sqrt(np.sum(rel * rel, axis=2))
+        for team in (0, 1):
+            said = np.flatnonzero(self.side[speakers] == team)
+            if not len(said):
+                continue
+            ok = (dist[said] <= HEAR_RANGE) & (
+                t_sim[said, None] - self._last_heard[None, :, team] >= HEAR_INTERVAL - 1e-9
+            )
+            heard = ok.any(axis=0)
+            taken = said[np.argmax(ok, axis=0)][heard]  # the first message each listener can take
+            i = np.flatnonzero(heard)
+            slot = np.where(self.side[i] == team, OWN, OPPONENTS)
+            first[i, slot] = taken
+            r = rel[taken, i] * self.team_sign[i, None]
+            direction[i, slot] = np.where(speakers[taken] == i, np.nan, np.arctan2(r[:, 1], r[:, 0]))
+            self._last_heard[i, team] = t_sim[taken]
 
     def sense(
         self,

@@ -178,7 +178,8 @@ def test_predictions_follow_the_counts_after_every_fit():
         grown, whole = make().fit(X[:100], y[:100]), make().fit(X, y)
         first = grown.predict_proba(X)
         grown.partial_fit(X[100:], y[100:])
-        # the counts of two chunks are those of all, but for the order of their sums
+        # the counts of two chunks are those of all but for the order of their sums: each of 200 terms is off
+        # by at most 200 eps relative (4e-14), and a probability through log and exp by a few times that
         assert np.allclose(grown.predict_proba(X), whole.predict_proba(X), rtol=1e-12, atol=0)
         assert not np.allclose(first, whole.predict_proba(X), rtol=1e-6, atol=0)
         again = grown.fit(X[:100], y[:100]).predict_proba(X)  # a refit forgets the rest
