@@ -333,9 +333,11 @@ def support(
     drive to its place in the team's shape (by unum: `shape` (10, 2) around the ball, defenders marking
     the nearest opponent they see goal side, the keeper guarding its goal; `places` where the ball is
     unknown) into place_drive (A, 3), and to `point` into point_drive (A, 3), both `skills.goto_drive`.
-    field: half length, half width, goal width, first margin, mark gap; motion: tau_A, v_AT, xi_A,
-    F_dmax, the cycle."""
+    field: half length, half width, goal width, first margin, mark gap, and the attack's ahead, onside,
+    final width and midfielders' step up (`paper_team.AHEAD` ...); motion: tau_A, v_AT, xi_A, F_dmax,
+    the cycle."""
     hl, hw, gw, margin, gap = field[0], field[1], field[2], field[3], field[4]
+    ahead, onside, width, up = field[5], field[6], field[7], field[8]
     tau_A, v_AT, xi_A, F_dmax, cycle = motion[0], motion[1], motion[2], motion[3], motion[4]
     for a in range(pos.shape[0]):
         px, py, vx, vy = pos[a, 0], pos[a, 1], vel[a, 0], vel[a, 1]
@@ -352,12 +354,31 @@ def support(
         sooner[a] = found
         # the place in the shape
         u = unum[a]
-        defender, forward = u >= 2 and u <= 5, u >= 9
+        defender, forward, midfielder = u >= 2 and u <= 5, u >= 9, u >= 6 and u <= 8
         s = min(max(u - 2, 0), 9)
         bx, by = ball[a, 0], ball[a, 1]
+        attack = bx > 0
+        first, second = -math.inf, -math.inf  # the two furthest opponents it sees, by x
+        for j in range(opps_rel.shape[1]):
+            if opps_seen[a, j]:
+                ox = px + opps_rel[a, j, 0]
+                ox = 0.0 if ox != ox else ox
+                if ox > first:
+                    first, second = ox, first
+                elif ox > second:
+                    second = ox
+        line = _maximum(second if second > -math.inf else bx, bx)  # the offside line
+        tx = bx + shape[s, 0]
+        if forward and attack:
+            tx = _minimum(bx + ahead, line - onside)
+        if midfielder and attack:
+            tx = bx + (shape[s, 0] + up)
+        ty = shape[s, 1]
+        if forward and bx > 0.4 * hl:
+            ty = (0.0 if ty == 0 else (1.0 if ty > 0 else -1.0)) * width
         low = -hl + 2.0 if defender else (-0.4 * hl if forward else -0.6 * hl)
-        high = -5.0 if defender else (_maximum(bx, 0.0) if forward else 0.6 * hl)
-        tx, ty = _clip(bx + shape[s, 0], low, _maximum(high, low)), shape[s, 1]
+        high = (0.0 if attack else -5.0) if defender else (_maximum(line - onside, 0.0) if forward else 0.6 * hl)
+        tx = _clip(tx, low, _maximum(high, low))
         if not known[a]:
             tx, ty = places[a, 0], places[a, 1]
         if defender and known[a] and bx < 0:  # mark the nearest opponent it sees, goal side
@@ -382,13 +403,16 @@ def support(
 
 
 @nb.njit(cache=True, error_model="numpy")
-def kick_to(pos, vel, ball, target, cos_tolerance, radii, motion, drive, kick):
+def kick_to(pos, vel, ball, ball_vel, rolling, target, cos_tolerance, radii, motion, drive, kick):
     """`skills.kick_to_commands`'s drives (A, 3) and kick mask (A,) for A agents at pos, moving at vel,
     kicking the ball at `ball` towards `target` (A, 2): kick when in reach and aligned within the
-    tolerance (its cosine), else run behind the ball (round it when in front). radii: the agent's
-    radius minus the ball's, the kick reach, the spot's distance behind the ball; motion: tau_A, v_AT
-    (unused), xi_A, F_dmax, the cycle."""
-    tau_A, xi_A, F_dmax, cycle = motion[0], motion[2], motion[3], motion[4]
+    tolerance (its cosine), else run behind the ball (round it when in front); with `rolling`, behind
+    where the ball (moving at ball_vel) will be one cycle on, met there from within radii[3]. radii: the
+    agent's radius minus the ball's, the kick reach, the spot's distance behind the ball, the meeting
+    distance; motion: tau_A, v_AT (unused), xi_A, F_dmax, the cycle, tau_B."""
+    tau_A, xi_A, F_dmax, cycle, tau_B = motion[0], motion[2], motion[3], motion[4], motion[5]
+    ahead = 1 - math.exp(-cycle / tau_B)  # of the ball's rest displacement covered in a cycle (eq. 29)
+    decay = 1 - math.exp(-cycle / tau_A)
     for a in range(pos.shape[0]):
         px, py, bx, by = pos[a, 0], pos[a, 1], ball[a, 0], ball[a, 1]
         ux, uy = _unit(target[a, 0] - bx, target[a, 1] - by)
@@ -406,8 +430,19 @@ def kick_to(pos, vel, ball, target, cos_tolerance, radii, motion, drive, kick):
             if not qx * sx + qy * sy >= 0:
                 sx, sy = -sx, -sy
             gx, gy = bx + sx * 0.6 - ux * 0.3, by + sy * 0.6 - uy * 0.3
-        else:  # behind_ball
-            gx, gy = bx - ux * radii[2], by - uy * radii[2]
+            _goto(px, py, vel[a, 0], vel[a, 1], gx, gy, tau_A, xi_A, F_dmax, cycle, drive, a)
+            continue
+        gx, gy = bx - ux * radii[2], by - uy * radii[2]  # behind_ball
+        if rolling:
+            gx, gy = gx + tau_B * ball_vel[a, 0] * ahead, gy + tau_B * ball_vel[a, 1] * ahead
+            ex, ey = gx - px, gy - py
+            if math.sqrt(ex * ex + ey * ey) <= radii[3]:  # skills.meet_drive
+                cx, cy = px + tau_A * vel[a, 0] * decay, py + tau_A * vel[a, 1] * decay
+                fx = xi_A * (gx - cx) / (cycle - tau_A * decay)
+                fy = xi_A * (gy - cy) / (cycle - tau_A * decay)
+                scale = _minimum(1.0, F_dmax / _maximum(math.sqrt(fx * fx + fy * fy), 1e-300))
+                drive[a, 0], drive[a, 1], drive[a, 2] = fx * scale / F_dmax * 100.0, fy * scale / F_dmax * 100.0, 0.0
+                continue
         _goto(px, py, vel[a, 0], vel[a, 1], gx, gy, tau_A, xi_A, F_dmax, cycle, drive, a)
 
 
@@ -434,7 +469,7 @@ def warm() -> None:
     ball_sighting(np.ones((1, 3)), yes, f2, f1, f1, cov, f1, f1, np.ones(3), np.empty((1, 2)), cov.copy(), f2.copy())
     ball_observe(x, P, f1.copy(), f2, yes, cov, 11.8, 25.0)
     intercept(f2, f2, f2, f2, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
-    kick_to(f2, f2, f2, f2, 0.9, np.ones(3), np.ones(5), np.empty((1, 3)), yes.copy())
+    kick_to(f2, f2, f2, f2, True, f2, 0.9, np.ones(4), np.ones(6), np.empty((1, 3)), yes.copy())
     beliefs = (rel, yes[:, None], rel, yes[:, None])
     support(
         f2,
@@ -447,8 +482,8 @@ def warm() -> None:
         f2,
         f1,
         np.zeros((10, 2)),
-        np.ones(5),
-        np.ones(5),
+        np.ones(9),
+        np.ones(6),
         f3.copy(),
         f3.copy(),
         yes.copy(),

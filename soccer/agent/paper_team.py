@@ -16,8 +16,11 @@ Decisions (`PaperTeam.act`, per agent):
   worst-case P(SUCCESS) by the classifier (`decision`) reaches `pass_threshold` (a random team-mate for
   the random team); else dribble towards the goal (the keeper clears upfield instead);
 - the others keep their formation place, shifted with the ball; defenders in their own half mark the
-  nearest opponent they see, goal side.
-Skills (`soccer.agent.skills`): goto, intercept, kick_to, dribble kicks, look_at_ball.
+  nearest opponent they see, goal side. With the ball in the opponent half the attack moves up: forwards
+  AHEAD of the ball but ONSIDE of the second-last opponent they see, the wide ones in to FINAL_WIDTH,
+  midfielders MID_UP nearer the ball, defenders up to the halfway line.
+Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to), dribble
+kicks, look_at_ball.
 
 Kicks of a decision are reported in `intents` (agent -> "pass", "shot", "dribble" or "clear") for the
 cycle they are commanded, so that a match can count passes and shots; a pass's decision in `passes`
@@ -57,7 +60,7 @@ from .skills import (
     motion_terms,
 )
 
-SHOT_CHANCE = 0.3  # the estimated P(goal) of the best aim that makes a shot
+SHOT_CHANCE = 0.15  # the estimated P(goal) of the best aim that makes a shot
 SHOT_ALIGN = math.radians(3.0)  # how far off the line to its aim the ball may be for a shot
 KEEPER_OUT = 1.0  # m before its goal line where a keeper the shooter does not see is assumed to stand
 DIRECTION_SIGMA = Noise().kick_direction_rad  # a kick's direction noise (Table 1), which the agents know
@@ -84,6 +87,11 @@ SHAPE = np.array(
         [-1.0, 20.0],
     ]
 )
+# in the opponent half (the ball beyond the halfway line) the attack moves up:
+AHEAD = 8.0  # m: forwards run this far ahead of the ball ...
+ONSIDE = 1.0  # m ... but stay this far behind the second-last opponent they see (the offside line)
+FINAL_WIDTH = 10.0  # m: with the ball beyond 0.4 of the half, the wide forwards come in to this far from the middle
+MID_UP = 4.0  # m: midfielders this much nearer the ball; defenders up to the halfway line
 MARK_GAP = 1.0  # m goal side of the marked opponent
 FREE = 6.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
 RUN = 3.0  # m ... kicking it this far ahead each time
@@ -252,7 +260,8 @@ class PaperTeam:
             beliefs = (wm.mates_rel, wm.mates_seen, wm.opps_rel, wm.opps_seen)
             args = [arg(pos), arg(vel), arg(ball), arg(known, bool), arg(wm.unum, np.int64), arg(self.places)]
             args += [arg(b, bool if b.dtype == bool else float) for b in beliefs] + [arg(point), arg(when)]
-            field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP])
+            attack = (AHEAD, ONSIDE, FINAL_WIDTH, MID_UP)
+            field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP, *attack])
             compiled.support(*args, SHAPE, field, motion_terms(m), drive, to_point, sooner)
             return sooner, drive, to_point
         mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
@@ -260,15 +269,26 @@ class PaperTeam:
         keeper, hl = wm.unum == 1, wm.half[0]
         own_goal = np.array([-hl, 0.0])
         defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
+        midfielder = (wm.unum >= 6) & (wm.unum <= 8)
         shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
-        target = np.column_stack([ball[:, 0] + shape[:, 0], shape[:, 1]])
-        # defenders in their half, before the goal; forwards not beyond the ball in the opponent half
+        bx, attack = ball[:, 0], ball[:, 0] > 0
+        # the offside line: the second-last opponent it sees, or the ball if that is further or unseen
+        opp = pos[:, None] + wm.opps_rel
+        xs = np.sort(np.where(wm.opps_seen, nan_to_zero(opp[..., 0]), -np.inf), axis=1)
+        second = xs[:, -2] if xs.shape[1] >= 2 else np.full(n, -np.inf)
+        line = np.maximum(np.where(np.isfinite(second), second, bx), bx)
+        x = bx + shape[:, 0]
+        x = np.where(forward & attack, np.minimum(bx + AHEAD, line - ONSIDE), x)
+        x = np.where(midfielder & attack, bx + (shape[:, 0] + MID_UP), x)
+        y = np.where(forward & (bx > 0.4 * hl), np.sign(shape[:, 1]) * FINAL_WIDTH, shape[:, 1])
+        target = np.column_stack([x, y])
+        # defenders in their half (up to the halfway line in attack), before the goal; forwards onside
         low = np.where(defender, -hl + 2.0, np.where(forward, -0.4 * hl, -0.6 * hl))
-        high = np.where(defender, -5.0, np.where(forward, np.maximum(ball[:, 0], 0.0), 0.6 * hl))
+        onside = np.maximum(line - ONSIDE, 0.0)
+        high = np.where(defender, np.where(attack, 0.0, -5.0), np.where(forward, onside, 0.6 * hl))
         target[:, 0] = np.clip(target[:, 0], low, np.maximum(high, low))
         target = np.where(known[:, None], target, self.places)
         defender &= known & (ball[:, 0] < 0)
-        opp = pos[:, None] + wm.opps_rel
         near = np.where(wm.opps_seen, norm(nan_to_zero(opp) - self.places[:, None]), np.inf)
         k = near.argmin(axis=1)
         marked = opp[np.arange(n), k]
@@ -293,8 +313,10 @@ class PaperTeam:
         pressed = len(opps) and norm(opps - b).min() < PRESSED
         align = ALIGN_PRESSED if pressed else ALIGN
 
+        ball_vel = nan_to_zero(wm.ball.velocity[i])
+
         def kick(target, power, tolerance=align):
-            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance)
+            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None])
 
         if not keeper:
             aim, chance, now, chance_now = self._shot(i)
@@ -304,7 +326,6 @@ class PaperTeam:
                 return kick(aim, 100.0, SHOT_ALIGN), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
-            ball_vel = nan_to_zero(wm.ball.velocity[i])
             power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))
             return kick(goal, power), "dribble"
         mates = wm.mates_seen[i] & (norm(nan_to_zero(wm.mates_rel[i]) - b) >= PASS_MIN)
@@ -314,7 +335,6 @@ class PaperTeam:
             return kick(t, kick_power_for(m, np.linalg.norm(t - b), PASS_ARRIVAL)), "pass"
         if keeper or (pressed and wm.pos[i, 0] < 0):  # clear it upfield, away from the middle
             return kick(goal + np.array([0.0, 15.0 * (np.sign(b[1]) or 1.0)]), 100.0), "clear"
-        ball_vel = nan_to_zero(wm.ball.velocity[i])
         power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, 1.0))
         return kick(goal, power), "dribble"
 

@@ -45,6 +45,19 @@ def goto_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
     return _drive(force * scale / model.coefficients.F_dmax * 100.0)
 
 
+def meet_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
+    """Drive commands (A, 3), percent, that bring agents at `pos` moving at `vel` onto `target` one percept
+    cycle from now, at whatever speed: eq. (11) over one cycle solved for the force, capped at full force
+    (in the direction of the uncapped one)."""
+    pos, vel, target = (np.asarray(a, float) for a in (pos, vel, target))
+    decay = 1 - math.exp(-model.cycle / model.tau_A)
+    coast = pos + model.tau_A * vel * decay  # where the agent is one cycle on with the drive off
+    force = model.coefficients.xi_A * (target - coast) / (model.cycle - model.tau_A * decay)
+    F = norm(force)[..., None]
+    scale = np.minimum(1.0, model.coefficients.F_dmax / np.maximum(F, 1e-300))
+    return _drive(force * scale / model.coefficients.F_dmax * 100.0)
+
+
 def goto(model: MotionModel, pos, vel, target) -> Actions:
     """Goto for agents (A, 2): the drive of `goto_drive` as their actions."""
     return Actions.drives(goto_drive(model, pos, vel, target))
@@ -84,24 +97,36 @@ def _behind(model: MotionModel, gap: float = 0.02) -> float:
     return model.agent_radius + model.ball_radius + gap
 
 
-def kick_to(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)) -> Actions:
+def kick_to(
+    model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0), ball_vel=None
+) -> Actions:
     """Actions (A agents) that kick the ball towards `target` with `power` (percent): a flat kick for
     agents in reach and aligned within `tolerance`, who stop driving; a run for the others. The kick
     direction is always agent -> ball, so an agent first goes behind the ball, around it if it stands
-    in front."""
-    drive, kick, mask = kick_to_commands(model, pos, vel, ball, target, power, tolerance)
+    in front. Without `ball_vel` the ball is taken at rest and the agent comes to rest on the spot behind
+    it (`goto_drive`, E3's passer); with it (A, 2), an agent within MEET of the spot behind where the ball
+    will be one cycle on drives to be there then (`meet_drive`), so that it is in reach at the next
+    percept instead of coming to rest behind a ball that has rolled on."""
+    drive, kick, mask = kick_to_commands(model, pos, vel, ball, target, power, tolerance, ball_vel)
     return dataclasses.replace(Actions.drives(drive), kick=kick, kick_mask=mask)
 
 
-def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0)):
+MEET = 1.0  # m from the spot behind a rolling ball within which kick_to meets it rather than comes to rest
+
+
+def kick_to_commands(
+    model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0), ball_vel=None
+):
     """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
-    compiled = kernels() if _agents(pos, vel, ball, target) else None
+    rolling = ball_vel is not None
+    ball_vel = np.zeros_like(ball) if ball_vel is None else np.asarray(ball_vel, float)
+    compiled = kernels() if _agents(pos, vel, ball, target, ball_vel) else None
     if compiled is not None:
         drive, kick = np.empty((len(pos), 3)), np.empty(len(pos), bool)  # the same numbers, by soccer.kernels
-        radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model)])
-        args = (arg(pos), arg(vel), arg(ball), arg(target), math.cos(tolerance), radii, motion_terms(model))
-        compiled.kick_to(*args, drive, kick)
+        radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model), MEET])
+        args = (arg(pos), arg(vel), arg(ball), arg(ball_vel), rolling, arg(target), math.cos(tolerance), radii)
+        compiled.kick_to(*args, motion_terms(model), drive, kick)
         return drive, _kicks(power, kick.shape), kick
     u = unit(target - ball)
     to_ball = ball - pos
@@ -111,18 +136,25 @@ def kick_to_commands(model: MotionModel, pos, vel, ball, target, power, toleranc
     centres = np.hypot(dist, model.agent_radius - model.ball_radius)
     kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
     spot = behind_ball(model, ball, target)
+    if rolling:  # behind where the ball will be one cycle on (eq. 29)
+        spot = spot + model.tau_B * ball_vel * (1 - math.exp(-model.cycle / model.tau_B))
     in_front = dot(pos - ball, u) > -0.1
     side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
     side = np.where((dot(pos - ball, side) >= 0)[..., None], side, -side)
     detour = ball + side * 0.6 - u * 0.3
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
-    drive = np.where(kick[..., None], 0.0, goto_drive(model, pos, vel, goal))
+    drive = goto_drive(model, pos, vel, goal)
+    if rolling:  # near the spot: be on it at the next percept
+        near = ~in_front & (norm(spot - pos) <= MEET)
+        drive = np.where(near[..., None], meet_drive(model, pos, vel, spot), drive)
+    drive = np.where(kick[..., None], 0.0, drive)
     return drive, _kicks(power, kick.shape), kick
 
 
 def motion_terms(model: MotionModel) -> np.ndarray:
-    """What the compiled skills take of the motion model: tau_A, v_AT, xi_A, F_dmax and the cycle."""
-    return np.array([model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle])
+    """What the compiled skills take of the motion model: tau_A, v_AT, xi_A, F_dmax, the cycle and tau_B."""
+    terms = (model.tau_A, model.v_AT, model.coefficients.xi_A, model.coefficients.F_dmax, model.cycle, model.tau_B)
+    return np.array(terms)
 
 
 def _agents(*arrays) -> bool:

@@ -249,13 +249,15 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
     joint.act(g.reset())
     place(g, players, (0.0, 0.0))
     p = g.percepts
-    passes = []
+    passes, after = [], None
     for _ in range(15):
         acts = joint.act(p)
         passes += [k for k, v in joint.intents.items() if v == "pass"]
         p = g.step(acts).percepts
+        if passes and after is None:
+            after = g.world.ball_vel.copy()  # the pass's ball, before the receiver touches it
     assert passes and set(passes) == {passer}
-    assert sign * g.world.ball_vel[1] > 0.5  # towards the team-mate at +9 m across, in its team's frame
+    assert sign * after[1] > 0.5  # towards the team-mate at +9 m across, in its team's frame
 
 
 def test_two_paper_teams_are_stepped_as_one_stack_and_others_are_not():

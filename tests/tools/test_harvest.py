@@ -8,6 +8,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -152,6 +153,7 @@ SHIPPED = Path(soccer.agent.__file__).parent / "data"
 
 TRAIN = """
 import json, sys
+import pyarrow as pa
 import pyarrow.parquet as pq
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from soccer.agent.passing import HAND_PARTITIONS, LANE_PARTITIONS
@@ -169,6 +171,7 @@ print(json.dumps(out))
 
 REPLAY = """
 import json, sys
+import pyarrow as pa
 import pyarrow.parquet as pq
 from soccer.tools.harvest import harvest_match
 meta = json.loads(pq.read_schema(sys.argv[1]).metadata[b"soccer3d_harvest"])
@@ -264,7 +267,7 @@ def test_a_pass_is_scored_by_its_worst_opponent():
 
 def test_the_match_classifiers_play_at_their_own_threshold():
     """E3's classifiers (90 % of their training passes arrive) pass at the paper's 0.8; those trained on
-    match passes (41 % arrive) are calibrated to them and pass when a pass is more likely to arrive."""
+    match passes (52 % arrive) at the score above which 80 % of the harvest's passes arrived."""
     from soccer.agent.paper_team import PASS_THRESHOLD
     from soccer.tools.match import MATCH_PASS_THRESHOLD, make_policy
 
@@ -277,4 +280,31 @@ def test_the_match_classifiers_play_at_their_own_threshold():
     }
     shipped = pq.read_table(SHIPPED / "match_passes.parquet")
     _, y = training_examples(shipped)
-    assert abs(np.mean(y == "SUCCESS") - 0.41) < 0.02  # the base rate the comment names
+    assert abs(np.mean(y == "SUCCESS") - 0.52) < 0.02  # the base rate the comment names
+
+
+def test_the_match_threshold_is_the_least_score_at_which_four_in_five_harvested_passes_arrived():
+    """MATCH_PASS_THRESHOLD, by the rule its comment names: `fnb_match`'s kind of classifier, trained on four
+    fifths of the shipped harvest's seeds and scoring the passes of the other fifth (five folds by pairs of
+    seeds), finds that of the passes it scores at the threshold or more at least 80 % arrived, and of those
+    at 0.05 less, fewer."""
+    import pyarrow.compute as pc
+
+    from decision.naive_bayes import FuzzyNaiveBayes
+    from soccer.agent.passing import HAND_PARTITIONS
+    from soccer.tools.harvest import pass_scores
+    from soccer.tools.match import MATCH_PASS_THRESHOLD
+    from soccer.tools.passing_experiment import CLASSES
+
+    shipped = pq.read_table(SHIPPED / "match_passes.parquet")
+    seeds = sorted(set(shipped["seed"].to_pylist()))
+    scores, arrived = [], []
+    for fold in range(0, len(seeds), 2):
+        held = pc.is_in(shipped["seed"], pa.array(seeds[fold : fold + 2]))
+        X, y = training_examples(shipped.filter(pc.invert(held)))
+        model = FuzzyNaiveBayes(HAND_PARTITIONS).partial_fit(X, y, classes=CLASSES)
+        s, ok = pass_scores(model, shipped.filter(held))
+        scores, arrived = scores + list(s), arrived + list(ok)
+    scores, arrived = np.array(scores), np.array(arrived, bool)
+    assert arrived[scores >= MATCH_PASS_THRESHOLD].mean() >= 0.8
+    assert arrived[scores >= MATCH_PASS_THRESHOLD - 0.05].mean() < 0.8
