@@ -40,9 +40,7 @@ def goto_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
     pos, vel, target = (np.asarray(a, float) for a in (pos, vel, target))
     need = target - (pos + model.tau_A * vel)  # what the coast alone leaves to do (eq. 40)
     force = model.coefficients.xi_A * need / model.cycle  # the force for one cycle that ends the coast on target
-    F = norm(force)[..., None]
-    scale = np.minimum(1.0, model.coefficients.F_dmax / np.maximum(F, 1e-300))
-    return _drive(force * scale / model.coefficients.F_dmax * 100.0)
+    return _capped(model, force)
 
 
 def meet_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
@@ -53,6 +51,11 @@ def meet_drive(model: MotionModel, pos, vel, target) -> np.ndarray:
     decay = 1 - math.exp(-model.cycle / model.tau_A)
     coast = pos + model.tau_A * vel * decay  # where the agent is one cycle on with the drive off
     force = model.coefficients.xi_A * (target - coast) / (model.cycle - model.tau_A * decay)
+    return _capped(model, force)
+
+
+def _capped(model: MotionModel, force: np.ndarray) -> np.ndarray:
+    """Drive commands (..., 3), percent, for drive forces (..., 2) in N, capped at full force along each."""
     F = norm(force)[..., None]
     scale = np.minimum(1.0, model.coefficients.F_dmax / np.maximum(F, 1e-300))
     return _drive(force * scale / model.coefficients.F_dmax * 100.0)

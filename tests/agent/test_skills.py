@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
+from localization.geometry import nan_to_zero
 from soccer.agent.motion import MotionModel
-from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to
+from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to, meet_drive
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import PAN_STEP_MAX
 from soccer.sim.config import GameConfig
@@ -54,6 +55,57 @@ def test_dribble_20_m_never_decelerates_and_never_touches_the_ball():
     assert len(run.kick_times) >= 15
     # between kicks the agent catches up: the ball is level again after the planned cycles
     assert np.allclose(np.diff(run.kick_times[2:]), np.diff(run.kick_times[2:])[0])
+
+
+def test_meet_drive_puts_a_moving_agent_on_its_target_one_cycle_on():
+    """Eq. (11) over one cycle, solved for the force: a running agent is on a target a few centimetres off
+    its coast one percept cycle later, in the world, to the model's accuracy (eq. 11 holds to 0.2 mm,
+    docs/physics.md; a noise-free agent's belief of itself adds less)."""
+    cfg = GameConfig.draw(2)
+    env, rows, agent, percepts = single_agent_world(cfg, (-5.0, -3.0), (20.0, 20.0))
+    model = agent.model
+    run = Actions.of([Action(drive=(100.0, 40.0, 0.0))])
+    for _ in range(4):  # under way, at 1.2 m/s
+        percepts = env.step(run).percepts
+        agent.commanded(run)
+    decay = 1 - math.exp(-model.cycle / model.tau_A)
+    for k in range(6):
+        pos, _ = sight(agent, percepts)
+        coast = pos + model.tau_A * agent.vel[0] * decay  # where it would be one cycle on, the drive off
+        target = coast + np.array([0.02 * (-1) ** k, 0.03])
+        acts = Actions.drives(meet_drive(model, pos[None], agent.vel[:1], target[None]))
+        assert np.linalg.norm(acts.drive[0]) < 100.0  # within reach of one cycle: the force is not capped
+        percepts = env.step(acts).percepts
+        agent.commanded(acts)
+        assert np.linalg.norm(env.world.player_pos[0, :2] - target) < 1e-3
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_kick_to_meets_a_ball_rolling_away(seed):
+    """A ball rolling away at 1 m/s, 1 m ahead: given the ball's velocity, kick_to runs to where it will be
+    and kicks within 2 s (at top speed, 1.6 m/s, the agent closes the 0.65 m to the kicking spot in about
+    1.2 s); taking the ball at rest, it comes to rest behind a ball that has rolled on, and kicks only
+    once the ball has nearly stopped."""
+    cycles = []
+    for rolling in (True, False):
+        cfg = GameConfig.draw(seed)
+        env, rows, agent, percepts = single_agent_world(cfg, (-1.0, 0.0), (0.0, 0.0))
+        env.world.set_ball((0.0, 0.0, cfg.bodies.ball_radius), (1.0, 0.0, 0.0))
+        target = np.array([30.0, 0.0])
+        for c in range(50):
+            pos, ball = sight(agent, percepts)
+            ball_vel = nan_to_zero(agent.ball.velocity)[:1] if rolling else None
+            acts = kick_to(agent.model, pos[None], agent.vel[:1], ball[None], target[None], 30.0, 0.2, ball_vel)
+            cycle = env.step(acts)
+            percepts = cycle.percepts
+            agent.commanded(acts)
+            if cycle.kicked[0]:
+                cycles.append(c)
+                break
+        else:
+            cycles.append(None)
+    assert cycles[0] is not None and cycles[0] * agent.model.cycle <= 2.0
+    assert cycles[1] is None or cycles[1] > 2 * cycles[0]
 
 
 def test_kick_to_a_target_with_the_power_for_its_distance():
