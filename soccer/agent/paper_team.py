@@ -68,7 +68,7 @@ PASS_THRESHOLD = 0.8  # the best receiver's worst-case P(SUCCESS) that makes a p
 PASS_MIN = 3.0  # m: team-mates closer than this are not passed to
 PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
 DECIDE = 2.0  # m: within this of the ball the one who has it decides what to do with it
-FIRST_MARGIN = 0.5  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner
+FIRST_MARGIN = 0.0  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner (or more)
 INTERCEPT_STEP = 0.1  # s between the points of the ball's path the intercept skill tries
 # where the field players stand in play, by unum 2-11: x behind the ball (team frame), y across the field.
 # Defenders stay in their half; midfielders support; forwards stay level with the ball (onside) and wide,
