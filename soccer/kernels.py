@@ -413,6 +413,7 @@ def kick_to(pos, vel, ball, ball_vel, rolling, target, cos_tolerance, radii, mot
     tau_A, xi_A, F_dmax, cycle, tau_B = motion[0], motion[2], motion[3], motion[4], motion[5]
     ahead = 1 - math.exp(-cycle / tau_B)  # of the ball's rest displacement covered in a cycle (eq. 29)
     decay = 1 - math.exp(-cycle / tau_A)
+    span = cycle - tau_A * decay  # meet_drive's: the displacement per unit terminal velocity in a cycle
     for a in range(pos.shape[0]):
         px, py, bx, by = pos[a, 0], pos[a, 1], ball[a, 0], ball[a, 1]
         ux, uy = _unit(target[a, 0] - bx, target[a, 1] - by)
@@ -438,8 +439,8 @@ def kick_to(pos, vel, ball, ball_vel, rolling, target, cos_tolerance, radii, mot
             ex, ey = gx - px, gy - py
             if math.sqrt(ex * ex + ey * ey) <= radii[3]:  # skills.meet_drive
                 cx, cy = px + tau_A * vel[a, 0] * decay, py + tau_A * vel[a, 1] * decay
-                fx = xi_A * (gx - cx) / (cycle - tau_A * decay)
-                fy = xi_A * (gy - cy) / (cycle - tau_A * decay)
+                fx = xi_A * (gx - cx) / span
+                fy = xi_A * (gy - cy) / span
                 scale = _minimum(1.0, F_dmax / _maximum(math.sqrt(fx * fx + fy * fy), 1e-300))
                 drive[a, 0], drive[a, 1], drive[a, 2] = fx * scale / F_dmax * 100.0, fy * scale / F_dmax * 100.0, 0.0
                 continue

@@ -139,8 +139,8 @@ def kick_to_commands(
     centres = np.hypot(dist, model.agent_radius - model.ball_radius)
     kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
     spot = behind_ball(model, ball, target)
-    if rolling:  # behind where the ball will be one cycle on (eq. 29)
-        spot = spot + model.tau_B * ball_vel * (1 - math.exp(-model.cycle / model.tau_B))
+    if rolling:  # behind where the ball will be one cycle on (eq. 29: its displacement from 0)
+        spot = spot + model.rolling_ball(model.cycle, 0.0, ball_vel)
     in_front = dot(pos - ball, u) > -0.1
     side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
     side = np.where((dot(pos - ball, side) >= 0)[..., None], side, -side)
