@@ -98,6 +98,7 @@ RUN = 3.0  # m ... kicking it this far ahead each time
 ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
 PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
+FUNNEL = 1.0  # such a kick (made once in reach, aligned or not) comes onto its line at 45 degrees (kick_to's funnel)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,6 +141,7 @@ class PaperTeam:
         self.intents: dict[int, str] = {}
         self.passes: dict[int, PassChoice] = {}
         self._choice: PassChoice | None = None
+        self._aim: int | None = None  # the team-mate agent i lined up a random pass to in the cycle before
         self.cycle = 0
 
     def join(self, right) -> PaperTeam | None:
@@ -168,6 +170,7 @@ class PaperTeam:
             self.wm = Belief(percepts, Localizer(percepts, self.rngs, variant(filter_params(percepts), self.strategy)))
             self.choosers = player_streams(self.rngs, percepts.info, "decisions")  # each agent's random choices
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
+            self.aiming: dict[int, int] = {}  # agent -> the team-mate it lines up a random pass to
             self.places = formation_places(percepts)
             self.keepers = np.array([name.endswith("_1") for name in self.wm.names])  # of the players seen
             unum, side = self.wm.unum, self.wm.side
@@ -212,9 +215,13 @@ class PaperTeam:
         kick = np.zeros((n, 2))
         kick_mask = np.zeros(n, bool)
         close = first & (norm(wm.ball_rel) < DECIDE)
+        aiming, self.aiming = self.aiming, {}
         for i in np.flatnonzero(close):
+            self._aim = aiming.get(int(i))
             (d, k, mask), intent = self._with_ball(i, keeper[i])
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
+            if intent == "pass" and not mask[0]:
+                self.aiming[int(i)] = self._aim
             if mask[0]:
                 self.intents[int(i)] = intent
                 if intent == "pass":
@@ -316,7 +323,8 @@ class PaperTeam:
         ball_vel = nan_to_zero(wm.ball.velocity[i])
 
         def kick(target, power, tolerance=align):
-            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None])
+            funnel = FUNNEL if tolerance == ALIGN_PRESSED else 0.0
+            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None], funnel)
 
         if not keeper:
             aim, chance, now, chance_now = self._shot(i)
@@ -382,8 +390,11 @@ class PaperTeam:
             self._choice = PassChoice(tuple(names[cand]), tuple(names[opps]), f, k, lanes)
             return int(cand[k])
 
-        if classifier is None:
-            return chosen(int(self.choosers[i].choice(len(cand))))  # the draw of choice(cand): the same stream
+        if classifier is None:  # the team-mate it lines up to, while usable; else a draw of choice(cand)
+            kept = np.flatnonzero(cand == self._aim)
+            k = int(kept[0]) if len(kept) else int(self.choosers[i].choice(len(cand)))
+            self._aim = int(cand[k])
+            return chosen(k)
         if not len(opps):
             return chosen(0)  # no opponent in sight: every pass is safe
         x = f

@@ -128,6 +128,28 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
     assert g.world.ball_vel[1] > 0.5  # towards left_3
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(seed):
+    """The random team draws its receiver when it decides to pass and lines up to that one until it
+    kicks (a draw every cycle would pass to whoever happened to be drawn when the kick came), in the
+    eq. (56) scene: the team-mates are in sight throughout."""
+    g = game(4, 1)
+    team = PaperTeam(np.random.default_rng(seed), None)
+    start(g, team)
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]], (0.0, 0.0))
+    aims = []
+    for _ in range(40):
+        play(g, team, 1)
+        if 1 in team.passes:
+            choice = team.passes[1]
+            break
+        aims += [team.aiming[1]] if 1 in team.aiming else []
+    else:
+        pytest.fail("no pass in 40 cycles")
+    assert len(aims) >= 2 and len(set(aims)) == 1  # one receiver over the cycles it lined up
+    assert team.wm.names[aims[0]] == choice.mates[choice.chosen]  # and the pass went to it
+
+
 def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
     """A Gaussian classifier on the paper's five attributes and the two of the lane, trained so that a
     pass succeeds when no opponent stands in its lane: of two team-mates alike but for an opponent in
