@@ -12,15 +12,15 @@ Decisions (`PaperTeam.act`, per agent):
 - the player who can reach the ball first (by the intercept skill, against the team-mates it sees)
   intercepts it. With the ball: shoot at the point of the goal mouth with the best chance of scoring
   (`soccer.agent.shooting`: the motion models against the opponents it sees) when that chance reaches
-  `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its
-  worst-case P(SUCCESS) by the classifier (`decision`) reaches `pass_threshold` (a random team-mate for
-  the random team); else dribble towards the goal (the keeper clears upfield instead);
+  `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its worst-case P(SUCCESS) by the classifier
+  (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
+  while the passer lines up to it); else dribble towards the goal (the keeper clears upfield instead);
 - the others keep their formation place, shifted with the ball; defenders in their own half mark the
   nearest opponent they see, goal side. With the ball in the opponent half the attack moves up: forwards
   AHEAD of the ball but ONSIDE of the second-last opponent they see, the wide ones in to FINAL_WIDTH,
   midfielders MID_UP nearer the ball, defenders up to the halfway line.
-Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to), dribble
-kicks, look_at_ball.
+Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to; a kick made
+once in reach, aligned or not, funnelled onto its line), dribble kicks, look_at_ball.
 
 Kicks of a decision are reported in `intents` (agent -> "pass", "shot", "dribble" or "clear") for the
 cycle they are commanded, so that a match can count passes and shots; a pass's decision in `passes`
