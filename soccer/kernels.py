@@ -406,11 +406,10 @@ def support(
 def kick_to(pos, vel, ball, ball_vel, rolling, target, cos_tolerance, radii, motion, drive, kick):
     """`skills.kick_to_commands`'s drives (A, 3) and kick mask (A,) for A agents at pos, moving at vel,
     kicking the ball at `ball` towards `target` (A, 2): kick when in reach and aligned within the
-    tolerance (its cosine), else run behind the ball (round it when in front), to a spot radii[4] m
-    further back per metre off the kick's line; with `rolling`, behind where the ball (moving at
-    ball_vel) will be one cycle on, met there from within radii[3]. radii: the agent's radius minus the
-    ball's, the kick reach, the spot's distance behind the ball, the meeting distance, the funnel;
-    motion: tau_A, v_AT (unused), xi_A, F_dmax, the cycle, tau_B."""
+    tolerance (its cosine), else run behind the ball (round it when in front); with `rolling`, behind
+    where the ball (moving at ball_vel) will be one cycle on, met there from within radii[3]. radii: the
+    agent's radius minus the ball's, the kick reach, the spot's distance behind the ball, the meeting
+    distance; motion: tau_A, v_AT (unused), xi_A, F_dmax, the cycle, tau_B."""
     tau_A, xi_A, F_dmax, cycle, tau_B = motion[0], motion[2], motion[3], motion[4], motion[5]
     ahead = 1 - math.exp(-cycle / tau_B)  # of the ball's rest displacement covered in a cycle (eq. 29)
     decay = 1 - math.exp(-cycle / tau_A)
@@ -427,17 +426,15 @@ def kick_to(pos, vel, ball, ball_vel, rolling, target, cos_tolerance, radii, mot
             drive[a, 0] = drive[a, 1] = drive[a, 2] = 0.0
             continue
         qx, qy = px - bx, py - by
-        sx, sy = -uy, ux
-        off = qx * sx + qy * sy  # off the kick's line, to one side
         if qx * ux + qy * uy > -0.1:  # in front of the ball: round it, on the side it stands
-            if not off >= 0:
+            sx, sy = -uy, ux
+            if not qx * sx + qy * sy >= 0:
                 sx, sy = -sx, -sy
             gx, gy = bx + sx * 0.6 - ux * 0.3, by + sy * 0.6 - uy * 0.3
             _goto(px, py, vel[a, 0], vel[a, 1], gx, gy, tau_A, xi_A, F_dmax, cycle, drive, a)
             continue
-        back = radii[2] + radii[4] * abs(off)  # behind the ball, funnelled
-        gx, gy = bx - ux * back, by - uy * back
-        if rolling:  # behind where the ball will be one cycle on
+        gx, gy = bx - ux * radii[2], by - uy * radii[2]  # behind_ball
+        if rolling:
             gx, gy = gx + tau_B * ball_vel[a, 0] * ahead, gy + tau_B * ball_vel[a, 1] * ahead
             ex, ey = gx - px, gy - py
             if math.sqrt(ex * ex + ey * ey) <= radii[3]:  # skills.meet_drive
@@ -473,7 +470,7 @@ def warm() -> None:
     ball_sighting(np.ones((1, 3)), yes, f2, f1, f1, cov, f1, f1, np.ones(3), np.empty((1, 2)), cov.copy(), f2.copy())
     ball_observe(x, P, f1.copy(), f2, yes, cov, 11.8, 25.0)
     intercept(f2, f2, f2, f2, np.zeros(2), 0.4, 1.6, 3.0, np.empty((1, 2)), np.empty(1))
-    kick_to(f2, f2, f2, f2, True, f2, 0.9, np.ones(5), np.ones(6), np.empty((1, 3)), yes.copy())
+    kick_to(f2, f2, f2, f2, True, f2, 0.9, np.ones(4), np.ones(6), np.empty((1, 3)), yes.copy())
     beliefs = (rel, yes[:, None], rel, yes[:, None])
     support(
         f2,

@@ -85,23 +85,20 @@ for backend in ("numpy", "numba"):
     os.environ["SOCCER3D_KERNELS"] = backend
     kicks.append(kick_to_commands(m, near, vel, ball, target, power, 0.05))
     kicks.append(kick_to_commands(m, near, vel, ball, target, power, 0.05, bvel))  # a rolling ball, met
-    kicks.append(kick_to_commands(m, near, vel, ball, target, power, 1.75, bvel, 1.0))  # at once, funnelled
 same = all(np.array_equal(a, b, equal_nan=True) for x, y in zip(*out) for a, b in zip(x, y))
-same &= all(np.array_equal(a, b, equal_nan=True) for a, b in zip(sum(kicks[:3], ()), sum(kicks[3:], ())))
+same &= all(np.array_equal(a, b, equal_nan=True) for a, b in zip(kicks[0] + kicks[1], kicks[2] + kicks[3]))
 reached = np.isfinite(out[0][0][1]).mean()
 met = (kicks[0][0] != kicks[1][0]).any(axis=1).mean()  # the agents whose drive the ball's roll changes
-funnelled = ((kicks[1][0] != kicks[2][0]).any(axis=1) & ~kicks[2][2]).mean()  # ... and the funnel, of those not kicking
-print(same, reached, met, funnelled)
+print(same, reached, met)
 """
 
 
 def test_the_compiled_skills_are_the_reference_bit_for_bit_in_the_portable_mode():
-    same, reached, met, funnelled = portable(INTERCEPT)
+    same, reached, met = portable(INTERCEPT)
     assert same == "True"
     assert float(reached) > 0.9  # the agents' times are numbers (the NaN balls aside), not all refused
     assert float(met) > 0.1  # agents behind a rolling ball run to meet it (the others kick, round it or are
     # further than MEET): that path is compared too, not only the ball at rest
-    assert float(funnelled) > 0.1  # and agents off the kick's line run to the funnelled spot
 
 
 # in a portable process: 40 cycles of an 11 v 11 game (noisy vision, everyone driving and turning) with

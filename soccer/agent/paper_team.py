@@ -19,8 +19,8 @@ Decisions (`PaperTeam.act`, per agent):
   nearest opponent they see, goal side. With the ball in the opponent half the attack moves up: forwards
   AHEAD of the ball but ONSIDE of the second-last opponent they see, the wide ones in to FINAL_WIDTH,
   midfielders MID_UP nearer the ball, defenders up to the halfway line.
-Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to; a kick made
-once in reach, aligned or not, funnelled onto its line), dribble kicks, look_at_ball.
+Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to), dribble
+kicks, look_at_ball.
 
 Kicks of a decision are reported in `intents` (agent -> "pass", "shot", "dribble" or "clear") for the
 cycle they are commanded, so that a match can count passes and shots; a pass's decision in `passes`
@@ -98,7 +98,6 @@ RUN = 3.0  # m ... kicking it this far ahead each time
 ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
 PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
-FUNNEL = 1.0  # such a kick (made once in reach, aligned or not) comes onto its line at 45 degrees (kick_to's funnel)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -323,8 +322,7 @@ class PaperTeam:
         ball_vel = nan_to_zero(wm.ball.velocity[i])
 
         def kick(target, power, tolerance=align):
-            funnel = FUNNEL if tolerance == ALIGN_PRESSED else 0.0
-            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None], funnel)
+            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None])
 
         if not keeper:
             aim, chance, now, chance_now = self._shot(i)

@@ -89,21 +89,19 @@ def kick_power_for(model: MotionModel, distance, arrive_speed=0.0):
     return np.clip(model.kick_power_for_arrival(distance, arrive_speed), 1.0, 100.0)
 
 
+def behind_ball(model: MotionModel, ball, target, gap: float = 0.02):
+    """Where to stand to kick the ball towards `target`: on the line, just out of contact."""
+    ball, target = np.asarray(ball, float), np.asarray(target, float)
+    return ball - unit(target - ball) * _behind(model, gap)
+
+
 def _behind(model: MotionModel, gap: float = 0.02) -> float:
-    """How far behind the ball's centre, on the kick's line, kick_to puts the agent's: just out of contact."""
+    """How far behind the ball's centre `behind_ball` stands the agent's."""
     return model.agent_radius + model.ball_radius + gap
 
 
 def kick_to(
-    model: MotionModel,
-    pos,
-    vel,
-    ball,
-    target,
-    power,
-    tolerance: float = math.radians(5.0),
-    ball_vel=None,
-    funnel: float = 0.0,
+    model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0), ball_vel=None
 ) -> Actions:
     """Actions (A agents) that kick the ball towards `target` with `power` (percent): a flat kick for
     agents in reach and aligned within `tolerance`, who stop driving; a run for the others. The kick
@@ -111,11 +109,8 @@ def kick_to(
     in front. Without `ball_vel` the ball is taken at rest and the agent comes to rest on the spot behind
     it (`goto_drive`, E3's passer); with it (A, 2), an agent within MEET of the spot behind where the ball
     will be one cycle on drives to be there then (`meet_drive`), so that it is in reach at the next
-    percept instead of coming to rest behind a ball that has rolled on. `funnel`: the spot lies this many
-    metres further back per metre the agent stands off the kick's line (1: it comes onto the line at 45
-    degrees), so that an agent that kicks as soon as it is in reach (a wide `tolerance`) arrives along
-    the line and kicks along it, not from the side it came from."""
-    drive, kick, mask = kick_to_commands(model, pos, vel, ball, target, power, tolerance, ball_vel, funnel)
+    percept instead of coming to rest behind a ball that has rolled on."""
+    drive, kick, mask = kick_to_commands(model, pos, vel, ball, target, power, tolerance, ball_vel)
     return dataclasses.replace(Actions.drives(drive), kick=kick, kick_mask=mask)
 
 
@@ -123,15 +118,7 @@ MEET = 1.0  # m from the spot behind a rolling ball within which kick_to meets i
 
 
 def kick_to_commands(
-    model: MotionModel,
-    pos,
-    vel,
-    ball,
-    target,
-    power,
-    tolerance: float = math.radians(5.0),
-    ball_vel=None,
-    funnel: float = 0.0,
+    model: MotionModel, pos, vel, ball, target, power, tolerance: float = math.radians(5.0), ball_vel=None
 ):
     """`kick_to` as arrays: drive (A, 3), kick (A, 2) and kick mask (A,)."""
     pos, vel, ball, target = (np.asarray(a, float) for a in (pos, vel, ball, target))
@@ -140,7 +127,7 @@ def kick_to_commands(
     compiled = kernels() if _agents(pos, vel, ball, target, ball_vel) else None
     if compiled is not None:
         drive, kick = np.empty((len(pos), 3)), np.empty(len(pos), bool)  # the same numbers, by soccer.kernels
-        radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model), MEET, funnel])
+        radii = np.array([model.agent_radius - model.ball_radius, model.kick_reach, _behind(model), MEET])
         args = (arg(pos), arg(vel), arg(ball), arg(ball_vel), rolling, arg(target), math.cos(tolerance), radii)
         compiled.kick_to(*args, motion_terms(model), drive, kick)
         return drive, _kicks(power, kick.shape), kick
@@ -151,13 +138,12 @@ def kick_to_commands(
     # the kick reach is centre to centre in 3-D, and the ball's centre is lower than the agent's
     centres = np.hypot(dist, model.agent_radius - model.ball_radius)
     kick = (centres <= model.kick_reach) & (cos >= math.cos(tolerance))
-    side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
-    off = dot(pos - ball, side)  # how far the agent stands off the kick's line, to one side
-    spot = ball - u * (_behind(model) + funnel * np.abs(off))[..., None]  # behind the ball, funnelled
+    spot = behind_ball(model, ball, target)
     if rolling:  # behind where the ball will be one cycle on (eq. 29: its displacement from 0)
         spot = spot + model.rolling_ball(model.cycle, 0.0, ball_vel)
     in_front = dot(pos - ball, u) > -0.1
-    side = np.where((off >= 0)[..., None], side, -side)
+    side = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+    side = np.where((dot(pos - ball, side) >= 0)[..., None], side, -side)
     detour = ball + side * 0.6 - u * 0.3
     goal = np.where((in_front & ~kick)[..., None], detour, spot)
     drive = goto_drive(model, pos, vel, goal)

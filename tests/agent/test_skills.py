@@ -8,7 +8,7 @@ import pytest
 
 from localization.geometry import nan_to_zero
 from soccer.agent.motion import MotionModel
-from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to, kick_to_commands, meet_drive
+from soccer.agent.skills import goto, goto_drive, intercept, kick_power_for, kick_to, meet_drive
 from soccer.protocol.actions import Action, Actions
 from soccer.protocol.constants import PAN_STEP_MAX
 from soccer.sim.config import GameConfig
@@ -106,21 +106,6 @@ def test_kick_to_meets_a_ball_rolling_away(seed):
             cycles.append(None)
     assert cycles[0] is not None and cycles[0] * agent.model.cycle <= 2.0
     assert cycles[1] is None or cycles[1] > 2 * cycles[0]
-
-
-def test_kick_to_funnels_an_agent_off_the_line_onto_it_from_further_back():
-    """With a funnel of 1, an agent behind the ball and 1.5 m off the kick's line runs to the spot on the
-    line 1.5 m further back than the kicking spot (coming onto the line at 45 degrees); with none, to the
-    kicking spot itself."""
-    model = MotionModel(GameConfig.draw(0).ball_mass, GameConfig.draw(0).coefficients)
-    pos, vel, ball, target = np.array([[-2.0, 1.5]]), np.zeros((1, 2)), np.zeros((1, 2)), np.array([[30.0, 0.0]])
-    behind = model.agent_radius + model.ball_radius + 0.02
-    for funnel, spot in ((1.0, -behind - 1.5), (0.0, -behind)):
-        drive, _, kick = kick_to_commands(
-            model, pos, vel, ball, target, 100.0, math.radians(100), np.zeros((1, 2)), funnel
-        )
-        assert not kick[0]
-        assert drive == pytest.approx(goto_drive(model, pos, vel, np.array([[spot, 0.0]])))
 
 
 def test_kick_to_a_target_with_the_power_for_its_distance():
