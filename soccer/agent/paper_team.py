@@ -219,7 +219,7 @@ class PaperTeam:
             self._aim = aiming.get(int(i))
             (d, k, mask), intent = self._with_ball(i, keeper[i])
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
-            if intent == "pass" and not mask[0]:
+            if intent == "pass" and not mask[0] and self._aim is not None:  # a random pass, lined up
                 self.aiming[int(i)] = self._aim
             if mask[0]:
                 self.intents[int(i)] = intent

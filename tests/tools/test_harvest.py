@@ -153,7 +153,6 @@ SHIPPED = Path(soccer.agent.__file__).parent / "data"
 
 TRAIN = """
 import json, sys
-import pyarrow as pa
 import pyarrow.parquet as pq
 from decision.naive_bayes import FuzzyNaiveBayes, GaussianNaiveBayes, NaiveBayes
 from soccer.agent.passing import HAND_PARTITIONS, LANE_PARTITIONS
@@ -171,7 +170,6 @@ print(json.dumps(out))
 
 REPLAY = """
 import json, sys
-import pyarrow as pa
 import pyarrow.parquet as pq
 from soccer.tools.harvest import harvest_match
 meta = json.loads(pq.read_schema(sys.argv[1]).metadata[b"soccer3d_harvest"])
