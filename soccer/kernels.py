@@ -333,11 +333,10 @@ def support(
     drive to its place in the team's shape (by unum: `shape` (10, 2) around the ball, defenders marking
     the nearest opponent they see goal side, the keeper guarding its goal; `places` where the ball is
     unknown) into place_drive (A, 3), and to `point` into point_drive (A, 3), both `skills.goto_drive`.
-    field: half length, half width, goal width, first margin, mark gap, and the attack's ahead, onside,
-    final width and midfielders' step up (`paper_team.AHEAD` ...); motion: tau_A, v_AT, xi_A, F_dmax,
-    the cycle."""
+    field: half length, half width, goal width, first margin, mark gap, the forwards' onside gap and final
+    width (`paper_team.ONSIDE`, `FINAL_WIDTH`); motion: tau_A, v_AT, xi_A, F_dmax, the cycle."""
     hl, hw, gw, margin, gap = field[0], field[1], field[2], field[3], field[4]
-    ahead, onside, width, up = field[5], field[6], field[7], field[8]
+    onside, width = field[5], field[6]
     tau_A, v_AT, xi_A, F_dmax, cycle = motion[0], motion[1], motion[2], motion[3], motion[4]
     for a in range(pos.shape[0]):
         px, py, vx, vy = pos[a, 0], pos[a, 1], vel[a, 0], vel[a, 1]
@@ -354,10 +353,9 @@ def support(
         sooner[a] = found
         # the place in the shape
         u = unum[a]
-        defender, forward, midfielder = u >= 2 and u <= 5, u >= 9, u >= 6 and u <= 8
+        defender, forward = u >= 2 and u <= 5, u >= 9
         s = min(max(u - 2, 0), 9)
         bx, by = ball[a, 0], ball[a, 1]
-        attack = bx > 0
         first, second = -math.inf, -math.inf  # the two furthest opponents it sees, by x
         for j in range(opps_rel.shape[1]):
             if opps_seen[a, j]:
@@ -369,15 +367,13 @@ def support(
                     second = ox
         line = _maximum(second if second > -math.inf else bx, bx)  # the offside line
         tx = bx + shape[s, 0]
-        if forward and attack:
-            tx = _minimum(bx + ahead, line - onside)
-        if midfielder and attack:
-            tx = bx + (shape[s, 0] + up)
+        if forward:
+            tx = _minimum(tx, line - onside)
         ty = shape[s, 1]
         if forward and bx > 0.4 * hl:
             ty = (0.0 if ty == 0 else (1.0 if ty > 0 else -1.0)) * width
         low = -hl + 2.0 if defender else (-0.4 * hl if forward else -0.6 * hl)
-        high = (0.0 if attack else -5.0) if defender else (_maximum(line - onside, 0.0) if forward else 0.6 * hl)
+        high = 0.0 if defender else (_maximum(line - onside, 0.0) if forward else 0.6 * hl)
         tx = _clip(tx, low, _maximum(high, low))
         if not known[a]:
             tx, ty = places[a, 0], places[a, 1]

@@ -10,15 +10,17 @@ Decisions (`PaperTeam.act`, per agent):
 - the keeper (unum 1) stands between the ball and the middle of its goal, catches a ball in reach in
   its penalty area, and goes for a ball whose interception point lies in that area;
 - the player who can reach the ball first (by the intercept skill, against the team-mates it sees)
-  intercepts it. With the ball: shoot at the point of the goal mouth with the best chance of scoring
+  intercepts it; within DECIDE of the ball the nearest decides (an agent defers to a team-mate it sees
+  nearer the ball). With the ball: shoot at the point of the goal mouth with the best chance of scoring
   (`soccer.agent.shooting`: the motion models against the opponents it sees) when that chance reaches
   `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its worst-case P(SUCCESS) by the classifier
   (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
-  while the passer lines up to it); else dribble towards the goal (the keeper clears upfield instead);
-- the others keep their formation place, shifted with the ball; defenders in their own half mark the
-  nearest opponent they see, goal side. With the ball in the opponent half the attack moves up: forwards
-  AHEAD of the ball but ONSIDE of the second-last opponent they see, the wide ones in to FINAL_WIDTH,
-  midfielders MID_UP nearer the ball, defenders up to the halfway line.
+  while the passer lines up to it); else dribble towards the goal, running with the ball when no
+  opponent it sees is within FREE of it (the keeper clears upfield instead);
+- the others keep their place in the team's SHAPE around the ball: forwards ahead of it but ONSIDE of
+  the second-last opponent they see (the wide ones in to FINAL_WIDTH near the goal), midfielders a
+  little behind it, defenders behind them in their own half, marking the nearest opponent they see goal
+  side while the ball is in their half.
 Skills (`soccer.agent.skills`): goto, intercept, kick_to (meeting the ball where it rolls to), dribble
 kicks, look_at_ball.
 
@@ -70,30 +72,27 @@ PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
 DECIDE = 2.0  # m: within this of the ball the one who has it decides what to do with it
 FIRST_MARGIN = 0.0  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner (or more)
 INTERCEPT_STEP = 0.1  # s between the points of the ball's path the intercept skill tries
-# where the field players stand in play, by unum 2-11: x behind the ball (team frame), y across the field.
-# Defenders stay in their half; midfielders support; forwards stay level with the ball (onside) and wide,
-# where a pass finds them in space
+# where the field players stand in play, by unum 2-11: x from the ball (team frame), y across the field.
+# Defenders stay in their half (up to the halfway line); midfielders support just behind the ball;
+# forwards run ahead of it, wide, where a pass finds them in space, but onside
 SHAPE = np.array(
     [
         [-18.0, -15.0],
         [-20.0, -5.0],
         [-20.0, 5.0],
         [-18.0, 15.0],
-        [-8.0, -12.0],
-        [-10.0, 0.0],
-        [-8.0, 12.0],
-        [-1.0, -20.0],
-        [-4.0, 0.0],
-        [-1.0, 20.0],
+        [-4.0, -12.0],
+        [-6.0, 0.0],
+        [-4.0, 12.0],
+        [8.0, -20.0],
+        [8.0, 0.0],
+        [8.0, 20.0],
     ]
 )
-# in the opponent half (the ball beyond the halfway line) the attack moves up:
-AHEAD = 8.0  # m: forwards run this far ahead of the ball ...
-ONSIDE = 1.0  # m ... but stay this far behind the second-last opponent they see (the offside line)
+ONSIDE = 1.0  # m: forwards stay this far behind the second-last opponent they see (the offside line)
 FINAL_WIDTH = 10.0  # m: with the ball beyond 0.4 of the half, the wide forwards come in to this far from the middle
-MID_UP = 4.0  # m: midfielders this much nearer the ball; defenders up to the halfway line
 MARK_GAP = 1.0  # m goal side of the marked opponent
-FREE = 6.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
+FREE = 3.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
 RUN = 3.0  # m ... kicking it this far ahead each time
 ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
 PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
@@ -201,10 +200,12 @@ class PaperTeam:
         ball = np.where(known[:, None], pos + wm.ball_rel, 0.0)  # team frame
         bvel = nan_to_zero(wm.ball.velocity)
         keeper = wm.unum == 1
-        # who goes for the ball: the one who reaches it first among the team-mates it sees (from rest)
+        # who goes for the ball: the one who reaches it first among the team-mates it sees (from rest);
+        # within DECIDE of it, unless a team-mate it sees is nearer it
         point, when = intercept(m, pos, vel, ball, bvel, step=INTERCEPT_STEP)
         sooner, drive, to_point = self._support(ball, point, when)
-        first = known & (~sooner | (norm(wm.ball_rel) < DECIDE))
+        near = norm(wm.ball_rel) < DECIDE
+        first = known & (~sooner | (near & ~self._mate_nearer()))
         first &= ~keeper | wm.field.in_own_penalty_area(point)
         _, side = mode_kind(p.playmode)
         if side is not None:
@@ -213,7 +214,7 @@ class PaperTeam:
         drive = np.where(first[:, None], to_point, drive)
         kick = np.zeros((n, 2))
         kick_mask = np.zeros(n, bool)
-        close = first & (norm(wm.ball_rel) < DECIDE)
+        close = first & near
         aiming, self.aiming = self.aiming, {}
         for i in np.flatnonzero(close):
             self._aim = aiming.get(int(i))
@@ -266,8 +267,7 @@ class PaperTeam:
             beliefs = (wm.mates_rel, wm.mates_seen, wm.opps_rel, wm.opps_seen)
             args = [arg(pos), arg(vel), arg(ball), arg(known, bool), arg(wm.unum, np.int64), arg(self.places)]
             args += [arg(b, bool if b.dtype == bool else float) for b in beliefs] + [arg(point), arg(when)]
-            attack = (AHEAD, ONSIDE, FINAL_WIDTH, MID_UP)
-            field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP, *attack])
+            field = np.array([*wm.half, wm.field.goal_width, FIRST_MARGIN, MARK_GAP, ONSIDE, FINAL_WIDTH])
             compiled.support(*args, SHAPE, field, motion_terms(m), drive, to_point, sooner)
             return sooner, drive, to_point
         mates = pos[:, None] + np.where(wm.mates_seen[..., None], wm.mates_rel, 1e6)
@@ -275,23 +275,21 @@ class PaperTeam:
         keeper, hl = wm.unum == 1, wm.half[0]
         own_goal = np.array([-hl, 0.0])
         defender, forward = (wm.unum >= 2) & (wm.unum <= 5), wm.unum >= 9
-        midfielder = (wm.unum >= 6) & (wm.unum <= 8)
         shape = SHAPE[np.clip(wm.unum - 2, 0, 9)]
-        bx, attack = ball[:, 0], ball[:, 0] > 0
+        bx = ball[:, 0]
         # the offside line: the second-last opponent it sees, or the ball if that is further or unseen
         opp = pos[:, None] + wm.opps_rel
         xs = np.sort(np.where(wm.opps_seen, nan_to_zero(opp[..., 0]), -np.inf), axis=1)
         second = xs[:, -2] if xs.shape[1] >= 2 else np.full(n, -np.inf)
         line = np.maximum(np.where(np.isfinite(second), second, bx), bx)
         x = bx + shape[:, 0]
-        x = np.where(forward & attack, np.minimum(bx + AHEAD, line - ONSIDE), x)
-        x = np.where(midfielder & attack, bx + (shape[:, 0] + MID_UP), x)
+        x = np.where(forward, np.minimum(x, line - ONSIDE), x)
         y = np.where(forward & (bx > 0.4 * hl), np.sign(shape[:, 1]) * FINAL_WIDTH, shape[:, 1])
         target = np.column_stack([x, y])
-        # defenders in their half (up to the halfway line in attack), before the goal; forwards onside
+        # defenders in their half (up to the halfway line), before the goal; forwards onside
         low = np.where(defender, -hl + 2.0, np.where(forward, -0.4 * hl, -0.6 * hl))
         onside = np.maximum(line - ONSIDE, 0.0)
-        high = np.where(defender, np.where(attack, 0.0, -5.0), np.where(forward, onside, 0.6 * hl))
+        high = np.where(defender, 0.0, np.where(forward, onside, 0.6 * hl))
         target[:, 0] = np.clip(target[:, 0], low, np.maximum(high, low))
         target = np.where(known[:, None], target, self.places)
         defender &= known & (ball[:, 0] < 0)
@@ -306,6 +304,12 @@ class PaperTeam:
         target = np.where(keeper[:, None], guard, target)
         target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
         return sooner.any(axis=1), goto_drive(m, pos, vel, target), goto_drive(m, pos, vel, point)
+
+    def _mate_nearer(self) -> np.ndarray:
+        """Whether each agent sees a team-mate nearer the ball than itself (A,): it leaves the ball to him."""
+        wm = self.wm
+        gap = np.where(wm.mates_seen, norm(nan_to_zero(wm.mates_rel) - wm.ball_rel[:, None]), np.inf)
+        return (gap < norm(wm.ball_rel)[:, None]).any(axis=1)
 
     def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as

@@ -8,7 +8,7 @@ import pytest
 
 from decision.naive_bayes import GaussianNaiveBayes
 from soccer.agent.chaser import Chasers
-from soccer.agent.paper_team import PaperTeam
+from soccer.agent.paper_team import DECIDE, PaperTeam
 from soccer.agent.teams import TwoTeams
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
@@ -121,7 +121,7 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
     start(g, team)
     # the keeper at home; left_2 behind the ball at the halfway line; left_3 up the +y side, left_4
     # beside the opponent
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]], (0.0, 0.0))
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.2, -1.0]], (0.0, 0.0))
     intents = play(g, team, 15)
     passes = [k for i in intents for k, v in i.items() if v == "pass"]
     assert passes and set(passes) == {1}
@@ -136,7 +136,7 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(seed), None)
     start(g, team)
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]], (0.0, 0.0))
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.2, -1.0]], (0.0, 0.0))
     aims = []
     for _ in range(40):
         play(g, team, 1)
@@ -150,6 +150,19 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
     assert team.wm.names[aims[0]] == choice.mates[choice.chosen]  # and the pass went to it
 
 
+def test_one_player_decides_at_the_ball_the_other_takes_its_place():
+    """Two team-mates within DECIDE of the ball, no opponent near: the nearer runs with it, the other
+    leaves it to him (before, both went for it and the second ran alongside the dribbler)."""
+    g = game(4, 1)
+    team = PaperTeam(np.random.default_rng(0), None)
+    start(g, team)
+    place(g, [[-50.0, 0.0], [-0.6, 0.0], [-1.2, 0.8], [10.0, 15.0], [20.0, 5.0]], (0.0, 0.0))
+    intents = play(g, team, 12)
+    assert {k for i in intents for k in i} == {1}  # left_2 kicks, left_3 never
+    gap = np.linalg.norm(g.world.player_pos[2, :2] - g.world.ball_pos[:2])
+    assert gap > DECIDE  # left_3 is off to its place, not chasing the dribble
+
+
 def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
     """A Gaussian classifier on the paper's five attributes and the two of the lane, trained so that a
     pass succeeds when no opponent stands in its lane: of two team-mates alike but for an opponent in
@@ -159,9 +172,9 @@ def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(0), gnb)
     start(g, team)
-    # left_2 behind the ball at the halfway line; ahead, left_3 a little up with the opponent in its lane,
-    # left_4 as far down
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [9.0, 3.0], [9.0, -3.0], [4.5, 1.5]], (0.0, 0.0))
+    # left_2 behind the ball at the halfway line; ahead, left_3 up with the opponent in its lane (near the
+    # ball, so not free to run with it), left_4 as far down
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [6.0, 6.0], [6.0, -6.0], [2.0, 2.0]], (0.0, 0.0))
     choices = []
     for _ in range(15):
         play(g, team, 1)
@@ -255,7 +268,7 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
     stack for both teams. The passing team's classifier finds wide angles safe, the other team's
     narrow ones: the passer passes by its own, to the team-mate away from the opponent."""
     wide, narrow = _gnb(True), _gnb(False)
-    scene = np.array([[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [2.5, -2.0]])
+    scene = np.array([[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.2, -1.0]])
     if side == "left":
         g, joint = (
             game(4, 1),
