@@ -204,8 +204,9 @@ class PaperTeam:
         # within DECIDE of it, unless a team-mate it sees is nearer it
         point, when = intercept(m, pos, vel, ball, bvel, step=INTERCEPT_STEP)
         sooner, drive, to_point = self._support(ball, point, when)
-        near = norm(wm.ball_rel) < DECIDE
-        first = known & (~sooner | (near & ~self._mate_nearer()))
+        dist = norm(wm.ball_rel)
+        near = dist < DECIDE
+        first = known & (~sooner | (near & ~self._mate_nearer(dist)))
         first &= ~keeper | wm.field.in_own_penalty_area(point)
         _, side = mode_kind(p.playmode)
         if side is not None:
@@ -231,7 +232,7 @@ class PaperTeam:
         catch = (
             keeper
             & known
-            & (norm(wm.ball_rel) <= wm.catch_reach)
+            & (dist <= wm.catch_reach)
             & wm.field.in_own_penalty_area(ball)
             & (p.playmode == "PlayOn")
             & ~kick_mask
@@ -305,11 +306,12 @@ class PaperTeam:
         target = np.clip(target, -wm.half + 0.5, wm.half - 0.5)
         return sooner.any(axis=1), goto_drive(m, pos, vel, target), goto_drive(m, pos, vel, point)
 
-    def _mate_nearer(self) -> np.ndarray:
-        """Whether each agent sees a team-mate nearer the ball than itself (A,): it leaves the ball to him."""
+    def _mate_nearer(self, dist: np.ndarray) -> np.ndarray:
+        """Whether each agent, `dist` (A,) from the ball, sees a team-mate nearer it (A,): it leaves the
+        ball to him."""
         wm = self.wm
         gap = np.where(wm.mates_seen, norm(nan_to_zero(wm.mates_rel) - wm.ball_rel[:, None]), np.inf)
-        return (gap < norm(wm.ball_rel)[:, None]).any(axis=1)
+        return (gap < dist[:, None]).any(axis=1)
 
     def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as
