@@ -16,7 +16,9 @@ Decisions (`PaperTeam.act`, per agent):
   `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its worst-case P(SUCCESS) by the classifier
   (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
   while the passer lines up to it); else dribble towards the goal, running with the ball when no
-  opponent it sees is within FREE of it (the keeper clears upfield instead);
+  opponent it sees is within FREE of it (the keeper clears upfield instead); one stuck beside it (for
+  STUCK cycles within HOVER of it, neither it nor the ball moving) pushes into it and kicks within
+  ALIGN_PRESSED;
 - the others keep their place in the team's SHAPE around the ball: forwards ahead of it but ONSIDE of
   the second-last opponent they see (the wide ones in to FINAL_WIDTH near the goal), midfielders a
   little behind it, defenders behind them in their own half, marking the nearest opponent they see goal
@@ -97,6 +99,9 @@ RUN = 3.0  # m ... kicking it this far ahead each time
 ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
 PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
+STUCK = 10  # cycles: a player within HOVER of the ball that has not kicked it, while neither it nor the ball moved ...
+STUCK_MOVE = 0.1  # m ... this far (as it believes them), pushes straight into the ball and kicks within ALIGN_PRESSED
+HOVER = 0.6  # m
 
 
 @dataclasses.dataclass(frozen=True)
@@ -168,6 +173,8 @@ class PaperTeam:
             self.wm = Belief(percepts, Localizer(percepts, self.rngs, variant(filter_params(percepts), self.strategy)))
             self.choosers = player_streams(self.rngs, percepts.info, "decisions")  # each agent's random choices
             self.kicked = np.zeros(len(percepts), bool)  # who kicked in the cycle before
+            self.still = np.zeros(len(percepts), int)  # cycles each has hovered at the ball, it and the ball still
+            self.anchor = np.full((len(percepts), 4), np.nan)  # its position and the ball's when that began
             self.aiming: dict[int, int] = {}  # agent -> the team-mate it lines up a random pass to
             self.places = formation_places(percepts)
             self.keepers = np.array([name.endswith("_1") for name in self.wm.names])  # of the players seen
@@ -216,10 +223,13 @@ class PaperTeam:
         kick = np.zeros((n, 2))
         kick_mask = np.zeros(n, bool)
         close = first & near
+        stuck = self._stuck(close & (dist < HOVER))
         aiming, self.aiming = self.aiming, {}
         for i in np.flatnonzero(close):
             self._aim = aiming.get(int(i))
-            (d, k, mask), intent = self._with_ball(i, keeper[i])
+            (d, k, mask), intent = self._with_ball(i, keeper[i], stuck[i])
+            if stuck[i] and not mask[0]:  # held off the ball (by an opponent on the spot it needs): into it
+                d = 100.0 * np.append(unit(wm.ball_rel[i]), 0.0)[None]
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
             if intent == "pass" and not mask[0] and self._aim is not None:  # a random pass, lined up
                 self.aiming[int(i)] = self._aim
@@ -313,9 +323,21 @@ class PaperTeam:
         gap = np.where(wm.mates_seen, norm(nan_to_zero(wm.mates_rel) - wm.ball_rel[:, None]), np.inf)
         return (gap < dist[:, None]).any(axis=1)
 
-    def _with_ball(self, i: int, keeper: bool) -> tuple[tuple, str]:
+    def _stuck(self, hover: np.ndarray) -> np.ndarray:
+        """Whether each agent (A,) is stuck at the ball: `hover`ing within HOVER of it, deciding on it,
+        for STUCK cycles in which neither it nor the ball moved STUCK_MOVE (as it believes them). Two
+        players of both teams, each on the spot behind the ball that the other needs, push against each
+        other out of reach for good otherwise (in PlayOn the referee never drops the ball)."""
+        here = np.concatenate([self.wm.pos, self.wm.ball_rel], axis=1)
+        same = hover & (np.abs(here - self.anchor).max(axis=1) < STUCK_MOVE)
+        self.still = np.where(same, self.still + 1, hover.astype(int))
+        self.anchor = np.where(same[:, None], self.anchor, here)
+        return self.still >= STUCK
+
+    def _with_ball(self, i: int, keeper: bool, stuck: bool = False) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as
-        kick_to's commands (it runs behind the ball first) and the intent."""
+        kick_to's commands (it runs behind the ball first) and the intent. `stuck` (`_stuck`): any of
+        them within ALIGN_PRESSED."""
         wm, m = self.wm, self.wm.model
         hl, _ = wm.half
         b = wm.ball_rel[i]  # relative to the agent
@@ -323,7 +345,7 @@ class PaperTeam:
         goal = np.array([hl, 0.0]) - wm.pos[i]
         opps = wm.opps_rel[i][wm.opps_seen[i]]
         pressed = len(opps) and norm(opps - b).min() < PRESSED
-        align = ALIGN_PRESSED if pressed else ALIGN
+        align = ALIGN_PRESSED if pressed or stuck else ALIGN
 
         ball_vel = nan_to_zero(wm.ball.velocity[i])
 
@@ -335,7 +357,7 @@ class PaperTeam:
             if chance_now >= SHOT_CHANCE:  # the kick it can make now is good enough: take it
                 return kick(now, 100.0, ALIGN_PRESSED), "shot"
             if chance >= SHOT_CHANCE:  # line up for the best aim
-                return kick(aim, 100.0, SHOT_ALIGN), "shot"
+                return kick(aim, 100.0, ALIGN_PRESSED if stuck else SHOT_ALIGN), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
             power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))

@@ -8,7 +8,7 @@ import pytest
 
 from decision.naive_bayes import GaussianNaiveBayes
 from soccer.agent.chaser import Chasers
-from soccer.agent.paper_team import DECIDE, PaperTeam
+from soccer.agent.paper_team import DECIDE, STUCK, PaperTeam
 from soccer.agent.teams import TwoTeams
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
@@ -161,6 +161,30 @@ def test_one_player_decides_at_the_ball_the_other_takes_its_place():
     assert {k for i in intents for k in i} == {1}  # left_2 kicks, left_3 never
     gap = np.linalg.norm(g.world.player_pos[2, :2] - g.world.ball_pos[:2])
     assert gap > DECIDE  # left_3 is off to its place, not chasing the dribble
+
+
+def test_a_player_held_off_the_ball_goes_straight_into_it_and_kicks():
+    """A player that cannot get to the spot behind the ball it needs (held beside the ball, as an
+    opponent on that spot pushing back holds it) makes for that spot for STUCK cycles, then drives
+    straight into the ball and kicks it whenever in reach. In a match two players of both teams, each on
+    the other's spot, stood so until the game ended: in PlayOn the referee never drops the ball."""
+    g = game(2, 1)
+    team = PaperTeam(np.random.default_rng(0), classifier("fnb"))
+    start(g, team)
+    held = np.array([[0.0, 0.42]])  # out of the kick's reach, 90 degrees off the ball's line to the goal
+    place(g, [[-50.0, 0.0], held[0], [51.0, 0.0]], (0.0, 0.0), look=False)
+    left = np.flatnonzero(g.world.side == 0)
+    p, off, kicks = g.percepts, [], []
+    for _ in range(STUCK + 6):
+        acts = team.act(p.take(left))
+        d = acts.drive[1, :2]  # the left team's frame is the field's; the ball lies straight down (-y)
+        off.append(math.degrees(math.atan2(abs(d[0]), -d[1])) if d.any() else math.nan)
+        kicks.append(bool(acts.kick_mask[1]))
+        g.world.teleport(np.array([1]), held, "test")  # held: a kick in reach at the percept misses
+        p = g.step(Actions.combine(g.n_agents, [(left, acts)])).percepts
+    assert min(off[1:STUCK]) > 60.0 and not any(kicks[:STUCK])  # it sees the ball from cycle 1 on
+    # then into the ball as it believes it (0.1 m off at 0.42 m is 14 degrees), kicking when in reach
+    assert all(k or o < 15.0 for o, k in zip(off[STUCK:], kicks[STUCK:])) and any(kicks[STUCK:])
 
 
 def test_a_classifier_of_the_lanes_passes_where_the_lane_is_clear():
