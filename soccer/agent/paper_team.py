@@ -228,8 +228,6 @@ class PaperTeam:
         for i in np.flatnonzero(close):
             self._aim = aiming.get(int(i))
             (d, k, mask), intent = self._with_ball(i, keeper[i], stuck[i])
-            if stuck[i] and not mask[0]:  # held off the ball (by an opponent on the spot it needs): into it
-                d = 100.0 * np.append(unit(wm.ball_rel[i]), 0.0)[None]
             drive[i], kick[i], kick_mask[i] = d[0], k[0], mask[0]
             if intent == "pass" and not mask[0] and self._aim is not None:  # a random pass, lined up
                 self.aiming[int(i)] = self._aim
@@ -336,8 +334,8 @@ class PaperTeam:
 
     def _with_ball(self, i: int, keeper: bool, stuck: bool = False) -> tuple[tuple, str]:
         """The kick agent i (near the ball) goes for: a shot, a pass, a dribble or a clearance; as
-        kick_to's commands (it runs behind the ball first) and the intent. `stuck` (`_stuck`): any of
-        them within ALIGN_PRESSED."""
+        kick_to's commands (it runs behind the ball first) and the intent. `stuck` (`_stuck`): whichever
+        it goes for, it kicks within ALIGN_PRESSED, and till in reach drives straight into the ball."""
         wm, m = self.wm, self.wm.model
         hl, _ = wm.half
         b = wm.ball_rel[i]  # relative to the agent
@@ -345,19 +343,24 @@ class PaperTeam:
         goal = np.array([hl, 0.0]) - wm.pos[i]
         opps = wm.opps_rel[i][wm.opps_seen[i]]
         pressed = len(opps) and norm(opps - b).min() < PRESSED
-        align = ALIGN_PRESSED if pressed or stuck else ALIGN
+        align = ALIGN_PRESSED if pressed else ALIGN
 
         ball_vel = nan_to_zero(wm.ball.velocity[i])
 
         def kick(target, power, tolerance=align):
-            return kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None])
+            if stuck:  # held off the spot it needs (by an opponent on it): into the ball, kicking as it can
+                tolerance = ALIGN_PRESSED
+            drive, kicks, mask = kick_to_commands(m, here, v, b[None], target[None], power, tolerance, ball_vel[None])
+            if stuck and not mask[0]:
+                drive = np.append(100.0 * unit(b), 0.0)[None]
+            return drive, kicks, mask
 
         if not keeper:
             aim, chance, now, chance_now = self._shot(i)
             if chance_now >= SHOT_CHANCE:  # the kick it can make now is good enough: take it
                 return kick(now, 100.0, ALIGN_PRESSED), "shot"
             if chance >= SHOT_CHANCE:  # line up for the best aim
-                return kick(aim, 100.0, ALIGN_PRESSED if stuck else SHOT_ALIGN), "shot"
+                return kick(aim, 100.0, SHOT_ALIGN), "shot"
         free = not len(opps) or norm(opps - b).min() > FREE
         if free and not keeper:  # space ahead: carry the ball into it
             power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, RUN))
