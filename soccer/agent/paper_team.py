@@ -15,8 +15,9 @@ Decisions (`PaperTeam.act`, per agent):
   (`soccer.agent.shooting`: the motion models against the opponents it sees) when that chance reaches
   `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its worst-case P(SUCCESS) by the classifier
   (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
-  while the passer lines up to it); else dribble towards the goal, running with the ball when no
-  opponent it sees is within FREE of it (the keeper clears upfield instead); one stuck beside it (for
+  while the passer lines up to it), kicked only along a line that passes within PASS_MISS of him
+  (pressed or not); else dribble towards the goal, running with the ball when no opponent it sees is
+  within FREE of it (the keeper clears upfield instead); one stuck beside it (for
   STUCK cycles within HOVER of it, neither it nor the ball moving) pushes into it and kicks within
   ALIGN_PRESSED;
 - the others keep their place in the team's SHAPE around the ball: forwards ahead of it but ONSIDE of
@@ -71,6 +72,7 @@ DIRECTION_SIGMA = Noise().kick_direction_rad  # a kick's direction noise (Table 
 PASS_THRESHOLD = 0.8  # the best receiver's worst-case P(SUCCESS) that makes a pass
 PASS_MIN = 3.0  # m: team-mates closer than this are not passed to
 PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
+PASS_MISS = 1.5  # m: a pass is kicked only along a line that passes this close to the receiver
 DECIDE = 2.0  # m: within this of the ball the one who has it decides what to do with it
 FIRST_MARGIN = 0.0  # s: an agent goes for the ball unless a team-mate it sees gets there this much sooner (or more)
 INTERCEPT_STEP = 0.1  # s between the points of the ball's path the intercept skill tries
@@ -369,7 +371,8 @@ class PaperTeam:
         receiver = self._receiver(i, mates)
         if receiver is not None:
             t = wm.mates_rel[i, receiver]
-            return kick(t, kick_power_for(m, np.linalg.norm(t - b), PASS_ARRIVAL)), "pass"
+            d = float(np.linalg.norm(t - b))
+            return kick(t, kick_power_for(m, d, PASS_ARRIVAL), math.atan2(PASS_MISS, d)), "pass"
         if keeper or (pressed and wm.pos[i, 0] < 0):  # clear it upfield, away from the middle
             return kick(goal + np.array([0.0, 15.0 * (np.sign(b[1]) or 1.0)]), 100.0), "clear"
         power = dribble_kick_power(m, wm.vel[i], ball_vel, goal - b, dribble_cycles(m, 1.0))

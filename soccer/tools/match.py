@@ -57,7 +57,7 @@ CLASSIFIERS = (
 )
 POLICIES = (*CLASSIFIERS, "random", "chaser")
 # the least P(SUCCESS) of a pass the agents play: E3's classifiers learnt from passes 90 % of which arrive and
-# pass at the paper's 0.8; those learnt from matches (52 % arrive) score lower, and pass at the score above which
+# pass at the paper's 0.8; those learnt from matches (69 % arrive) score lower, and pass at the score above which
 # 80 % of the harvest's passes arrived (cross-validated by pairs of seeds; docs/passing.md)
 MATCH_PASS_THRESHOLD = 0.55
 

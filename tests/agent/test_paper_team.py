@@ -8,7 +8,7 @@ import pytest
 
 from decision.naive_bayes import GaussianNaiveBayes
 from soccer.agent.chaser import Chasers
-from soccer.agent.paper_team import DECIDE, STUCK, PaperTeam
+from soccer.agent.paper_team import DECIDE, PASS_MISS, PRESSED, STUCK, PaperTeam
 from soccer.agent.teams import TwoTeams
 from soccer.protocol.actions import Actions
 from soccer.protocol.constants import Noise
@@ -132,11 +132,12 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
 def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(seed):
     """The random team draws its receiver when it decides to pass and lines up to that one until it
     kicks (a draw every cycle would pass to whoever happened to be drawn when the kick came), in the
-    eq. (56) scene: the team-mates are in sight throughout."""
+    eq. (56) scene, the opponent a little further round so that it stays in sight while the passer goes
+    round the ball (out of sight, the passer would be free and run with the ball: a new decision)."""
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(seed), None)
     start(g, team)
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.2, -1.0]], (0.0, 0.0))
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.4, -0.8]], (0.0, 0.0))
     aims = []
     for _ in range(40):
         play(g, team, 1)
@@ -148,6 +149,34 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
         pytest.fail("no pass in 40 cycles")
     assert len(aims) >= 2 and len(set(aims)) == 1  # one receiver over the cycles it lined up
     assert team.wm.names[aims[0]] == choice.mates[choice.chosen]  # and the pass went to it
+
+
+@pytest.mark.parametrize(
+    "passer, opponent", [((-0.2, -0.33), (0.3, 1.0)), ((-0.5, -1.2), (1.0, 0.6)), ((-1.0, -1.0), (0.3, 1.0))]
+)
+def test_a_pressed_pass_goes_within_pass_miss_of_its_receiver(passer, opponent):
+    """A passer beside the ball, off its line to the receiver, an opponent pressing (within PRESSED of
+    the ball): it kicks only along a line that passes within PASS_MISS of the team-mate it chose (the
+    random team's: the keeper at home or the one up the field). Before, a pressed player kicked at once
+    within 100 degrees of the line: 4.7, 5.9 and 25 m wide in these scenes, and in matches half the passes
+    went 10 degrees or more off."""
+    assert np.hypot(*opponent) < PRESSED
+    g = game(3, 1)
+    team = PaperTeam(np.random.default_rng(0), None)
+    start(g, team)
+    place(g, [[-50.0, 0.0], passer, [15.0, 0.0], opponent], (0.0, 0.0))
+    for _ in range(40):
+        before = g.world.player_pos[:, :2].copy()
+        play(g, team, 1)
+        if 1 in team.passes:
+            break
+    else:
+        pytest.fail("no pass in 40 cycles")
+    choice = team.passes[1]
+    receiver = before[int(choice.mates[choice.chosen].split("_")[1]) - 1]  # where he was at the kick
+    u = g.world.ball_vel[:2] / np.linalg.norm(g.world.ball_vel[:2])
+    off = receiver - g.world.ball_pos[:2]
+    assert abs(u[0] * off[1] - u[1] * off[0]) < PASS_MISS and u @ off > 0
 
 
 def test_one_player_decides_at_the_ball_the_other_takes_its_place():
@@ -290,7 +319,8 @@ def _gnb(wide: bool):
 def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(side):
     """The eq. (56) scene of the pass test, for either team (mirrored for the right), played by one
     stack for both teams. The passing team's classifier finds wide angles safe, the other team's
-    narrow ones: the passer passes by its own, to the team-mate away from the opponent."""
+    narrow ones: the passer passes by its own, to the team-mate away from the opponent (held where it
+    stands: the other team's keeper, played by the same stack, would leave for its goal)."""
     wide, narrow = _gnb(True), _gnb(False)
     scene = np.array([[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.2, -1.0]])
     if side == "left":
@@ -298,13 +328,13 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
             game(4, 1),
             PaperTeam(np.random.default_rng(0), wide).join(PaperTeam(np.random.default_rng(5), narrow)),
         )
-        players, passer, sign = scene, 1, 1.0
+        players, passer, sign, opponent = scene, 1, 1.0, 4
     else:  # the same scene seen from the right: global (x, y) -> (-x, -y); the opponent comes first
         g, joint = (
             game(1, 4),
             PaperTeam(np.random.default_rng(0), narrow).join(PaperTeam(np.random.default_rng(5), wide)),
         )
-        players, passer, sign = -scene[[4, 0, 1, 2, 3]], 2, -1.0
+        players, passer, sign, opponent = -scene[[4, 0, 1, 2, 3]], 2, -1.0, 0
     joint.act(g.reset())
     place(g, players, (0.0, 0.0))
     p = g.percepts
@@ -313,6 +343,7 @@ def test_a_joint_stack_passes_each_team_in_its_frame_with_its_own_classifier(sid
         acts = joint.act(p)
         passes += [k for k, v in joint.intents.items() if v == "pass"]
         p = g.step(acts).percepts
+        g.world.teleport(np.array([opponent]), players[[opponent]], "test")  # it stands its ground
         if passes and after is None:
             after = g.world.ball_vel.copy()  # the pass's ball, before the receiver touches it
     assert passes and set(passes) == {passer}

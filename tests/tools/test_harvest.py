@@ -265,7 +265,7 @@ def test_a_pass_is_scored_by_its_worst_opponent():
 
 def test_the_match_classifiers_play_at_their_own_threshold():
     """E3's classifiers (90 % of their training passes arrive) pass at the paper's 0.8; those trained on
-    match passes (52 % arrive) at the score above which 80 % of the harvest's passes arrived."""
+    match passes (69 % arrive) at the score above which 80 % of the harvest's passes arrived."""
     from soccer.agent.paper_team import PASS_THRESHOLD
     from soccer.tools.match import MATCH_PASS_THRESHOLD, make_policy
 
@@ -278,7 +278,7 @@ def test_the_match_classifiers_play_at_their_own_threshold():
     }
     shipped = pq.read_table(SHIPPED / "match_passes.parquet")
     _, y = training_examples(shipped)
-    assert abs(np.mean(y == "SUCCESS") - 0.52) < 0.02  # the base rate the comment names
+    assert abs(np.mean(y == "SUCCESS") - 0.69) < 0.02  # the base rate the comment names
 
 
 def test_the_match_threshold_is_the_least_score_at_which_four_in_five_harvested_passes_arrived():
