@@ -17,9 +17,8 @@ Decisions (`PaperTeam.act`, per agent):
   (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
   while the passer lines up to it), kicked only along a line that passes within PASS_MISS of him
   (pressed or not); else dribble towards the goal, running with the ball when no opponent it sees is
-  within FREE of it (the keeper clears upfield instead); one stuck beside it (for
-  STUCK cycles within HOVER of it, neither it nor the ball moving) pushes into it and kicks within
-  ALIGN_PRESSED;
+  within FREE of it (the keeper clears upfield instead); one stuck beside it (for STUCK cycles within
+  HOVER of it, neither it nor the ball moving) pushes into it and kicks within ALIGN_PRESSED;
 - the others keep their place in the team's SHAPE around the ball: forwards ahead of it but ONSIDE of
   the second-last opponent they see (the wide ones in to FINAL_WIDTH near the goal), midfielders a
   little behind it, defenders behind them in their own half, marking the nearest opponent they see goal
@@ -99,7 +98,7 @@ MARK_GAP = 1.0  # m goal side of the marked opponent
 FREE = 3.0  # m: with no opponent this close to the ball, the one who has it runs with it ...
 RUN = 3.0  # m ... kicking it this far ahead each time
 ALIGN = math.radians(45.0)  # how far off the line to its target the ball may be for a kick
-PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not ...
+PRESSED = 1.5  # m: an opponent this close to the ball presses: kick at once, aligned or not (a pass: PASS_MISS) ...
 ALIGN_PRESSED = math.radians(100.0)  # ... within this
 STUCK = 10  # cycles: a player within HOVER of the ball that has not kicked it, while neither it nor the ball moved ...
 STUCK_MOVE = 0.1  # m ... this far (as it believes them), pushes straight into the ball and kicks within ALIGN_PRESSED
