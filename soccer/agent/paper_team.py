@@ -14,8 +14,10 @@ Decisions (`PaperTeam.act`, per agent):
   nearer the ball). With the ball: shoot at the point of the goal mouth with the best chance of scoring
   (`soccer.agent.shooting`: the motion models against the opponents it sees) when that chance reaches
   `SHOT_CHANCE`; else pass to the receiver of eq. (56) when its worst-case P(SUCCESS) by the classifier
-  (`decision`) reaches `pass_threshold` (for the random team a random team-mate, drawn once and kept
-  while the passer lines up to it), kicked only along a line that passes within PASS_MISS of him
+  (`decision`) reaches `pass_threshold` (with `receiver="random"` a random usable team-mate instead;
+  the random team, with no classifier, passes to a random team-mate whenever it gets here; a random
+  receiver is drawn once and kept while the passer lines up to it), kicked only along a line that
+  passes within PASS_MISS of him
   (pressed or not); else dribble towards the goal, running with the ball when no opponent it sees is
   within FREE of it (the keeper clears upfield instead); one stuck beside it (for STUCK cycles within
   HOVER of it, neither it nor the ball moving) pushes into it and kicks within ALIGN_PRESSED;
@@ -69,6 +71,7 @@ SHOT_ALIGN = math.radians(3.0)  # how far off the line to its aim the ball may b
 KEEPER_OUT = 1.0  # m before its goal line where a keeper the shooter does not see is assumed to stand
 DIRECTION_SIGMA = Noise().kick_direction_rad  # a kick's direction noise (Table 1), which the agents know
 PASS_THRESHOLD = 0.8  # the best receiver's worst-case P(SUCCESS) that makes a pass
+RECEIVERS = ("best", "random")  # whom a pass the classifier finds worth playing goes to
 PASS_MIN = 3.0  # m: team-mates closer than this are not passed to
 PASS_ARRIVAL = 4.0  # m/s the pass should still have at the receiver (E3's)
 PASS_MISS = 1.5  # m: a pass is kicked only along a line that passes this close to the receiver
@@ -122,7 +125,9 @@ class PassChoice:
 class PaperTeam:
     """The layered agent for a team. `classifier`: a fitted `decision` model with classes MISS and
     SUCCESS that scores the pass attributes (None: pass to a random team-mate); `strategy`: the
-    localization's SampleLandmarkModel ("kfsf", "average", "closest", "random", or None for MCL).
+    localization's SampleLandmarkModel ("kfsf", "average", "closest", "random", or None for MCL);
+    `receiver`: whom a pass goes to once the classifier finds one worth playing, "best" (eq. 56) or
+    "random" (a random usable team-mate: the classifier decides when to pass, chance whom to).
 
     It acts for whichever agents it is given, of one team or both: `join` makes one stack of two
     teams, each side passing with its own classifier and threshold, stepped together."""
@@ -133,13 +138,18 @@ class PaperTeam:
         classifier: NaiveBayes | None = None,
         strategy: str | None = "kfsf",
         pass_threshold: float = PASS_THRESHOLD,
+        receiver: str = "best",
     ) -> None:
         if classifier is not None and "SUCCESS" not in list(classifier.classes_):
             raise ValueError(f"the pass classifier must have a SUCCESS class, has {list(classifier.classes_)}")
         if not 0.0 <= pass_threshold <= 1.0:
             raise ValueError(f"pass_threshold must be in [0, 1], got {pass_threshold}")
-        self.rng, self.classifier, self.strategy, self.pass_threshold = rng, classifier, strategy, pass_threshold
-        self.passing = ((classifier, pass_threshold),) * 2  # (classifier, threshold) of the left and right agents
+        if receiver not in RECEIVERS:
+            raise ValueError(f"receiver must be one of {', '.join(RECEIVERS)}, got {receiver!r}")
+        self.rng, self.classifier, self.strategy = rng, classifier, strategy
+        self.pass_threshold, self.receiver = pass_threshold, receiver
+        # (classifier, threshold, receiver) of the left and right agents
+        self.passing = ((classifier, pass_threshold, receiver),) * 2
         self.rngs = (rng, rng)  # the random streams of the left and right agents' teams
         self.wm: Belief | None = None
         self.intents: dict[int, str] = {}
@@ -155,8 +165,8 @@ class PaperTeam:
         localizes with another strategy."""
         if not isinstance(right, PaperTeam) or right.strategy != self.strategy:
             return None
-        both = PaperTeam(self.rng, self.classifier, self.strategy, self.pass_threshold)
-        both.passing = ((self.classifier, self.pass_threshold), (right.classifier, right.pass_threshold))
+        both = PaperTeam(self.rng, self.classifier, self.strategy, self.pass_threshold, self.receiver)
+        both.passing = (self.passing[0], right.passing[0])
         both.rngs = (self.rng, right.rng)
         return both
 
@@ -404,11 +414,12 @@ class PaperTeam:
 
     def _receiver(self, i: int, mates: np.ndarray) -> int | None:
         """The team-mate (column of `wm.players`) agent i passes to, or None: eq. (56) with the classifier,
-        if its worst case clears the threshold; a random usable one for the random team."""
+        if its worst case clears the threshold (then a random usable one instead for `receiver="random"`);
+        a random usable one for the random team."""
         if not mates.any():
             return None
         wm = self.wm
-        classifier, threshold = self.passing[wm.side[i]]
+        classifier, threshold, pick = self.passing[wm.side[i]]
         # the usable team-mates against the opponents it sees (the others do not count)
         cand, opps = np.flatnonzero(mates), np.flatnonzero(wm.opps_seen[i])
         # (T, O, 5); with no opponent in sight, one column with NaN for the opponent's attributes
@@ -421,13 +432,16 @@ class PaperTeam:
             self._choice = PassChoice(tuple(names[cand]), tuple(names[opps]), f, k, lanes)
             return int(cand[k])
 
-        if classifier is None:  # the team-mate it lines up to, while usable; else a draw of choice(cand)
+        def drawn() -> int:  # the team-mate it lines up to, while usable; else a draw of choice(cand)
             kept = np.flatnonzero(cand == self._aim)
             k = int(kept[0]) if len(kept) else int(self.choosers[i].choice(len(cand)))
             self._aim = int(cand[k])
             return chosen(k)
+
+        if classifier is None:
+            return drawn()
         if not len(opps):
-            return chosen(0)  # no opponent in sight: every pass is safe
+            return drawn() if pick == "random" else chosen(0)  # no opponent in sight: every pass is safe
         x = f
         if classifier.n_features == len(FEATURES) + len(LANE_FEATURES):  # one that weighs the lanes too
             x = np.concatenate([f, np.broadcast_to(lanes[:, None], (*f.shape[:2], len(LANE_FEATURES)))], axis=-1)
@@ -438,4 +452,6 @@ class PaperTeam:
             prob[ok] = classifier.predict_proba(x[ok])[:, k]
         best = int(choose_receiver(prob[None])[0])
         worst = prob[best].min()
-        return chosen(best) if (1.0 if np.isinf(worst) else worst) >= threshold else None
+        if (1.0 if np.isinf(worst) else worst) < threshold:
+            return None
+        return drawn() if pick == "random" else chosen(best)

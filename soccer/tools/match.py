@@ -6,8 +6,10 @@ agent's particle cloud and its localization error (rerun).
 A policy is named by POLICY: `fnb` / `gnb` (the layered agent, `soccer.agent.paper_team.PaperTeam`, passing
 with the shipped Fuzzy or Gaussian Naive Bayes of E3; `fnb_learned` with E3's learnt fuzzy sets),
 `fnb_match` / `gnb_match` / `fnb_match_learned` (the same, trained on passes harvested from matches),
-`random` (the same agent passing to a random team-mate), `chaser` (every player runs at the ball and
-kicks it towards the goal), or `FILE.py:Class`: a class in a file of yours, built as `Class(rng)` with
+`random` (the same agent passing to a random team-mate whenever it would pass or dribble under pressure),
+`random@NAME` (passing when the shipped classifier NAME would, to a random team-mate: NAME's choice of
+when, chance's of whom), `chaser` (every player runs at the ball and kicks it towards the goal), or
+`FILE.py:Class`: a class in a file of yours, built as `Class(rng)` with
 its own random stream, whose `act(percepts) -> Actions` plays one team (see `soccer.agent.teams`).
 """
 
@@ -30,7 +32,7 @@ from decision.naive_bayes import NaiveBayes
 
 from ..agent.chaser import Chasers
 from ..agent.motion import MotionModel
-from ..agent.paper_team import PaperTeam
+from ..agent.paper_team import PASS_THRESHOLD, PaperTeam
 from ..agent.teams import Policy, PolicyError, TwoTeams
 from ..compiled import load as load_kernels
 from ..protocol.side import Side
@@ -84,17 +86,23 @@ def make_policy(spec: str, rng: np.random.Generator) -> Policy:
     """The policy POLICY names (see the module's docstring), with its random stream. A file that
     cannot be loaded, or a class that cannot be built, raises ValueError naming FILE:LINE and the error
     (the original exception is the cause)."""
+    receiver, sep, when = spec.partition("@")
+    if sep and receiver == "random":
+        if when not in CLASSIFIERS:
+            raise ValueError(f"policy {spec!r}: random@NAME passes when NAME would, one of {', '.join(CLASSIFIERS)}")
+        spec = when
+    else:
+        receiver = "best"
     if spec in CLASSIFIERS:
-        if "_match" in spec:
-            return PaperTeam(rng, classifier(spec), pass_threshold=MATCH_PASS_THRESHOLD)
-        return PaperTeam(rng, classifier(spec))
+        threshold = MATCH_PASS_THRESHOLD if "_match" in spec else PASS_THRESHOLD
+        return PaperTeam(rng, classifier(spec), pass_threshold=threshold, receiver=receiver)
     if spec == "random":
         return PaperTeam(rng, None)
     if spec == "chaser":
         return Chasers(rng, chasers=11)
     path, sep, name = spec.rpartition(":")
     if not sep or not path.endswith(".py"):
-        raise ValueError(f"a policy is one of {', '.join(POLICIES)} or FILE.py:Class, got {spec!r}")
+        raise ValueError(f"a policy is one of {', '.join(POLICIES)}, random@NAME or FILE.py:Class, got {spec!r}")
     if not Path(path).is_file():
         raise ValueError(f"policy {spec!r}: no such file {path}")
     module_spec = importlib.util.spec_from_file_location(f"soccer3d_policy_{Path(path).stem}", path)

@@ -151,6 +151,41 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
     assert team.wm.names[aims[0]] == choice.mates[choice.chosen]  # and the pass went to it
 
 
+def eq_56_scene_pass(team, cycles=40):
+    """The eq. (56) scene (the opponent as in the random receiver's test): the team-mate the team's
+    left_2 passes to within `cycles`, or None, and every intent."""
+    g = game(4, 1)
+    start(g, team)
+    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.4, -0.8]], (0.0, 0.0))
+    intents = []
+    for _ in range(cycles):
+        intents += play(g, team, 1)
+        if 1 in team.passes:
+            choice = team.passes[1]
+            return choice.mates[choice.chosen], intents
+    return None, intents
+
+
+def test_a_random_receiver_at_the_classifiers_when_passes_when_it_would_to_whoever_is_drawn():
+    """`receiver="random"`: the classifier decides whether to pass, chance decides to whom. In the
+    eq. (56) scene the classifier (safe when alpha is wide) passes to left_3, always; drawn receivers
+    over eight seeds include the one beside the opponent. With a classifier that finds no pass safe
+    (only alpha beyond 3.1 rad is), it never passes but dribbles, where the random team (no classifier)
+    passes."""
+    X = pass_attributes(np.random.default_rng(1), 600)
+    gnb = GaussianNaiveBayes(5).fit(X, np.where(X[:, 4] > 0.3, "SUCCESS", "MISS"))
+    best = {eq_56_scene_pass(PaperTeam(np.random.default_rng(s), gnb))[0] for s in range(8)}
+    drawn = {eq_56_scene_pass(PaperTeam(np.random.default_rng(s), gnb, receiver="random"))[0] for s in range(8)}
+    assert best == {"left_3"}
+    assert None not in drawn and "left_4" in drawn and len(drawn) >= 2
+    unsafe = GaussianNaiveBayes(5).fit(X, np.where(X[:, 4] > 3.1, "SUCCESS", "MISS"))
+    never, intents = eq_56_scene_pass(PaperTeam(np.random.default_rng(0), unsafe, receiver="random"))
+    assert never is None and "dribble" in {v for i in intents for v in i.values()}
+    assert eq_56_scene_pass(PaperTeam(np.random.default_rng(0), None))[0] is not None
+    with pytest.raises(ValueError, match="receiver must be one of best, random, got 'worst'"):
+        PaperTeam(np.random.default_rng(0), gnb, receiver="worst")
+
+
 @pytest.mark.parametrize(
     "passer, opponent", [((-0.2, -0.33), (0.3, 1.0)), ((-0.5, -1.2), (1.0, 0.6)), ((-1.0, -1.0), (0.3, 1.0))]
 )

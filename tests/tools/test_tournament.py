@@ -68,6 +68,8 @@ def test_seed_ranges():
         ("fnb,fnb", "twice"),
         ("fnb,nope", "FILE.py:Class"),
         ("fnb,x.py:C", "no such file"),
+        ("fnb,random@nope", "random@NAME passes when NAME would, one of fnb, gnb"),
+        ("fnb,chaser@fnb", "random@NAME or FILE.py:Class"),
     ],
 )
 def test_bad_policies_are_refused_before_any_match(text, message):
