@@ -102,7 +102,7 @@ def test_an_interrupted_match_leaves_a_valid_log_marked_incomplete(tmp_path, sig
         (
             ["match", "--left", "nobody"],
             "a policy is one of fnb, gnb, fnb_learned, fnb_match, gnb_match, fnb_match_learned, fnb_match_lanes, "
-            "gnb_match_lanes, fnb_match_learned_lanes, random, chaser or FILE.py:Class, got 'nobody'",
+            "gnb_match_lanes, fnb_match_learned_lanes, random, chaser, random@NAME or FILE.py:Class, got 'nobody'",
         ),
         (["match", "--right", "missing.py:Team"], "no such file missing.py"),
         (["bench", "world", "--seconds", "0"], "--seconds must be in \\[0.2, 3600\\] s, got 0"),
