@@ -647,7 +647,8 @@ def parser() -> argparse.ArgumentParser:
             help=f"the {side} team: fnb, gnb (the paper's agent passing by the Fuzzy or Gaussian Naive "
             f"Bayes of E3; fnb_learned with E3's learnt fuzzy sets), fnb_match, gnb_match, fnb_match_learned "
             f"(the same classifiers trained on passes from matches; with _lanes, weighing the pass's lane too), "
-            f"random (passing to a random team-mate), "
+            f"random (passing to a random team-mate), random@NAME (passing when classifier NAME would, to a "
+            f"random team-mate), "
             f"chaser (everyone runs at the ball), or FILE.py:Class, a class of yours built as Class(rng) "
             f"(default {default})",
         )
