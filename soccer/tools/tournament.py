@@ -15,8 +15,9 @@ that every row was played with: another run on the same `DIR` must give the same
 The report (`report`, `report_html`): Bradley-Terry ratings fitted by maximum a posteriori on
 win/draw/loss with a draw as half a win, in Elo points about the mean policy, with 95 % intervals by a
 bootstrap over seeds (every match of a drawn seed goes in together, which keeps the common random
-numbers); the goal difference of every pairing with a t interval over seeds; pass completion per policy
-with a bootstrap interval (passes of one match are not independent, seeds are).
+numbers); the goal difference and the goals a match of every pairing with t intervals over seeds, and
+its goals, shots and the matches each side shot in; pass completion per policy with a bootstrap interval
+(passes of one match are not independent, seeds are).
 """
 
 from __future__ import annotations
@@ -388,9 +389,20 @@ def _t95(k: int) -> float:
     return float(t.ppf(0.975, k))
 
 
+def _seed_mean(values: np.ndarray, seed_of: np.ndarray, seeds: int) -> tuple[float, list[float] | None, int]:
+    """The mean over seeds of each seed's mean of `values` (one per match; a seed's matches are its two
+    sides), its 95 % t interval over the seeds (None for one seed), and how many seeds."""
+    counts = np.bincount(seed_of, minlength=seeds)
+    sums = np.bincount(seed_of, values, minlength=seeds)
+    per_seed = sums[counts > 0] / counts[counts > 0]
+    m, k = float(per_seed.mean()), len(per_seed)
+    half = _t95(k - 1) * per_seed.std(ddof=1) / math.sqrt(k) if k > 1 else None
+    return m, None if half is None else [m - half, m + half], k
+
+
 def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
-    """Ratings, goal differences and pass completion differences per pairing and pass completion per
-    policy, with their intervals."""
+    """Ratings, goal differences, goals a match, goals and shots, and pass completion differences per
+    pairing, and pass completion per policy, with their intervals."""
     names = list(policies)
     if not rows:
         return {"ratings": {}, "pairings": [], "passing": {}}
@@ -398,6 +410,8 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
     left = np.array([index[r["left_policy"]] for r in rows])
     right = np.array([index[r["right_policy"]] for r in rows])
     goals = np.array([r["left_goals"] - r["right_goals"] for r in rows], float)  # the left side's goal difference
+    scored = np.array([[r["left_goals"], r["right_goals"]] for r in rows], int)
+    shots = np.array([[r["left_shots"], r["right_shots"]] for r in rows], int)
     score = 0.5 * (np.sign(goals) + 1)  # the left side's score: 1 a win, 0.5 a draw, 0 a loss
     seeds = sorted({int(r["seed"]) for r in rows})
     seed_of = np.searchsorted(seeds, [int(r["seed"]) for r in rows])
@@ -462,12 +476,11 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
                 continue
             a_left = left[pair] == a
             signed = np.where(a_left, goals[pair], -goals[pair])  # A's goals minus B's
-            counts = np.bincount(seed_of[pair], minlength=len(seeds))
-            sums = np.bincount(seed_of[pair], signed, minlength=len(seeds))
-            per_seed = sums[counts > 0] / counts[counts > 0]  # each seed's mean over its sides
-            m = float(per_seed.mean())
-            k = len(per_seed)
-            half = _t95(k - 1) * per_seed.std(ddof=1) / math.sqrt(k) if k > 1 else None
+            m, ci, k = _seed_mean(signed, seed_of[pair], len(seeds))
+            per_match, per_match_ci, _ = _seed_mean(scored[pair].sum(axis=1).astype(float), seed_of[pair], len(seeds))
+            order = np.where(a_left[:, None], [0, 1], [1, 0])  # A's column, then B's
+            a_b_goals = np.take_along_axis(scored[pair], order, axis=1)
+            a_b_shots = np.take_along_axis(shots[pair], order, axis=1)
             a_score = np.where(a_left, score[pair], 1 - score[pair])
             # A's pass completion minus B's, over all their matches, paired: each resample of the seeds for both
             passes = None
@@ -483,8 +496,13 @@ def analyse(rows: list[dict], policies: Sequence[str]) -> dict:
                     "a": names[a],
                     "b": names[b],
                     "goal_difference": m,
-                    "ci": None if half is None else [m - half, m + half],
+                    "ci": ci,
                     "seeds": k,
+                    "goals_per_match": per_match,
+                    "goals_per_match_ci": per_match_ci,
+                    "goals": a_b_goals.sum(axis=0).tolist(),
+                    "shots": a_b_shots.sum(axis=0).tolist(),
+                    "matches_with_a_shot": (a_b_shots > 0).sum(axis=0).tolist(),
                     "a_won": int((a_score == 1).sum()),
                     "drawn": int((a_score == 0.5).sum()),
                     "b_won": int((a_score == 0).sum()),
@@ -541,6 +559,19 @@ def report(result: dict) -> str:
             pair = f"{q['a']} - {q['b']}"
             lines.append(
                 f"{pair:34s} {_pm(q['goal_difference'], 2, 15)} {ci}   {q['a_won']} / {q['drawn']} / {q['b_won']}"
+            )
+        lines.append(
+            f"\n{'pairing':34s} {'goals a match':>13s} {'95 % interval':>15s} {'goals A : B':>12s} "
+            f"{'shots A : B':>12s}   matches A / B shot in"
+        )
+        for q in result["pairings"]:
+            g = q["goals_per_match_ci"]
+            ci = f"[{g[0]:5.2f}, {g[1]:5.2f}]" if g else "-"
+            pair = f"{q['a']} - {q['b']}"
+            (ga, gb), (sa, sb), (ma, mb) = q["goals"], q["shots"], q["matches_with_a_shot"]
+            lines.append(
+                f"{pair:34s} {q['goals_per_match']:13.2f} {ci:>15s} {f'{ga} : {gb}':>12s} "
+                f"{f'{sa} : {sb}':>12s}   {ma} / {mb}"
             )
         lines.append(f"\n{'pairing':34s} {'passes completed, A - B':>24s} {'95 % interval':>17s}")
         for q in result["pairings"]:
@@ -634,6 +665,18 @@ def report_html(result: dict, rows: list[dict]) -> str:
                 ci = f"<br><small>{_pm(lo, 2)} .. {_pm(hi, 2)}</small>"
             out.append(f"<td>{_pm(sign * q['goal_difference'], 2)}{ci}</td>")
         out.append("</tr>")
+    out.append(
+        "</table><h2>Goals and shots</h2><p>Goals a match per seed over both sides, with its 95 % t interval "
+        "over seeds; goals, shots and the matches each side shot in, A's first.</p><table><tr><th>A</th><th>B</th>"
+        "<th>goals a match</th><th>95 % interval</th><th>goals</th><th>shots</th><th>matches with a shot</th></tr>"
+    )
+    for q in result["pairings"]:
+        ci = "-" if q["goals_per_match_ci"] is None else "{:.2f} .. {:.2f}".format(*q["goals_per_match_ci"])
+        out.append(
+            f"<tr><td>{e(q['a'])}</td><td>{e(q['b'])}</td><td>{q['goals_per_match']:.2f}</td><td>{ci}</td>"
+            f"<td>{q['goals'][0]} : {q['goals'][1]}</td><td>{q['shots'][0]} : {q['shots'][1]}</td>"
+            f"<td>{q['matches_with_a_shot'][0]} / {q['matches_with_a_shot'][1]}</td></tr>"
+        )
     out.append(
         "</table><h2>Matches</h2><table><tr><th>left</th><th>right</th><th>seed</th><th>score</th>"
         "<th>shots</th><th>passes</th><th>replay</th></tr>"

@@ -12,6 +12,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from conftest import soccer_process
+from scipy import stats
 from scipy.optimize import minimize
 
 from soccer.tools.parallel import Local
@@ -138,6 +139,8 @@ def _rows(results):
             "seed": s,
             "left_goals": gl,
             "right_goals": gr,
+            "left_shots": gl,  # a shot for every goal
+            "right_shots": gr,
             "left_passes_tried": t,
             "left_passes_completed": c,
             "right_passes_tried": t,
@@ -163,6 +166,29 @@ def test_the_analysis_counts_draws_as_half_and_orders_the_stronger_first():
     ab = next(q for q in out["pairings"] if {q["a"], q["b"]} == {"a", "b"})
     assert ab["goal_difference"] == 1.5 and ab["ci"] == [1.5, 1.5]  # the same every seed: no spread
     assert out["passing"]["c"]["completion"] == 0.25 and out["passing"]["c"]["tried"] == 64
+
+
+def test_goals_and_shots_are_counted_per_side_of_a_pairing_and_goals_a_match_get_a_t_interval():
+    """Goals, shots and the matches each side shot in are A's and B's whichever side they played; goals a
+    match is the mean of each seed's mean over its two sides, with scipy's 95 % t interval over seeds."""
+    rng = np.random.default_rng(5)
+    rows, per_seed = [], []
+    for s in range(6):
+        g = rng.integers(0, 4, 4)  # a's and b's goals with a on the left, then on the right
+        rows += _rows([("a", "b", s, g[0], g[1], 5, 3), ("b", "a", s, g[3], g[2], 5, 3)])
+        per_seed.append((g.sum()) / 2)
+    rows[0]["left_shots"] = rows[0]["left_goals"] + 3  # three shots of a's that missed, seed 0, on the left
+    rows[1]["left_shots"] = 0  # b did not shoot, seed 0, on the left (whatever it scored)
+    q = analyse(rows, ["a", "b"])["pairings"][0]
+    goals = [sum(r["left_goals"] if r["left_policy"] == p else r["right_goals"] for r in rows) for p in "ab"]
+    assert q["goals"] == goals
+    assert q["shots"] == [goals[0] + 3, goals[1] - rows[1]["left_goals"]]
+    a_shot = [r["left_shots"] if r["left_policy"] == "a" else r["right_shots"] for r in rows]
+    b_shot = [r["right_shots"] if r["left_policy"] == "a" else r["left_shots"] for r in rows]
+    assert q["matches_with_a_shot"] == [sum(v > 0 for v in a_shot), sum(v > 0 for v in b_shot)]
+    lo, hi = stats.t.interval(0.95, len(per_seed) - 1, np.mean(per_seed), stats.sem(per_seed))
+    assert q["goals_per_match"] == pytest.approx(np.mean(per_seed))
+    assert q["goals_per_match_ci"] == pytest.approx([lo, hi])
 
 
 def test_intervals_narrow_with_more_seeds():
@@ -309,6 +335,8 @@ def test_pass_completion_differences_are_paired_over_the_seeds():
                     "seed": s,
                     "left_goals": 0,
                     "right_goals": 0,
+                    "left_shots": 0,
+                    "right_shots": 0,
                     "left_passes_tried": left[1]["tried"],
                     "left_passes_completed": left[1]["completed"],
                     "right_passes_tried": right[1]["tried"],
