@@ -17,10 +17,10 @@ Decisions (`PaperTeam.act`, per agent):
   (`decision`) reaches `pass_threshold` (with `receiver="random"` a random usable team-mate instead;
   the random team, with no classifier, passes to a random team-mate whenever it gets here; a random
   receiver is drawn once and kept while the passer lines up to it), kicked only along a line that
-  passes within PASS_MISS of him
-  (pressed or not); else dribble towards the goal, running with the ball when no opponent it sees is
-  within FREE of it (the keeper clears upfield instead); one stuck beside it (for STUCK cycles within
-  HOVER of it, neither it nor the ball moving) pushes into it and kicks within ALIGN_PRESSED;
+  passes within PASS_MISS of him (pressed or not); else dribble towards the goal, running with the ball
+  when no opponent it sees is within FREE of it (the keeper clears upfield instead); one stuck beside it
+  (for STUCK cycles within HOVER of it, neither it nor the ball moving) pushes into it and kicks within
+  ALIGN_PRESSED;
 - the others keep their place in the team's SHAPE around the ball: forwards ahead of it but ONSIDE of
   the second-last opponent they see (the wide ones in to FINAL_WIDTH near the goal), midfielders a
   little behind it, defenders behind them in their own half, marking the nearest opponent they see goal

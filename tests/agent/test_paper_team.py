@@ -128,6 +128,11 @@ def test_the_pass_goes_to_the_receiver_of_eq_56():
     assert g.world.ball_vel[1] > 0.5  # towards left_3
 
 
+# the eq. (56) scene with the opponent a little further round, so that it stays in sight while the passer
+# goes round the ball
+ROUND_56 = [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.4, -0.8]]
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(seed):
     """The random team draws its receiver when it decides to pass and lines up to that one until it
@@ -137,7 +142,7 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
     g = game(4, 1)
     team = PaperTeam(np.random.default_rng(seed), None)
     start(g, team)
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.4, -0.8]], (0.0, 0.0))
+    place(g, ROUND_56, (0.0, 0.0))
     aims = []
     for _ in range(40):
         play(g, team, 1)
@@ -152,11 +157,11 @@ def test_the_random_receiver_is_drawn_once_and_kept_while_the_passer_lines_up(se
 
 
 def eq_56_scene_pass(team, cycles=40):
-    """The eq. (56) scene (the opponent as in the random receiver's test): the team-mate the team's
-    left_2 passes to within `cycles`, or None, and every intent."""
+    """In the eq. (56) scene of ROUND_56: the team-mate the team's left_2 passes to within `cycles`, or
+    None, and every intent."""
     g = game(4, 1)
     start(g, team)
-    place(g, [[-50.0, 0.0], [-0.5, 0.0], [1.0, 9.0], [5.0, -2.5], [1.4, -0.8]], (0.0, 0.0))
+    place(g, ROUND_56, (0.0, 0.0))
     intents = []
     for _ in range(cycles):
         intents += play(g, team, 1)

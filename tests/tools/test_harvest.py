@@ -278,7 +278,8 @@ def test_the_match_classifiers_play_at_their_own_threshold():
     }
     drawn = make_policy("random@fnb_match", rng)  # fnb_match's when, a random whom
     assert (drawn.pass_threshold, drawn.receiver) == (MATCH_PASS_THRESHOLD, "random")
-    assert drawn.classifier.n_features == make_policy("fnb_match", rng).classifier.n_features
+    assert drawn.classifier.to_json() == make_policy("fnb_match", rng).classifier.to_json()
+    assert drawn.classifier.to_json() != make_policy("fnb", rng).classifier.to_json()
     shipped = pq.read_table(SHIPPED / "match_passes.parquet")
     _, y = training_examples(shipped)
     assert abs(np.mean(y == "SUCCESS") - 0.69) < 0.02  # the base rate the comment names
